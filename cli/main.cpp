@@ -1,0 +1,3 @@
+// placeholder main: replaced by the command line
+#include <iostream>
+int main() { std::cerr << "triaxkit: not built yet\n"; return 1; }

@@ -1,0 +1,71 @@
+#pragma once
+/// \file HDF5 run format, schema v1 (docs/run-format.md).
+///
+/// The writer appends frame by frame and flushes after each, so a writer killed at any moment
+/// leaves a file whose complete frames all read back; it writes `<path>.partial` and renames it
+/// to `<path>` in finish(), so an existing run is never half-overwritten.
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "core/frame_source.hpp"
+#include "core/run.hpp"
+#include "core/table.hpp"
+
+namespace tx {
+
+struct RunWriterOptions {
+  int deflate_level = 1;            ///< 0 = no compression; applies to datasets of >= 4096 rows
+  bool overwrite = false;           ///< replace an existing final file in finish()
+};
+
+class RunWriter {
+ public:
+  /// Starts a new run at `path`; writes to `path + ".partial"` until finish().
+  /// Throws InputError if `path` exists and !opts.overwrite.
+  RunWriter(const std::filesystem::path& path, const RunMeta& meta, RunWriterOptions opts = {});
+  /// Resumes `path + ".partial"` (left by an interrupted writer): drops an incomplete last
+  /// frame and appends after the last complete one.
+  static std::unique_ptr<RunWriter> resume(const std::filesystem::path& path, RunWriterOptions opts = {});
+  ~RunWriter();  ///< without finish(): closes and leaves the .partial file (its frames readable)
+  RunWriter(const RunWriter&) = delete;
+  RunWriter& operator=(const RunWriter&) = delete;
+
+  /// Appends one frame (validated first) and flushes the file.
+  void append(const Frame& frame);
+  std::size_t frame_count() const;
+  /// Closes the file and renames `.partial` to the final path.
+  void finish();
+  const std::filesystem::path& partial_path() const;
+
+ private:
+  struct Impl;
+  explicit RunWriter(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Reads a run file (a finished run or a .partial one). Checks the schema version and every
+/// dataset's shape and values; errors name the file and dataset.
+class RunReader : public FrameSource {
+ public:
+  explicit RunReader(const std::filesystem::path& path);
+  ~RunReader() override;
+  const RunMeta& meta() const override;
+  /// Number of complete frames.
+  std::size_t frame_count() const;
+  Frame frame(std::size_t k) const;
+  /// Streaming interface: frames in order.
+  std::optional<Frame> next() override;
+  const std::filesystem::path& path() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Writes (replacing) the analysis table `/analysis/<name>` into an existing run file.
+void write_analysis_table(const std::filesystem::path& run_path, const std::string& name, const Table& table);
+/// Reads `/analysis/<name>` back.
+Table read_analysis_table(const std::filesystem::path& run_path, const std::string& name);
+
+}  // namespace tx

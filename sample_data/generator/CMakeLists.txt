@@ -1,0 +1,5 @@
+add_library(tx_sample_run sample_run.cpp)
+target_include_directories(tx_sample_run PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(tx_sample_run PUBLIC tx::core PRIVATE tx_warnings)
+add_executable(make_sample_run make_sample_run.cpp)
+target_link_libraries(make_sample_run PRIVATE tx_sample_run tx_warnings)

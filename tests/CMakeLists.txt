@@ -1,0 +1,11 @@
+# One test executable per area; labels: unit (CI), slow (not in CI), extreme (not in CI).
+include(GoogleTest)
+function(tx_add_test_exe name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main GTest::gtest tx_warnings)
+  target_compile_definitions(${name} PRIVATE
+    TX_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TX_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+endfunction()
+foreach(area core decomposition lab sim faceted bonded readers cli)
+  add_subdirectory(${area})
+endforeach()
