@@ -1,0 +1,23 @@
+#pragma once
+/// \file Boost.ProgramOptions glue shared by the subcommands: parsing with clear one-line
+/// errors (exit 2), `--help` with a usage line and examples.
+#include <boost/program_options.hpp>
+#include <iostream>
+#include <string>
+
+#include "cli/commands.hpp"
+
+namespace tx::cli {
+
+namespace po = boost::program_options;
+
+/// Parses `args` into `vm`. Returns false (after printing help) if --help was given.
+/// Throws InputError for an unknown option, a missing value or a bad value.
+bool parse_options(const std::string& command, const Args& args, po::options_description& opts,
+                   const po::positional_options_description& positional, po::variables_map& vm,
+                   const std::string& usage, const std::string& examples);
+
+/// Writes the CLI error format: "triaxkit <cmd>: <message>" on one line.
+std::string one_line(std::string s);
+
+}  // namespace tx::cli

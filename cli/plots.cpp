@@ -1,0 +1,205 @@
+#include "cli/plots.hpp"
+
+#include <cmath>
+
+#include "cli/figure.hpp"
+#include "cli/source.hpp"
+#include "core/error.hpp"
+#include "core/run_io.hpp"
+#include "corrections/analysis.hpp"
+#include "corrections/eq7_fit.hpp"
+#include "corrections/formulas.hpp"
+
+namespace tx::cli {
+namespace {
+
+using Vec = std::vector<double>;
+
+const Vec* col(const AnalysedRun& r, const std::string& name) {
+  const Column* c = r.table.find(name);
+  if (!c) return nullptr;
+  for (double v : c->values)
+    if (!std::isnan(v)) return &c->values;
+  return nullptr;  // absent in every frame
+}
+
+Vec scaled(const Vec& v, double f) {
+  Vec o(v.size());
+  for (std::size_t k = 0; k < v.size(); ++k) o[k] = v[k] * f;
+  return o;
+}
+
+/// Adds series `y` (scaled) against eps_a in % if the run has both.
+bool add_vs_eps_a(Figure& fig, const AnalysedRun& r, const std::string& y, double yscale, const std::string& label,
+                  bool right = false, const std::string& style = "lines") {
+  const Vec* x = col(r, "eps_a");
+  const Vec* v = col(r, y);
+  if (!x || !v) return false;
+  fig.series.push_back(Series{label, scaled(*x, 100), scaled(*v, yscale), right, style});
+  return true;
+}
+
+std::string title_of(const std::vector<AnalysedRun>& runs, const std::string& what) {
+  std::string names;
+  for (const auto& r : runs) names += (names.empty() ? "" : " vs ") + r.name;
+  return what + " - " + names;
+}
+
+}  // namespace
+
+AnalysedRun load_analysed_run(const std::filesystem::path& path) {
+  AnalysedRun r;
+  r.name = path.stem().string();
+  if (is_run_file(path)) {
+    RunReader reader(path);
+    r.meta = reader.meta();
+    if (!r.meta.name.empty()) r.name = r.meta.name;
+    try {
+      r.table = read_analysis_table(path, "decomposition");
+    } catch (const InputError&) {
+      corrections::AnalysisOptions ao;
+      ao.source_name = path.string();
+      r.table = corrections::analyze_run(reader, ao);
+    }
+  } else {
+    r.table = Table::read_csv(path);
+  }
+  return r;
+}
+
+PlotResult make_figures(const std::vector<AnalysedRun>& runs, const std::filesystem::path& dir) {
+  PlotResult res;
+  const bool multi = runs.size() > 1;
+  auto label = [&](const AnalysedRun& r, const std::string& what) { return multi ? r.name + ": " + what : what; };
+  auto emit = [&](Figure& fig, const std::string& why_empty) {
+    if (fig.series.empty()) {
+      res.skipped.push_back(fig.name + ": " + why_empty);
+      return;
+    }
+    res.figures.push_back(render(fig, dir));
+  };
+  const std::string eps_a = "axial strain eps_a [%]";
+
+  {  // Fig. 8: stress-strain and volumetric response
+    Figure f{"fig08_stress_strain", title_of(runs, "Deviator stress and volumetric strain"), eps_a,
+             "deviator stress q [kPa]", "volumetric strain eps_v [%] (contraction +)", {}, "bottom right"};
+    for (const auto& r : runs) {
+      add_vs_eps_a(f, r, "q_int", 1e-3, label(r, "q internal (Love-Weber)"));
+      add_vs_eps_a(f, r, "q_meas", 1e-3, label(r, "q as measured (platens, A = V/H)"), false, "dashed");
+      add_vs_eps_a(f, r, "eps_v", 100, label(r, "eps_v"), true, "linespoints");
+    }
+    emit(f, "no q or eps_v columns");
+  }
+  {  // Fig. 9: membrane radial stress vs eps_a
+    Figure f{"fig09_membrane_radial_stress", title_of(runs, "Membrane radial stress (Eq. 6)"), eps_a,
+             "membrane radial stress [kPa]", "", {}, "top left"};
+    for (const auto& r : runs) add_vs_eps_a(f, r, "eq6_left_rad", 1e-3, label(r, "sigma_rad membrane"));
+    emit(f, "no membrane in the run(s)");
+  }
+  {  // Fig. 10: eps_v with the membrane radial stress on two axes
+    Figure f{"fig10_volumetric_vs_membrane", title_of(runs, "Volumetric strain and membrane radial stress"), eps_a,
+             "volumetric strain eps_v [%] (contraction +)", "membrane radial stress [kPa]", {}, "top left"};
+    for (const auto& r : runs) {
+      if (!col(r, "eq6_left_rad")) continue;
+      add_vs_eps_a(f, r, "eps_v", 100, label(r, "eps_v"));
+      add_vs_eps_a(f, r, "eq6_left_rad", 1e-3, label(r, "membrane sigma_rad"), true, "dashed");
+    }
+    emit(f, "no membrane in the run(s)");
+  }
+  {  // Fig. 12: membrane models compared (radial and axial membrane stress of every run)
+    Figure f{"fig12_membrane_models", title_of(runs, "Membrane stress of the models"), eps_a, "membrane stress [kPa]",
+             "", {}, "top left"};
+    for (const auto& r : runs) {
+      const std::string model = r.meta.membrane ? r.meta.membrane->model : r.meta.lateral_boundary;
+      add_vs_eps_a(f, r, "eq6_left_rad", 1e-3, r.name + " (" + model + "): radial");
+      add_vs_eps_a(f, r, "eq6_left_ax", 1e-3, r.name + " (" + model + "): axial", false, "dashed");
+    }
+    emit(f, "no membrane in the run(s)");
+  }
+  {  // Figs. 13-14: vertical stress components
+    Figure f{"fig14_vertical_components", title_of(runs, "Vertical stress components"), eps_a,
+             "vertical stress sigma_zz [kPa]", "", {}, "top left"};
+    for (const auto& r : runs) {
+      add_vs_eps_a(f, r, "sigma_g1_ax", 1e-3, label(r, "platens on grains (1)"));
+      const Vec *g1 = col(r, "sigma_g1_ax"), *g4 = col(r, "sigma_g4_ax"), *g5 = col(r, "sigma_g5_ax"),
+                *x = col(r, "eps_a");
+      if (g1 && g4 && x) {
+        Vec s(g1->size());
+        for (std::size_t k = 0; k < s.size(); ++k) s[k] = ((*g1)[k] + (*g4)[k]) * 1e-3;
+        f.series.push_back(Series{label(r, "platens total (1)+(4)"), scaled(*x, 100), s, false, "dashed"});
+      }
+      add_vs_eps_a(f, r, "mem_oring_ax", 1e-3, label(r, "membrane + O-rings (4)"), false, "linespoints");
+      if (g5) add_vs_eps_a(f, r, "sigma_g5_ax", 1e-3, label(r, "confining pressure on membrane (5)"), false, "points");
+      add_vs_eps_a(f, r, "sigma_int_zz", 1e-3, label(r, "internal (Love-Weber)"), false, "lines dashtype 3");
+    }
+    emit(f, "no vertical stress columns");
+  }
+  {  // Fig. 15: sigma_zz^app,lat vs radial strain with the Eq. 7 fit and the closed form
+    Figure f{"fig15_eq7_fit", title_of(runs, "Axial part of the confining pressure (Eq. 7)"),
+             "radial expansion -eps_r [%]", "sigma_zz^app,lat [kPa]", "", {}, "top left"};
+    for (const auto& r : runs) {
+      const Vec *g5 = col(r, "sigma_g5_ax"), *er = col(r, "eps_r"), *ea = col(r, "eps_a"),
+                *cf = col(r, "app_zz_closed");
+      if (!g5 || !er || !ea) continue;
+      corrections::Eq7Data d;
+      d.name = r.name;
+      d.eps_a = *ea;
+      d.eps_r = *er;
+      d.p.assign(ea->size(), r.meta.confining_pressure);
+      d.sigma_zz_app_lat = *g5;
+      if (const Vec* t = col(r, "sigma_int_zz")) d.sigma_zz_total = *t;
+      else d.sigma_zz_total = *g5;
+      const Vec mer = scaled(*er, -100);
+      f.series.push_back(Series{label(r, "measured, group (5)"), mer, scaled(*g5, 1e-3), false, "points"});
+      try {
+        const corrections::Eq7Fit fit = corrections::fit_eq7(d);
+        Vec y(er->size());
+        for (std::size_t k = 0; k < y.size(); ++k)
+          y[k] = corrections::eq7_sigma_zz(fit.k, r.meta.confining_pressure, (*er)[k]) * 1e-3;
+        char buf[96];
+        std::snprintf(buf, sizeof buf, "Eq. 7 fit k = %.3f +- %.3f", fit.k, fit.k_stderr);
+        f.series.push_back(Series{label(r, buf), mer, y, false, "lines"});
+      } catch (const InputError&) {
+        // too few frames for a fit: plot the data only
+      }
+      if (cf) f.series.push_back(Series{label(r, "closed form p (1 - H A_end / V)"), mer, scaled(*cf, 1e-3), false, "dashed"});
+    }
+    emit(f, "no confining-pressure group (5) in the run(s)");
+  }
+  {  // Figs. 16-17: q and p internal vs as measured with the standard Delta_q
+    Figure f{"fig16_q_p_internal_vs_measured", title_of(runs, "q and p: internal vs as measured"), eps_a,
+             "stress [kPa]", "", {}, "bottom right"};
+    for (const auto& r : runs) {
+      add_vs_eps_a(f, r, "q_int", 1e-3, label(r, "q internal"));
+      add_vs_eps_a(f, r, "q_meas", 1e-3, label(r, "q as measured"), false, "dashed");
+      add_vs_eps_a(f, r, "p_int", 1e-3, label(r, "p internal"));
+      add_vs_eps_a(f, r, "p_meas", 1e-3, label(r, "p as measured"), false, "dashed");
+      const Vec *qm = col(r, "q_meas"), *ea = col(r, "eps_a");
+      if (qm && ea && r.meta.membrane && r.meta.initial_diameter > 0) {
+        Vec y(qm->size());
+        for (std::size_t k = 0; k < y.size(); ++k)
+          y[k] = ((*qm)[k] - corrections::astm_delta_q(r.meta.membrane->youngs_modulus, r.meta.membrane->thickness,
+                                                       (*ea)[k], r.meta.initial_diameter)) *
+                 1e-3;
+        f.series.push_back(Series{label(r, "q measured - standard Delta_q (ASTM)"), scaled(*ea, 100), y, false,
+                                  "linespoints"});
+      }
+    }
+    emit(f, "no invariants in the run(s)");
+  }
+  {  // Fig. 18: phi and the cylindrical components
+    Figure f{"fig18_phi_and_components", title_of(runs, "Mobilised friction angle and stress components"), eps_a,
+             "sigma_ax, sigma_rad [kPa]", "mobilised friction angle phi [deg]", {}, "bottom right"};
+    for (const auto& r : runs) {
+      add_vs_eps_a(f, r, "sigma_ax_int", 1e-3, label(r, "sigma_ax internal"));
+      add_vs_eps_a(f, r, "sigma_rad_int", 1e-3, label(r, "sigma_rad internal"));
+      add_vs_eps_a(f, r, "sigma_ax_meas", 1e-3, label(r, "sigma_ax measured"), false, "dashed");
+      add_vs_eps_a(f, r, "phi_int", 1, label(r, "phi internal"), true, "linespoints");
+      add_vs_eps_a(f, r, "phi_meas", 1, label(r, "phi measured"), true, "points");
+    }
+    emit(f, "no invariants in the run(s)");
+  }
+  return res;
+}
+
+}  // namespace tx::cli
