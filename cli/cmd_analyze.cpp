@@ -50,6 +50,7 @@ int cmd_analyze(const Args& args) {
   ao.source_name = inputs.front();
   auto src = open_source(inputs, ro);
   const corrections::AnalysisReport rep = corrections::analyze_run_report(*src, ao);
+  src.reset();  // HDF5 will not reopen the run for writing while it is open for reading
   if (out.empty()) {
     std::filesystem::path p(inputs.front());
     out = (p.parent_path() / (p.stem().string() + "_analysis.csv")).string();

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <sstream>
 
 #include "cli/commands.hpp"
@@ -53,17 +54,18 @@ AnalysedRun simulate_and_analyse(const std::filesystem::path& scene_path, const 
                s.particle_steps_per_second, s.timestep);
   for (const auto& w : s.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   write_xdmf(out);
-  RunReader reader(out);
+  auto reader = std::make_unique<RunReader>(out);
   corrections::AnalysisOptions ao;
   ao.source_name = out.string();
-  const corrections::AnalysisReport rep = corrections::analyze_run_report(reader, ao);
+  const corrections::AnalysisReport rep = corrections::analyze_run_report(*reader, ao);
+  AnalysedRun r;
+  r.meta = reader->meta();
+  reader.reset();  // HDF5 will not reopen the run for writing while it is open for reading
   std::filesystem::path csv = out;
   csv.replace_extension("");
   csv += "_analysis.csv";
   corrections::write_analysis(rep.table, csv, out);
   for (const auto& n : rep.notes) std::fprintf(stderr, "note: %s\n", n.c_str());
-  AnalysedRun r;
-  r.meta = reader.meta();
   r.name = r.meta.name.empty() ? out.stem().string() : r.meta.name;
   r.table = rep.table;
   return r;

@@ -134,12 +134,10 @@ int cmd_table(const Args& args) {
   po::options_description opts("table options");
   MembraneArgs mem;
   LabArgs lab;
-  std::string diameter, height, cells, steps = "0,0.5%,1%,2%,3%,5%,7.5%,10%,15%,20%", run, out = "corrections.csv";
+  std::string cells, steps = "0,0.5%,1%,2%,3%,5%,7.5%,10%,15%,20%", run, out = "corrections.csv";
   double k = 1.8;
   add_membrane_options(opts, mem);
-  opts.add_options()("diameter", po::value(&diameter), "sample diameter after consolidation D_c, e.g. 38mm")(
-      "height", po::value(&height), "sample height after consolidation H_c")(
-      "cell", po::value(&cells), "cell pressures, comma separated, e.g. 60kPa,300kPa")(
+  opts.add_options()("cell", po::value(&cells), "cell pressures, comma separated, e.g. 60kPa,300kPa")(
       "steps", po::value(&steps)->default_value(steps), "axial strain steps, comma separated (fractions or %)")(
       "run", po::value(&run), "strain path (eps_a, eps_v) from an analysed DEM run or analysis CSV")(
       "k", po::value(&k)->default_value(1.8), "Eq. 7 constant")(
@@ -152,6 +150,8 @@ int cmd_table(const Args& args) {
                      "                 --cell 60kPa,300kPa --run run.h5 -o corrections.csv\n"))
     return 0;
   if (mem.e.empty() || mem.t.empty()) throw InputError("", "triaxkit table: --membrane-E and --membrane-t are required");
+  const std::string& diameter = lab.diameter;
+  const std::string& height = lab.height;
   if (diameter.empty() || height.empty() || cells.empty())
     throw InputError("", "triaxkit table: --diameter, --height and --cell are required");
   corrections::CorrectionTableSpec spec;

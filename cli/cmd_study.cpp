@@ -1,0 +1,270 @@
+// triaxkit study: error against run time. Runs a scene at several settings of chosen keys
+// (one key varied at a time, the others at the scene's values) and reports, for each run,
+// the wall-clock time and the error measures: Eq. 4/5/6 closure residuals on the
+// quasi-static frames, the energy-balance error, and the deviation of q(eps_a), eps_v(eps_a)
+// and the membrane radial stress from the reference run of that key (its first value, which
+// should be the finest setting).
+//
+// Sample runs:
+//   triaxkit study sample_data/scenes/default_sand.toml -o study/
+//     --vary numerics.timestep_safety=0.1,0.2,0.3,0.4 --vary loading.shear_velocity=0.02,0.05,0.1,0.2
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "cli/figure.hpp"
+#include "cli/options.hpp"
+#include "core/error.hpp"
+#include "core/run_io.hpp"
+#include "corrections/analysis.hpp"
+#include "corrections/compare.hpp"
+#include "corrections/correction_table.hpp"
+#include "sim/driver.hpp"
+#include "sim/scene.hpp"
+
+namespace tx::cli {
+namespace {
+
+using Vec = std::vector<double>;
+
+struct StudyRun {
+  std::string key, value;
+  bool reference = false;
+  double wall_seconds = NAN, timestep = NAN;
+  double eq4 = NAN, eq5 = NAN, eq6 = NAN;  ///< mean |residual| / p over quasi-static shear frames
+  double energy_error = NAN;               ///< |W - (E + K + D)| / |W| at the last frame
+  double q_dev = NAN, eps_v_dev = NAN, mem_dev = NAN;  ///< vs the reference run
+  double combined = NAN;
+  std::string status = "ok";
+  Vec eps_a, q, eps_v, mem;                ///< shear curves
+  double p = 0;
+};
+
+double mean_abs(const Vec& v, const std::vector<bool>& use) {
+  double s = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (use[i] && !std::isnan(v[i])) {
+      s += std::abs(v[i]);
+      ++n;
+    }
+  return n ? s / n : NAN;
+}
+
+const Vec* column(const Table& t, const std::string& n) {
+  const Column* c = t.find(n);
+  return c ? &c->values : nullptr;
+}
+
+/// RMS of (b - a) on a's abscissae within the common range, over `scale`.
+double deviation(const Vec& xa, const Vec& ya, const Vec& xb, const Vec& yb, double scale) {
+  if (xa.size() < 2 || xb.size() < 2 || !(scale > 0)) return NAN;
+  double s = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < xa.size(); ++i) {
+    if (std::isnan(ya[i])) continue;
+    const double v = corrections::interpolate(xb, yb, xa[i]);
+    if (std::isnan(v)) continue;
+    s += (v - ya[i]) * (v - ya[i]);
+    ++n;
+  }
+  return n ? std::sqrt(s / n) / scale : NAN;
+}
+
+void run_one(const std::filesystem::path& scene_path, const std::vector<std::string>& base_sets, StudyRun& r,
+             const std::filesystem::path& dir, std::size_t index) {
+  std::vector<std::string> sets = base_sets;
+  sets.push_back(r.key + "=" + r.value);
+  const sim::Scene scene = sim::load_scene(scene_path, sets);
+  const std::filesystem::path out = dir / ("run_" + std::to_string(index) + ".h5");
+  std::filesystem::remove(out);
+  std::filesystem::remove(out.string() + ".partial");
+  sim::SimulationOptions so;
+  so.output = out;
+  so.quiet = true;
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    const sim::RunSummary s = sim::run_simulation(scene, so);
+    r.timestep = s.timestep;
+  } catch (const sim::SimulationError& e) {
+    r.status = std::string("unstable: ") + e.what();
+  } catch (const InputError& e) {
+    r.status = std::string("refused: ") + e.what();
+  }
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (r.status != "ok") return;
+  RunReader reader(out);
+  r.p = reader.meta().confining_pressure;
+  std::vector<bool> quasi;
+  std::optional<EnergyBudget> last;
+  for (std::size_t k = 0; k < reader.frame_count(); ++k) {
+    const Frame f = reader.frame(k);
+    auto it = f.scalars.find("inertial_number");
+    quasi.push_back(f.stage == Stage::shear && (it == f.scalars.end() || it->second <= 1e-3));
+    if (f.energy) last = f.energy;
+  }
+  if (last && std::abs(last->boundary_work) > 0)
+    r.energy_error =
+        std::abs(last->boundary_work - (last->elastic + last->kinetic + last->dissipated)) / std::abs(last->boundary_work);
+  corrections::AnalysisOptions ao;
+  ao.source_name = out.string();
+  RunReader again(out);
+  const Table t = corrections::analyze_run(again, ao);
+  auto get = [&](const char* n) { return column(t, n); };
+  if (const Vec* v = get("eq4_res_frac")) r.eq4 = mean_abs(*v, quasi);
+  if (const Vec* v = get("eq5_res_frac")) r.eq5 = mean_abs(*v, quasi);
+  if (const Vec* v = get("eq6_res_frac")) r.eq6 = mean_abs(*v, quasi);
+  const Vec *ea = get("eps_a"), *q = get("q_int"), *ev = get("eps_v"), *mem = get("eq6_left_rad"), *st = get("stage");
+  if (!ea || !q || !ev || !st) return;
+  for (std::size_t i = 0; i < ea->size(); ++i) {
+    if ((*st)[i] != static_cast<double>(Stage::shear) || std::isnan((*ea)[i])) continue;
+    if (!r.eps_a.empty() && (*ea)[i] <= r.eps_a.back()) continue;
+    r.eps_a.push_back((*ea)[i]);
+    r.q.push_back((*q)[i]);
+    r.eps_v.push_back((*ev)[i]);
+    r.mem.push_back(mem ? (*mem)[i] : NAN);
+  }
+}
+
+}  // namespace
+
+int cmd_study(const Args& args) {
+  po::options_description opts("study options");
+  std::string scene, out = "study";
+  std::vector<std::string> vary, sets;
+  opts.add_options()("scene", po::value(&scene), "scene file")("out,o", po::value(&out)->default_value(out),
+                                                               "output folder")(
+      "vary", po::value(&vary)->composing(),
+      "key=v1,v2,...: settings of one scene key (repeatable); the first value is the reference (finest)")(
+      "set", po::value(&sets)->composing(), "override a scene key for every run");
+  po::positional_options_description pos;
+  pos.add("scene", 1);
+  po::variables_map vm;
+  if (!parse_options("study", args, opts, pos, vm, "<scene.toml> --vary key=v1,v2,... [--vary ...] [-o folder]",
+                     "  triaxkit study sample_data/scenes/default_sand.toml -o study \\\n"
+                     "    --vary numerics.timestep_safety=0.1,0.2,0.3,0.4\n"))
+    return 0;
+  if (scene.empty() || vary.empty()) throw InputError("", "triaxkit study: give a scene and at least one --vary");
+  const std::filesystem::path dir = out;
+  std::filesystem::create_directories(dir);
+  std::vector<StudyRun> runs;
+  for (const auto& v : vary) {
+    const auto eq = v.find('=');
+    if (eq == std::string::npos) throw InputError("--vary", "'" + v + "': expected key=v1,v2,...");
+    std::stringstream ss(v.substr(eq + 1));
+    std::string val;
+    bool first = true;
+    while (std::getline(ss, val, ',')) {
+      StudyRun r;
+      r.key = v.substr(0, eq);
+      r.value = val;
+      r.reference = first;
+      first = false;
+      runs.push_back(r);
+    }
+  }
+  (void)sim::load_scene(scene, sets);  // bad scene or key: fail before the first run
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    std::fprintf(stderr, "[%zu/%zu] %s = %s ... ", i + 1, runs.size(), runs[i].key.c_str(), runs[i].value.c_str());
+    run_one(scene, sets, runs[i], dir, i);
+    std::fprintf(stderr, "%.1f s, %s\n", runs[i].wall_seconds, runs[i].status.c_str());
+  }
+  // Deviations from each key's reference run.
+  for (auto& r : runs) {
+    const StudyRun* ref = nullptr;
+    for (const auto& c : runs)
+      if (c.key == r.key && c.reference) ref = &c;
+    if (!ref || r.status != "ok" || ref->status != "ok") continue;
+    double qmax = 0;
+    for (double v : ref->q) qmax = std::max(qmax, std::abs(v));
+    r.q_dev = deviation(ref->eps_a, ref->q, r.eps_a, r.q, qmax);
+    r.eps_v_dev = deviation(ref->eps_a, ref->eps_v, r.eps_a, r.eps_v, 1.0);
+    r.mem_dev = deviation(ref->eps_a, ref->mem, r.eps_a, r.mem, ref->p);
+    // One number for the Pareto front: the largest of the relative measures.
+    r.combined = 0;
+    for (double e : {r.q_dev, r.eps_v_dev * 10, r.mem_dev, r.eq4, r.eq5, r.eq6})
+      if (!std::isnan(e)) r.combined = std::max(r.combined, e);
+  }
+  std::vector<bool> pareto(runs.size(), false);
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    if (std::isnan(runs[i].combined)) continue;
+    bool dominated = false;
+    for (std::size_t j = 0; j < runs.size() && !dominated; ++j)
+      dominated = j != i && !std::isnan(runs[j].combined) && runs[j].wall_seconds <= runs[i].wall_seconds &&
+                  runs[j].combined <= runs[i].combined &&
+                  (runs[j].wall_seconds < runs[i].wall_seconds || runs[j].combined < runs[i].combined);
+    pareto[i] = !dominated;
+  }
+  Table t;
+  Column &idx = t.add("run", "1"), &wall = t.add("wall_time", "s"), &dt = t.add("timestep", "s"),
+         &e4 = t.add("eq4_residual_mean", "1"), &e5 = t.add("eq5_residual_mean", "1"),
+         &e6 = t.add("eq6_residual_mean", "1"), &en = t.add("energy_error", "1"), &qd = t.add("q_deviation", "1"),
+         &vd = t.add("eps_v_deviation", "1"), &md = t.add("membrane_deviation", "1"), &cb = t.add("combined_error", "1"),
+         &pf = t.add("pareto", "1");
+  std::ostringstream markdown;
+  markdown << "| # | key | value | wall [s] | dt [s] | Eq.4 res | Eq.5 res | Eq.6 res | energy err | q dev | eps_v dev | "
+              "membrane dev | Pareto | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  auto pct = [](double v) {
+    char b[32];
+    if (std::isnan(v)) return std::string("–");
+    std::snprintf(b, sizeof b, "%.3g %%", 100 * v);
+    return std::string(b);
+  };
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const StudyRun& r = runs[i];
+    idx.values.push_back(static_cast<double>(i));
+    wall.values.push_back(r.wall_seconds);
+    dt.values.push_back(r.timestep);
+    e4.values.push_back(r.eq4);
+    e5.values.push_back(r.eq5);
+    e6.values.push_back(r.eq6);
+    en.values.push_back(r.energy_error);
+    qd.values.push_back(r.q_dev);
+    vd.values.push_back(r.eps_v_dev);
+    md.values.push_back(r.mem_dev);
+    cb.values.push_back(r.combined);
+    pf.values.push_back(pareto[i] ? 1 : 0);
+    char b[64];
+    std::snprintf(b, sizeof b, "%.1f", r.wall_seconds);
+    char d[32];
+    std::snprintf(d, sizeof d, "%.3g", r.timestep);
+    markdown << "| " << i << " | `" << r.key << "` | " << r.value << (r.reference ? " (ref)" : "") << " | " << b << " | "
+             << d << " | " << pct(r.eq4) << " | " << pct(r.eq5) << " | " << pct(r.eq6) << " | " << pct(r.energy_error)
+             << " | " << pct(r.q_dev) << " | " << pct(r.eps_v_dev) << " | " << pct(r.mem_dev) << " | "
+             << (pareto[i] ? "yes" : "") << " | " << r.status << " |\n";
+  }
+  t.write_csv(dir / "study.csv");
+  {
+    std::ofstream o(dir / "study.md");
+    o << markdown.str();
+  }
+  Figure fig{"study_error_vs_time", "Error against run time - " + std::filesystem::path(scene).stem().string(),
+             "wall-clock run time [s]", "combined error (largest relative measure) [%]", "", {}, "top right"};
+  std::map<std::string, Series> by_key;
+  Series front{"Pareto front", {}, {}, false, "lines dashtype 2"};
+  std::vector<std::pair<double, double>> fp;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    if (std::isnan(runs[i].combined)) continue;
+    Series& s = by_key[runs[i].key];
+    s.label = runs[i].key;
+    s.style = "points pointsize 2";
+    s.x.push_back(runs[i].wall_seconds);
+    s.y.push_back(100 * runs[i].combined);
+    if (pareto[i]) fp.emplace_back(runs[i].wall_seconds, 100 * runs[i].combined);
+  }
+  std::sort(fp.begin(), fp.end());
+  for (const auto& [x, y] : fp) {
+    front.x.push_back(x);
+    front.y.push_back(y);
+  }
+  for (auto& [k, s] : by_key) fig.series.push_back(s);
+  if (!front.x.empty()) fig.series.push_back(front);
+  if (!fig.series.empty()) render(fig, dir);
+  std::cout << markdown.str() << "\n" << (dir / "study.csv").string() << "\n";
+  return 0;
+}
+
+}  // namespace tx::cli

@@ -1,0 +1,240 @@
+// CLI tests: each subcommand on sample_data/, its outputs checked against the library calls,
+// plus the bad-input paths with their exit codes and one-line messages.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "cli/commands.hpp"
+#include "core/error.hpp"
+#include "core/run_io.hpp"
+#include "core/table.hpp"
+#include "corrections/analysis.hpp"
+#include "corrections/formulas.hpp"
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+namespace tx::cli {
+namespace {
+
+const fs::path kSource = TX_SOURCE_DIR;
+const fs::path kSampleRun = kSource / "sample_data/sample_run.h5";
+
+fs::path temp_dir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("tx_cli_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+/// Runs the real binary (exit codes and stderr are part of the interface).
+Result run_cli(const std::string& args, const fs::path& dir) {
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  const std::string cmd = std::string(TX_CLI_BINARY) + " " + args + " >" + out.string() + " 2>" + err.string();
+  const int status = std::system(cmd.c_str());
+  Result r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream o(out), e(err);
+  std::stringstream so, se;
+  so << o.rdbuf();
+  se << e.rdbuf();
+  r.out = so.str();
+  r.err = se.str();
+  return r;
+}
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+TEST(Cli, UnknownCommandAndOptionExitTwoWithOneLine) {
+  const fs::path d = temp_dir("bad");
+  Result r = run_cli("frobnicate", d);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("unknown command 'frobnicate'"));
+  r = run_cli("inspect --bogus " + kSampleRun.string(), d);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("unrecognised option '--bogus'"));
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  r = run_cli("inspect " + (d / "missing.h5").string(), d);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, "error: " + (d / "missing.h5").string() + ": no such file\n");
+  r = run_cli("--help", d);
+  EXPECT_EQ(r.code, 0);
+  EXPECT_THAT(r.out, HasSubstr("simulate"));
+}
+
+TEST(Cli, EverySubcommandHasHelpWithExamples) {
+  const fs::path d = temp_dir("help");
+  for (const char* c : {"simulate", "analyze", "fit", "table", "correct", "compare", "convert", "inspect", "plot",
+                        "demo", "xdmf"}) {
+    const Result r = run_cli(std::string(c) + " --help", d);
+    EXPECT_EQ(r.code, 0) << c << ": " << r.err;
+    EXPECT_THAT(r.out, HasSubstr("usage: triaxkit " + std::string(c))) << c;
+    EXPECT_THAT(r.out, HasSubstr("examples:")) << c;
+  }
+}
+
+TEST(Cli, InspectListsPresentAndAbsentGroups) {
+  const fs::path d = temp_dir("inspect");
+  const Result r = run_cli("inspect " + kSampleRun.string(), d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("frames:           4 complete"));
+  EXPECT_THAT(r.out, HasSubstr("(3) grain_grain       present"));
+  EXPECT_THAT(r.out, HasSubstr("(5) fluid_membrane    absent"));
+  EXPECT_THAT(r.out, HasSubstr("membrane:         none (no membrane terms)"));
+}
+
+TEST(Cli, AnalyzeWritesTheLibraryTableWithAbsentFieldsEmpty) {
+  const fs::path d = temp_dir("analyze");
+  fs::copy_file(kSampleRun, d / "run.h5");
+  const Result r = run_cli("analyze " + (d / "run.h5").string() + " -o " + (d / "a.csv").string(), d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Table cli = Table::read_csv(d / "a.csv");
+  RunReader reader(kSampleRun);
+  corrections::AnalysisOptions ao;
+  const Table lib = corrections::analyze_run(reader, ao);
+  ASSERT_EQ(cli.rows(), 4u);
+  ASSERT_EQ(cli.columns().size(), lib.columns().size());
+  for (const char* name : {"eps_a", "q_int", "q_meas", "sigma_g1_ax", "eq4_res_frac"}) {
+    const Column* a = cli.find(name);
+    const Column* b = lib.find(name);
+    ASSERT_TRUE(a && b) << name;
+    for (std::size_t k = 0; k < 4; ++k) EXPECT_EQ(a->values[k], b->values[k]) << name << " row " << k;
+  }
+  // The sample lattice is in exact equilibrium under diag(p, p, p + q): q = 0, 20, 40, 60 kPa.
+  EXPECT_NEAR(cli.find("q_int")->values[3], 60e3, 1e-6 * 60e3);
+  // No membrane: its columns are empty fields, not zeros.
+  EXPECT_TRUE(std::isnan(cli.find("sigma_g5_ax")->values[0]));
+  const std::string text = read_file(d / "a.csv");
+  EXPECT_THAT(text.substr(0, text.find('\n')), HasSubstr("q_int [Pa]"));
+  // Also stored in the run.
+  const Table stored = read_analysis_table(d / "run.h5", "decomposition");
+  EXPECT_EQ(stored.find("q_int")->values[3], cli.find("q_int")->values[3]);
+  EXPECT_THAT(r.err, HasSubstr("eq4 closure residual"));
+}
+
+TEST(Cli, PlotWritesFiguresWithDataAndSkipsMembraneFiguresWithoutMembrane) {
+  const fs::path d = temp_dir("plot");
+  const Result r = run_cli("plot " + kSampleRun.string() + " -o " + (d / "figs").string(), d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"fig08_stress_strain", "fig14_vertical_components", "fig16_q_p_internal_vs_measured"}) {
+    EXPECT_TRUE(fs::exists(d / "figs" / (std::string(f) + ".png"))) << f;
+    EXPECT_TRUE(fs::exists(d / "figs" / (std::string(f) + ".svg"))) << f;
+    EXPECT_GT(fs::file_size(d / "figs" / (std::string(f) + ".png")), 5000u) << f;
+    const std::string gp = read_file(d / "figs" / (std::string(f) + ".gp"));
+    EXPECT_THAT(gp, HasSubstr("set xlabel \"axial strain eps_a [%]\""));
+    EXPECT_THAT(gp, HasSubstr("sample_lattice"));  // run name in the title
+  }
+  const std::string csv = read_file(d / "figs/fig08_stress_strain.csv");
+  EXPECT_THAT(csv.substr(0, csv.find('\n')), HasSubstr("q internal (Love-Weber) (y)"));
+  EXPECT_FALSE(fs::exists(d / "figs/fig09_membrane_radial_stress.png"));
+  EXPECT_THAT(r.err, HasSubstr("skipped fig09_membrane_radial_stress: no membrane"));
+}
+
+// Every HDF5 path referenced by the XDMF file resolves to a dataset of the stated dimensions.
+TEST(Cli, XdmfDatasetPathsResolve) {
+  const fs::path d = temp_dir("xdmf");
+  fs::copy_file(kSampleRun, d / "run.h5");
+  const Result r = run_cli("xdmf " + (d / "run.h5").string(), d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string x = read_file(d / "run.xdmf");
+  EXPECT_THAT(x, HasSubstr("CollectionType=\"Temporal\""));
+  const std::regex item("Dimensions=\"([0-9 ]+)\">([^:<]+):([^<]+)</DataItem>");
+  hid_t f = H5Fopen((d / "run.h5").string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  int n = 0;
+  for (auto it = std::sregex_iterator(x.begin(), x.end(), item); it != std::sregex_iterator(); ++it, ++n) {
+    EXPECT_EQ((*it)[2].str(), "run.h5");
+    const std::string path = (*it)[3];
+    hid_t ds = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
+    ASSERT_GE(ds, 0) << path;
+    hid_t sp = H5Dget_space(ds);
+    hsize_t dims[2] = {0, 0};
+    const int rank = H5Sget_simple_extent_dims(sp, dims, nullptr);
+    std::ostringstream want;
+    want << dims[0];
+    if (rank == 2) want << " " << dims[1];
+    EXPECT_EQ((*it)[1].str(), want.str()) << path;
+    H5Sclose(sp);
+    H5Dclose(ds);
+  }
+  H5Fclose(f);
+  EXPECT_EQ(n, 4 * 4);  // 4 frames x (position, radius, velocity, resultant); no membrane
+}
+
+TEST(Cli, TableGivesTheAstmCorrectionAndMarkdown) {
+  const fs::path d = temp_dir("table");
+  const Result r = run_cli(
+      "table --membrane-E 1.4MPa --membrane-t 0.3mm --diameter 38mm --height 76mm --cell 60kPa,300kPa "
+      "--steps 0,5%,10% -o " + (d / "t.csv").string(), d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Table t = Table::read_csv(d / "t.csv");
+  ASSERT_EQ(t.rows(), 6u);  // 2 pressures x 3 steps
+  // ASTM: 4 E t eps_a / D = 4 * 1.4e6 * 0.3e-3 * 0.1 / 0.038 = 4421.05 Pa at 10 %.
+  EXPECT_NEAR(t.find("d_q_astm")->values[2], 4 * 1.4e6 * 0.3e-3 * 0.1 / 0.038, 1e-6);
+  EXPECT_TRUE(fs::exists(d / "t.md"));
+  EXPECT_THAT(read_file(d / "t.md"), HasSubstr("|"));
+  const Result bad = run_cli("table --membrane-E 1.4mm --membrane-t 0.3mm --diameter 38mm --height 76mm --cell 60kPa", d);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("--membrane-E: '1.4mm': unit 'mm' is a length, expected a pressure"));
+}
+
+TEST(Cli, FitRefusesARunWithoutMembrane) {
+  const fs::path d = temp_dir("fit");
+  const Result r = run_cli("fit " + kSampleRun.string(), d);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("group (5) fluid_membrane is absent"));
+}
+
+const std::string kLabArgs =
+    "--lab " + (kSource / "sample_data/lab/CD_100kPa.csv").string() +
+    " --no-header --axial 1:mm --load 2:kN --volume 3:cm3 --cell 100kPa --height 200mm --diameter 100mm";
+
+TEST(Cli, CorrectAppliesTheMembraneCorrection) {
+  const fs::path d = temp_dir("correct");
+  const Result r = run_cli("correct " + kLabArgs + " --model astm --membrane-E 1.4MPa --membrane-t 0.3mm -o " +
+                               (d / "c.csv").string(), d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Table t = Table::read_csv(d / "c.csv");
+  ASSERT_GT(t.rows(), 3u);
+  const auto& ea = t.find("eps_a")->values;
+  const auto& dq = t.find("delta_q")->values;
+  const std::size_t k = t.rows() - 1;
+  // ASTM only changes sigma_ax: Delta q = -4 E t eps_a / D_c.
+  EXPECT_NEAR(dq[k], -corrections::astm_delta_q(1.4e6, 0.3e-3, ea[k], 0.1), 1e-6);
+  EXPECT_THAT(r.out, HasSubstr("peak:"));
+  const Result bad = run_cli("correct --lab " + (kSource / "sample_data/lab/CD_100kPa.csv").string() +
+                                 " --no-header --axial 9:mm --load 2:kN --cell 100kPa --height 200mm --diameter 100mm "
+                                 "--model none", d);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("CD_100kPa.csv"));
+}
+
+TEST(Cli, CompareLabWithADemRun) {
+  const fs::path d = temp_dir("compare");
+  const Result r = run_cli("compare " + kLabArgs + " " + kSampleRun.string() + " -o " + (d / "cmp.csv").string(), d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Table t = Table::read_csv(d / "cmp.csv");
+  EXPECT_EQ(t.rows(), 1u);
+  EXPECT_THAT(r.out, HasSubstr("q RMSE"));
+}
+
+}  // namespace
+}  // namespace tx::cli
