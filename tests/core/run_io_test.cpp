@@ -30,8 +30,8 @@ fs::path temp_dir(const std::string& name) {
 
 template <class A, class B>
 bool same_bits(const A& a, const B& b) {
-  return a.size() == b.size() && a.rows() == b.rows() &&
-         std::memcmp(a.data(), b.data(), sizeof(*a.data()) * static_cast<std::size_t>(a.size())) == 0;
+  if (a.size() != b.size() || a.rows() != b.rows()) return false;
+  return a.size() == 0 || std::memcmp(a.data(), b.data(), sizeof(*a.data()) * static_cast<std::size_t>(a.size())) == 0;
 }
 
 void expect_frames_identical(const Frame& a, const Frame& b) {
@@ -331,7 +331,17 @@ TEST(RunIo, ResumeDropsIncompleteFrameAndContinues) {
 // A writer killed with SIGKILL at a random moment leaves a file whose complete frames all read.
 TEST(RunIo, SigkilledWriterLeavesReadableFrames) {
   const fs::path dir = temp_dir("kill");
+  // Kill times in units of the measured time per frame (this build may be slow: sanitizers).
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    std::mt19937 rng(42);
+    RunWriter w(dir / "timing.h5", testing::full_meta());
+    for (int k = 0; k < 3; ++k) w.append(testing::random_full_frame(rng, 2000, 200, k));
+  }
+  const double frame_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 3;
   std::mt19937 delays(11);
+  std::uniform_real_distribution<double> frames_before_kill(0.3, 6.0);
   int total_frames = 0;
   for (int trial = 0; trial < 6; ++trial) {
     const fs::path p = dir / ("run" + std::to_string(trial) + ".h5");
@@ -342,7 +352,7 @@ TEST(RunIo, SigkilledWriterLeavesReadableFrames) {
       RunWriter w(p, testing::full_meta());
       for (int k = 0;; ++k) w.append(testing::random_full_frame(rng, 2000, 200, k));
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(40 + delays() % 200));
+    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(frame_ms * frames_before_kill(delays)));
     ::kill(child, SIGKILL);
     int status = 0;
     ::waitpid(child, &status, 0);
