@@ -1,0 +1,182 @@
+#include "corrections/analysis.hpp"
+
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <optional>
+
+#include "core/error.hpp"
+#include "core/run_io.hpp"
+
+namespace tx::corrections {
+namespace {
+
+/// Builds the table row by row; columns are created on first use in a fixed order.
+class RowWriter {
+ public:
+  explicit RowWriter(Table& t) : table_(t) {}
+  void begin_row() { ++row_; }
+  void put(const std::string& name, const std::string& unit, double value) {
+    Column* c = table_.find(name);
+    if (!c) {
+      c = &table_.add(name, unit);
+      c->values.assign(row_ - 1, NAN);
+    }
+    c->values.resize(row_ - 1, NAN);
+    c->values.push_back(value);
+  }
+  void put_cyl(const std::string& name, const OptTensor& t) {
+    put(name + "_ax", "Pa", t ? (*t)(2, 2) : NAN);
+    put(name + "_rad", "Pa", t ? 0.5 * ((*t)(0, 0) + (*t)(1, 1)) : NAN);
+  }
+  void put_cyl(const std::string& name, const std::map<ForceGroup, Eigen::Matrix3d>& m, ForceGroup g) {
+    auto it = m.find(g);
+    put_cyl(name, it == m.end() ? OptTensor{} : OptTensor{it->second});
+  }
+  void put_closure(const std::string& name, const Closure& c) {
+    put_cyl(name + "_left", c.left);
+    put_cyl(name + "_right", c.right);
+    put_cyl(name + "_res", c.residual);
+    put(name + "_res_norm", "Pa", c.residual_norm);
+    put(name + "_res_frac", "1", c.residual_fraction);
+  }
+  void put_invariants(const std::string& suffix, const Invariants& v) {
+    put("sigma_ax" + suffix, "Pa", v.sigma_ax);
+    put("sigma_rad" + suffix, "Pa", v.sigma_rad);
+    put("q" + suffix, "Pa", v.q);
+    put("p" + suffix, "Pa", v.p);
+    put("q_over_p" + suffix, "1", v.q_over_p);
+    put("phi" + suffix, "deg", v.phi * 180.0 / std::numbers::pi);
+  }
+  void end() {
+    for (Column& c : table_.columns()) c.values.resize(row_, NAN);
+  }
+
+ private:
+  Table& table_;
+  std::size_t row_ = 0;
+};
+
+}  // namespace
+
+AnalysisReport analyze_run_report(FrameSource& source, const AnalysisOptions& options) {
+  AnalysisReport report;
+  RowWriter w(report.table);
+  const RunMeta& meta = source.meta();
+  std::map<std::string, std::size_t> note_count;
+  std::vector<std::string> note_order;
+  auto note = [&](const std::string& s) {
+    if (note_count[s]++ == 0) note_order.push_back(s);
+  };
+  std::vector<double> heights, volumes;
+  std::vector<Stage> stages;
+  std::size_t k = 0;
+  while (std::optional<Frame> frame = source.next()) {
+    const std::string where = (options.source_name.empty() ? std::string() : options.source_name + ": ") + "frame " +
+                              std::to_string(k) + " (step " + std::to_string(frame->step) + ")";
+    GeometryOptions gopt = options.geometry;
+    const int every = options.self_intersection_every;
+    gopt.check_self_intersection =
+        gopt.check_self_intersection && (k == 0 || (every > 0 && k % static_cast<std::size_t>(every) == 0));
+    const FrameGeometry geo = frame_geometry(*frame, meta, gopt, where);
+    const FrameDecomposition d = decompose_frame(*frame, meta, geo, options.decomposition);
+    note("volume: " + geo.volume_method + ", height: " + geo.height_method);
+    for (const std::string& s : d.notes) note(s);
+    if (!d.transfer_reference.empty()) note("transfer term l(2) from the " + d.transfer_reference);
+    heights.push_back(geo.height);
+    volumes.push_back(geo.volume);
+    stages.push_back(frame->stage);
+
+    using G = ForceGroup;
+    w.begin_row();
+    w.put("step", "1", static_cast<double>(frame->step));
+    w.put("time", "s", frame->time);
+    w.put("stage", "1", static_cast<double>(static_cast<int>(frame->stage)));
+    w.put("height", "m", geo.height);
+    w.put("volume", "m3", geo.volume);
+    w.put("a_end", "m2", geo.a_end);
+    w.put("radius_mid", "m", geo.radius_mid);
+    w.put("radius_eq", "m", geo.radius_equivalent());
+    w.put("lateral_area", "m2", geo.lateral_area);
+    w.put("eps_a", "1", NAN);  // filled once the reference frame is known
+    w.put("eps_v", "1", NAN);
+    w.put("eps_r", "1", NAN);
+    w.put_cyl("sigma_g1", d.boundary, G::platen_grain);
+    w.put_cyl("sigma_g1_rterm", d.boundary_r_term, G::platen_grain);
+    w.put_cyl("sigma_g2", d.boundary, G::membrane_grain);
+    w.put_cyl("sigma_g2_rterm", d.boundary_r_term, G::membrane_grain);
+    w.put_cyl("sigma_g3", d.internal, G::grain_grain);
+    w.put_cyl("sigma_g4", d.boundary, G::oring);
+    w.put_cyl("sigma_g5", d.boundary, G::fluid_membrane);
+    w.put_cyl("sigma_g6", d.internal, G::membrane_internal);
+    w.put_cyl("sigma_res_p", d.grain_resultant);
+    w.put_cyl("sigma_res_m", d.membrane_resultant);
+    w.put_closure("eq4", d.eq4);
+    w.put_closure("eq5", d.eq5);
+    w.put_closure("eq6", d.eq6);
+    w.put_cyl("mem_oring", d.mem_oring);
+    w.put_cyl("mem_internal", d.mem_internal);
+    w.put_cyl("mem_transfer", d.mem_transfer);
+    w.put_cyl("mem_unbalanced", d.mem_unbalanced);
+    w.put("app_zz_closed", "Pa", d.applied_zz_closed_form);
+    w.put("app_rad_over_p", "1", d.applied_rad_over_p);
+    static const char* const comp[6] = {"xx", "yy", "zz", "xy", "xz", "yz"};
+    static const int ij[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
+    for (int c = 0; c < 6; ++c)
+      w.put(std::string("sigma_int_") + comp[c], "Pa",
+            d.sigma_internal ? 0.5 * ((*d.sigma_internal)(ij[c][0], ij[c][1]) + (*d.sigma_internal)(ij[c][1], ij[c][0]))
+                             : NAN);
+    w.put_invariants("_int", d.internal_inv);
+    w.put_invariants("_meas", d.measured_inv);
+    w.put("delta_q", "Pa", d.delta_q);
+    w.put("delta_p", "Pa", d.delta_p);
+    ++k;
+  }
+  w.end();
+
+  // Strains against the reference state.
+  if (k > 0) {
+    double h0 = NAN, v0 = NAN;
+    std::size_t ref = 0;
+    if (options.strain_reference == StrainReference::first_shear_frame) {
+      for (std::size_t i = 0; i < k; ++i)
+        if (stages[i] == Stage::shear) {
+          ref = i;
+          break;
+        }
+    }
+    if (options.strain_reference == StrainReference::run_meta) {
+      if (!(meta.initial_height > 0) || !(meta.initial_diameter > 0))
+        throw InputError(options.source_name, "strain reference run_meta: initial_height and initial_diameter must be > 0");
+      h0 = meta.initial_height;
+      v0 = std::numbers::pi * 0.25 * meta.initial_diameter * meta.initial_diameter * h0;
+    } else {
+      h0 = heights[ref];
+      v0 = volumes[ref];
+    }
+    const double r0 = std::sqrt(v0 / (std::numbers::pi * h0));
+    Column* ea = report.table.find("eps_a");
+    Column* ev = report.table.find("eps_v");
+    Column* er = report.table.find("eps_r");
+    for (std::size_t i = 0; i < k; ++i) {
+      ea->values[i] = 1.0 - heights[i] / h0;
+      ev->values[i] = 1.0 - volumes[i] / v0;
+      er->values[i] = 1.0 - std::sqrt(volumes[i] / (std::numbers::pi * heights[i])) / r0;
+    }
+  }
+  for (const std::string& s : note_order)
+    report.notes.push_back(s + " (" + std::to_string(note_count[s]) + " of " + std::to_string(k) + " frames)");
+  return report;
+}
+
+Table analyze_run(FrameSource& source, const AnalysisOptions& options) {
+  return analyze_run_report(source, options).table;
+}
+
+void write_analysis(const Table& table, const std::filesystem::path& csv_path, const std::filesystem::path& run_path,
+                    const std::string& name) {
+  if (!csv_path.empty()) table.write_csv(csv_path);
+  if (!run_path.empty()) write_analysis_table(run_path, name, table);
+}
+
+}  // namespace tx::corrections

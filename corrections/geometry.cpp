@@ -1,0 +1,343 @@
+// The only translation unit of triaxkit that includes CGAL (each one costs ~10 s to compile).
+#include "corrections/geometry.hpp"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/convex_hull_3.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <set>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "core/error.hpp"
+
+namespace tx::corrections {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+namespace PMP = CGAL::Polygon_mesh_processing;
+
+std::uint64_t edge_key(std::int64_t a, std::int64_t b) {
+  return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint64_t>(b);
+}
+
+void check_indices(const TriangleIndex& tri, Eigen::Index n, const std::string& location) {
+  for (Eigen::Index t = 0; t < tri.cols(); ++t)
+    for (int k = 0; k < 3; ++k)
+      if (tri(k, t) < 0 || tri(k, t) >= n)
+        throw InputError(location, "membrane facets: facet " + std::to_string(t) + " references node " +
+                                       std::to_string(tri(k, t)) + " of " + std::to_string(n));
+}
+
+}  // namespace
+
+double FrameGeometry::radius_equivalent() const { return std::sqrt(volume / (std::numbers::pi * height)); }
+
+ClosedSurface close_lateral_surface(const Matrix3X& nodes, const TriangleIndex& lateral, const std::string& location) {
+  const Eigen::Index n = nodes.cols();
+  if (n >= (Eigen::Index{1} << 31)) throw InputError(location, "membrane: too many nodes");
+  check_indices(lateral, n, location);
+  std::unordered_map<std::uint64_t, int> directed;
+  directed.reserve(static_cast<std::size_t>(lateral.cols()) * 3);
+  for (Eigen::Index t = 0; t < lateral.cols(); ++t)
+    for (int k = 0; k < 3; ++k) ++directed[edge_key(lateral(k, t), lateral((k + 1) % 3, t))];
+  // A border half-edge a->b has no twin b->a; the cap must use b->a.
+  std::unordered_map<std::int64_t, std::int64_t> next;
+  for (const auto& [key, count] : directed) {
+    const auto a = static_cast<std::int64_t>(key >> 32), b = static_cast<std::int64_t>(key & 0xffffffffu);
+    if (count > 1)
+      throw InputError(location, "membrane facets: edge " + std::to_string(a) + "-" + std::to_string(b) +
+                                     " used twice in the same direction (inconsistent orientation or duplicate facet)");
+    if (directed.count(edge_key(b, a)) == 0) {
+      if (!next.emplace(a, b).second)
+        throw InputError(location, "membrane facets: node " + std::to_string(a) +
+                                       " starts two border edges (non-manifold boundary)");
+    }
+  }
+  std::vector<std::vector<std::int64_t>> loops;
+  std::set<std::int64_t> seen;
+  for (const auto& [start, unused] : next) {
+    (void)unused;
+    if (seen.count(start)) continue;
+    std::vector<std::int64_t> loop;
+    std::int64_t v = start;
+    do {
+      if (!seen.insert(v).second)
+        throw InputError(location, "membrane facets: border edges do not form simple loops (node " +
+                                       std::to_string(v) + ")");
+      loop.push_back(v);
+      auto it = next.find(v);
+      if (it == next.end())
+        throw InputError(location, "membrane facets: open border chain at node " + std::to_string(v));
+      v = it->second;
+    } while (v != start);
+    loops.push_back(std::move(loop));
+  }
+  if (loops.size() != 2)
+    throw InputError(location, "membrane facets: the lateral surface has " + std::to_string(loops.size()) +
+                                   " border loops, expected 2 (the bottom and top end rows)");
+  auto mean_z = [&](const std::vector<std::int64_t>& loop) {
+    double z = 0;
+    for (std::int64_t v : loop) z += nodes(2, v);
+    return z / static_cast<double>(loop.size());
+  };
+  if (mean_z(loops[0]) > mean_z(loops[1])) std::swap(loops[0], loops[1]);
+
+  ClosedSurface out;
+  out.lateral_count = lateral.cols();
+  out.vertices.resize(3, n + 2);
+  out.vertices.leftCols(n) = nodes;
+  const Eigen::Index cap_tris = static_cast<Eigen::Index>(loops[0].size() + loops[1].size());
+  out.triangles.resize(3, lateral.cols() + cap_tris);
+  out.triangles.leftCols(lateral.cols()) = lateral;
+  Eigen::Index t = lateral.cols();
+  for (int e = 0; e < 2; ++e) {
+    const auto& loop = loops[static_cast<std::size_t>(e)];
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+    for (std::int64_t v : loop) centre += nodes.col(v);
+    centre /= static_cast<double>(loop.size());
+    const Eigen::Index c = n + e;
+    out.vertices.col(c) = centre;
+    double area_z = 0, moment_z = 0;
+    for (std::size_t k = 0; k < loop.size(); ++k) {
+      const std::int64_t a = loop[k], b = loop[(k + 1) % loop.size()];
+      out.triangles.col(t++) << c, b, a;  // reverse of the border half-edge a->b
+      const Eigen::Vector3d s = 0.5 * (nodes.col(b) - centre).cross(nodes.col(a) - centre);
+      area_z += s.z();
+      moment_z += s.z() * (centre.z() + nodes(2, a) + nodes(2, b)) / 3.0;
+    }
+    const double area = std::abs(area_z);
+    const double zbar = area_z != 0 ? moment_z / area_z : centre.z();
+    if (e == 0) {
+      out.a_end_bottom = area;
+      out.z_end_bottom = zbar;
+    } else {
+      out.a_end_top = area;
+      out.z_end_top = zbar;
+    }
+  }
+  return out;
+}
+
+double volume_divergence(const Matrix3X& v, const TriangleIndex& tri) {
+  double six_v = 0;
+  for (Eigen::Index t = 0; t < tri.cols(); ++t) {
+    const Eigen::Vector3d a = v.col(tri(0, t)), b = v.col(tri(1, t)), c = v.col(tri(2, t));
+    six_v += a.dot(b.cross(c));
+  }
+  return six_v / 6.0;
+}
+
+double volume_cgal(const Matrix3X& v, const TriangleIndex& tri, const std::string& location,
+                   bool check_self_intersection) {
+  check_indices(tri, v.cols(), location);
+  Mesh mesh;
+  std::vector<Mesh::Vertex_index> vid(static_cast<std::size_t>(v.cols()));
+  for (Eigen::Index i = 0; i < v.cols(); ++i) vid[static_cast<std::size_t>(i)] = mesh.add_vertex(Point(v(0, i), v(1, i), v(2, i)));
+  for (Eigen::Index t = 0; t < tri.cols(); ++t) {
+    const Mesh::Face_index f = mesh.add_face(vid[static_cast<std::size_t>(tri(0, t))], vid[static_cast<std::size_t>(tri(1, t))],
+                                             vid[static_cast<std::size_t>(tri(2, t))]);
+    if (f == Mesh::null_face())
+      throw InputError(location, "membrane surface: facet " + std::to_string(t) +
+                                     " cannot be added (non-manifold edge, inconsistent orientation or degenerate)");
+  }
+  if (!CGAL::is_closed(mesh)) {
+    std::size_t border = 0;
+    for (auto h : mesh.halfedges())
+      if (mesh.is_border(h)) ++border;
+    throw InputError(location, "membrane surface is not closed: " + std::to_string(border) + " border edges");
+  }
+  if (check_self_intersection && PMP::does_self_intersect(mesh))
+    throw InputError(location, "membrane surface self-intersects (interpenetrating facets)");
+  const double vol = CGAL::to_double(PMP::volume(mesh));
+  if (!(vol > 0))
+    throw InputError(location, "membrane surface encloses volume " + std::to_string(vol) +
+                                   " m3: facet normals must point outward (right-hand rule)");
+  return vol;
+}
+
+TriangleIndex lattice_triangles_from_bonds(const MembraneState& m) {
+  const Eigen::Index n = m.node_position.cols();
+  std::vector<std::vector<std::int64_t>> adj(static_cast<std::size_t>(n));
+  for (Eigen::Index k = 0; k < m.bonds.cols(); ++k) {
+    const std::int64_t a = m.bonds(0, k), b = m.bonds(1, k);
+    if (a < 0 || b < 0 || a >= n || b >= n || a == b) continue;  // validate_frame reports these
+    adj[static_cast<std::size_t>(a)].push_back(b);
+    adj[static_cast<std::size_t>(b)].push_back(a);
+  }
+  for (auto& l : adj) {
+    std::sort(l.begin(), l.end());
+    l.erase(std::unique(l.begin(), l.end()), l.end());
+  }
+  Eigen::Vector2d axis = Eigen::Vector2d::Zero();
+  if (n > 0) axis = m.node_position.topRows<2>().rowwise().mean();
+  std::vector<std::array<std::int64_t, 3>> tris;
+  for (std::int64_t a = 0; a < n; ++a)
+    for (std::int64_t b : adj[static_cast<std::size_t>(a)]) {
+      if (b <= a) continue;
+      for (std::int64_t c : adj[static_cast<std::size_t>(b)]) {
+        if (c <= b) continue;
+        const auto& la = adj[static_cast<std::size_t>(a)];
+        if (!std::binary_search(la.begin(), la.end(), c)) continue;
+        const Eigen::Vector3d pa = m.node_position.col(a), pb = m.node_position.col(b), pc = m.node_position.col(c);
+        const Eigen::Vector3d normal = (pb - pa).cross(pc - pa);
+        const Eigen::Vector3d centroid = (pa + pb + pc) / 3.0;
+        const Eigen::Vector3d radial(centroid.x() - axis.x(), centroid.y() - axis.y(), 0.0);
+        if (normal.dot(radial) >= 0)
+          tris.push_back({a, b, c});
+        else
+          tris.push_back({a, c, b});
+      }
+    }
+  TriangleIndex out(3, static_cast<Eigen::Index>(tris.size()));
+  for (std::size_t t = 0; t < tris.size(); ++t)
+    out.col(static_cast<Eigen::Index>(t)) << tris[t][0], tris[t][1], tris[t][2];
+  return out;
+}
+
+ForceSet fluid_pressure_forces(const Matrix3X& nodes, const TriangleIndex& facets, double pressure) {
+  ForceSet fs;
+  const auto n = static_cast<std::size_t>(facets.cols());
+  fs.resize(n, false);
+  for (Eigen::Index t = 0; t < facets.cols(); ++t) {
+    const Eigen::Vector3d a = nodes.col(facets(0, t)), b = nodes.col(facets(1, t)), c = nodes.col(facets(2, t));
+    const Eigen::Vector3d area_vector = 0.5 * (b - a).cross(c - a);  // A n, outward
+    fs.force.col(t) = -pressure * area_vector;
+    fs.point.col(t) = (a + b + c) / 3.0;
+    fs.body[static_cast<std::size_t>(t)] = t;
+    fs.other[static_cast<std::size_t>(t)] = -1;
+  }
+  return fs;
+}
+
+double section_area(const Matrix3X& nodes, const TriangleIndex& lateral, double z) {
+  // Each crossing triangle gives one segment of the section; orienting it with the interior
+  // on its left (seen from +z) makes the shoelace sum valid without ordering the segments.
+  double twice_area = 0;
+  for (Eigen::Index t = 0; t < lateral.cols(); ++t) {
+    Eigen::Vector3d p[3];
+    for (int k = 0; k < 3; ++k) p[k] = nodes.col(lateral(k, t));
+    Eigen::Vector3d cut[2];
+    int ncut = 0;
+    for (int k = 0; k < 3 && ncut < 2; ++k) {
+      const Eigen::Vector3d& a = p[k];
+      const Eigen::Vector3d& b = p[(k + 1) % 3];
+      // half-open rule: a vertex exactly on the plane counts for one edge only
+      if ((a.z() < z) != (b.z() < z)) {
+        const double s = (z - a.z()) / (b.z() - a.z());
+        cut[ncut++] = a + s * (b - a);
+      }
+    }
+    if (ncut != 2) continue;
+    const Eigen::Vector3d normal = (p[1] - p[0]).cross(p[2] - p[0]);
+    Eigen::Vector3d d = cut[1] - cut[0];
+    // interior on the left of d means e_z x d points inwards, against the outward normal
+    if (normal.dot(Eigen::Vector3d::UnitZ().cross(d)) > 0) std::swap(cut[0], cut[1]);
+    twice_area += cut[0].x() * cut[1].y() - cut[0].y() * cut[1].x();
+  }
+  return 0.5 * twice_area;
+}
+
+FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const GeometryOptions& options,
+                             const std::string& location) {
+  FrameGeometry g;
+  std::optional<ClosedSurface> closed;
+  if (frame.membrane) {
+    const MembraneState& m = *frame.membrane;
+    TriangleIndex lateral;
+    std::string method;
+    if (m.facets.cols() > 0) {
+      lateral = m.facets;
+      method = "membrane_facets";
+    } else if (m.kind == MembraneKind::bonded && m.bonds.cols() > 0) {
+      lateral = lattice_triangles_from_bonds(m);
+      method = "bonded_lattice";
+      if (lateral.cols() == 0)
+        throw InputError(location, "membrane bonds: the bonded lattice has no triangles (square arrangement?): "
+                                   "the frame must give membrane facets for the volume");
+    }
+    if (lateral.cols() > 0) {
+      closed = close_lateral_surface(m.node_position, lateral, location + ": " + method);
+      g.volume = volume_cgal(closed->vertices, closed->triangles, location + ": " + method,
+                             options.check_self_intersection);
+      g.lateral_area = 0;
+      for (Eigen::Index t = 0; t < lateral.cols(); ++t) {
+        const Eigen::Vector3d a = m.node_position.col(lateral(0, t)), b = m.node_position.col(lateral(1, t)),
+                              c = m.node_position.col(lateral(2, t));
+        g.lateral_area += 0.5 * (b - a).cross(c - a).norm();
+      }
+      if (method == "bonded_lattice" && options.subtract_node_radius && m.node_radius.size() > 0) {
+        g.volume -= m.node_radius.mean() * g.lateral_area;
+        method += "_minus_node_radius";
+      }
+      g.volume_method = method;
+      g.a_end_bottom = closed->a_end_bottom;
+      g.a_end_top = closed->a_end_top;
+      g.a_end = 0.5 * (closed->a_end_bottom + closed->a_end_top);
+    }
+  }
+  if (frame.platens) {
+    g.bottom_z = frame.platens->bottom_z;
+    g.top_z = frame.platens->top_z;
+    g.height_method = "platens";
+  } else if (closed) {
+    g.bottom_z = closed->z_end_bottom;
+    g.top_z = closed->z_end_top;
+    g.height_method = "membrane_end_rows";
+  } else if (frame.grains.size() > 0) {
+    const Eigen::ArrayXd z = frame.grains.position.row(2).transpose().array();
+    Eigen::ArrayXd r = Eigen::ArrayXd::Zero(z.size());
+    if (frame.grains.radius.size() == z.size()) r = frame.grains.radius.array();
+    g.bottom_z = (z - r).minCoeff();
+    g.top_z = (z + r).maxCoeff();
+    g.height_method = "grain_extent";
+  } else {
+    throw InputError(location, "frame has neither platens, membrane nor grains: no sample height");
+  }
+  g.height = g.top_z - g.bottom_z;
+  if (!(g.height > 0)) throw InputError(location, "sample height " + std::to_string(g.height) + " m: must be > 0");
+  if (closed) {
+    const double zmid = 0.5 * (closed->z_end_bottom + closed->z_end_top);
+    g.radius_mid = std::sqrt(std::abs(section_area(frame.membrane->node_position, frame.membrane->facets.cols() > 0
+                                                                                      ? frame.membrane->facets
+                                                                                      : lattice_triangles_from_bonds(*frame.membrane),
+                                                   zmid)) /
+                             std::numbers::pi);
+    return g;
+  }
+  if (auto it = frame.scalars.find("sample_volume"); it != frame.scalars.end()) {
+    g.volume = it->second;
+    g.volume_method = "frame_scalar";
+  } else if (meta.lateral_boundary == "rigid_servo_cylinder") {
+    double radius = 0.5 * meta.initial_diameter;
+    if (auto r = frame.scalars.find("cylinder_radius"); r != frame.scalars.end()) radius = r->second;
+    g.volume = std::numbers::pi * radius * radius * g.height;
+    g.volume_method = "rigid_cylinder";
+  } else if (frame.grains.size() >= 4) {
+    std::vector<Point> pts;
+    pts.reserve(frame.grains.size());
+    for (Eigen::Index i = 0; i < frame.grains.position.cols(); ++i)
+      pts.emplace_back(frame.grains.position(0, i), frame.grains.position(1, i), frame.grains.position(2, i));
+    Mesh hull;
+    CGAL::convex_hull_3(pts.begin(), pts.end(), hull);
+    g.volume = CGAL::is_closed(hull) && hull.number_of_faces() > 0 ? CGAL::to_double(PMP::volume(hull)) : 0.0;
+    g.volume_method = "grain_convex_hull";
+  }
+  if (!(g.volume > 0))
+    throw InputError(location, "sample volume " + std::to_string(g.volume) + " m3 (" +
+                                   (g.volume_method.empty() ? std::string("no definition applies") : g.volume_method) +
+                                   "): must be > 0");
+  return g;
+}
+
+}  // namespace tx::corrections

@@ -1,0 +1,100 @@
+#pragma once
+/// \file Sample geometry per frame (issue 3, item 6): height from the platens, volume enclosed
+/// by the membrane surface and the platen faces, end area A_end, mid-height radius.
+///
+/// Volume definitions (FrameGeometry::volume_method says which one a frame used):
+/// - "membrane_facets": the membrane's triangles (faceted: its elements; bonded: the frame's
+///   documented surface triangulation) closed by two planar caps, each a fan of triangles
+///   from the mean of a boundary loop (the end row of nodes attached to a platen) to its
+///   edges. CGAL Surface_mesh + Polygon_mesh_processing::volume; an open, non-manifold or
+///   self-intersecting surface is an InputError.
+/// - "bonded_lattice": a bonded-spheres membrane without facets: the surface through the
+///   sphere centres whose triangles are the 3-cycles of the bond graph (a hexagonal lattice;
+///   a square lattice has none and is an InputError), oriented away from the axis, closed as
+///   above. This surface runs through the sphere centres: the grains' side of the membrane
+///   is about node_radius inwards (GeometryOptions::subtract_node_radius removes r * A_lat).
+/// - "frame_scalar": the producer's frame scalar "sample_volume" (m3), e.g. a periodic cell
+///   or a wall box.
+/// - "rigid_cylinder": pi R^2 H with R from the frame scalar "cylinder_radius" (m) or, if
+///   absent, D0/2 of the run metadata.
+/// - "grain_convex_hull": convex hull of the grain centres (a lower bound; last resort).
+///
+/// Height: platen faces (top_z - bottom_z) when the frame has platens, else the mean z of
+/// the two end loops, else the grain extent (min z - r to max z + r).
+#include <Eigen/Core>
+#include <cmath>
+#include <string>
+
+#include "core/run.hpp"
+
+namespace tx::corrections {
+
+using TriangleIndex = Eigen::Matrix<std::int64_t, 3, Eigen::Dynamic>;
+
+/// A lateral tube surface closed by two fan caps.
+struct ClosedSurface {
+  Matrix3X vertices;             ///< m; the input nodes, then the bottom and top cap centres
+  TriangleIndex triangles;       ///< lateral triangles first, then the cap triangles
+  Eigen::Index lateral_count = 0;  ///< number of lateral triangles
+  double a_end_bottom = 0;       ///< m2, area of the bottom end-loop polygon projected on xy
+  double a_end_top = 0;          ///< m2
+  double z_end_bottom = 0;       ///< m, area-weighted mean z of the bottom cap
+  double z_end_top = 0;          ///< m
+};
+
+/// Closes a tube of outward-oriented triangles by two caps through its two boundary loops.
+/// Throws InputError(location, ...) if the boundary is not exactly two simple loops or the
+/// triangles reference missing nodes.
+ClosedSurface close_lateral_surface(const Matrix3X& nodes, const TriangleIndex& lateral, const std::string& location);
+
+/// Divergence-theorem volume (1/6) sum_t a . (b x c) of a closed, outward-oriented triangle
+/// mesh [m3]; no checks (the reference for volume_cgal in tests).
+double volume_divergence(const Matrix3X& vertices, const TriangleIndex& triangles);
+
+/// CGAL volume of a closed triangle mesh [m3]. Throws InputError(location, ...) when a face
+/// cannot be added (non-manifold), the mesh is not closed (border edges), it self-intersects
+/// (only if check_self_intersection) or its volume is not positive (inward normals).
+double volume_cgal(const Matrix3X& vertices, const TriangleIndex& triangles, const std::string& location,
+                   bool check_self_intersection = true);
+
+/// Triangles of a bonded lattice: the 3-cycles of the bond graph, oriented so the normal
+/// points away from the z axis through the mean node position. May be empty.
+TriangleIndex lattice_triangles_from_bonds(const MembraneState& membrane);
+
+/// Group (5) for a uniform pressure p [Pa] on outward triangles: per facet k the force
+/// -p A_k n_k [N] at its centroid [m]; body = facet index, other = -1 (the fluid).
+ForceSet fluid_pressure_forces(const Matrix3X& nodes, const TriangleIndex& facets, double pressure);
+
+/// Area [m2] of the section of a closed-at-the-ends tube by the plane z = const (from the
+/// lateral triangles crossing the plane; consistent orientation, so any section shape).
+double section_area(const Matrix3X& nodes, const TriangleIndex& lateral, double z);
+
+struct GeometryOptions {
+  /// Check the closed membrane surface for self-intersections (CGAL, O(n log n)).
+  bool check_self_intersection = true;
+  /// Bonded lattice: subtract node_radius * lateral area from the centre-surface volume.
+  bool subtract_node_radius = false;
+};
+
+/// Geometry of one frame.
+struct FrameGeometry {
+  double height = 0;              ///< H, m
+  double volume = 0;              ///< V, m3
+  std::string volume_method;      ///< see the file comment
+  std::string height_method;      ///< "platens", "membrane_end_rows", "grain_extent"
+  double a_end = NAN;             ///< m2, mean of the two end-loop areas (NaN without membrane surface)
+  double a_end_bottom = NAN;      ///< m2
+  double a_end_top = NAN;         ///< m2
+  double radius_mid = NAN;        ///< m, sqrt(A_section/pi) at mid height (NaN without membrane surface)
+  double lateral_area = NAN;      ///< m2, membrane surface area (NaN without membrane surface)
+  double bottom_z = NAN, top_z = NAN;  ///< m, the ends used for H
+  /// Volume-equivalent radius sqrt(V / (pi H)) [m] (physics notes, eps_r).
+  double radius_equivalent() const;
+};
+
+/// Geometry of `frame` (see the file comment for the definitions). `location` prefixes
+/// error messages (e.g. "run.h5: frame 12").
+FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const GeometryOptions& options,
+                             const std::string& location);
+
+}  // namespace tx::corrections
