@@ -3,9 +3,9 @@
 // Sample runs:
 //   triaxkit fit run60.h5 run300.h5 --eps-max 0.1 -o eq7_fit.csv
 //   triaxkit table --membrane-E 1.4MPa --membrane-t 0.3mm --diameter 38mm --height 76mm
-//                  --cell 60kPa,300kPa --run run.h5 -o corrections.csv
+//                  --cells 60kPa,300kPa --run run.h5 -o corrections.csv
 //   triaxkit correct --lab sample_data/lab/CD_100kPa.csv --no-header --axial 1:mm --load 2:kN
-//                    --volume 3:cm3 --cell 100kPa --height 200mm --diameter 100mm
+//                    --volume 3:cm3 --volume-sign expansion --cell 100kPa --height 200mm --diameter 100mm
 //                    --membrane-E 1.4MPa --membrane-t 0.3mm -o corrected.csv
 //   triaxkit compare --lab ... run.h5 -o comparison.csv
 #include <cmath>
@@ -137,7 +137,7 @@ int cmd_table(const Args& args) {
   std::string cells, steps = "0,0.5%,1%,2%,3%,5%,7.5%,10%,15%,20%", run, out = "corrections.csv";
   double k = 1.8;
   add_membrane_options(opts, mem);
-  opts.add_options()("cell", po::value(&cells), "cell pressures, comma separated, e.g. 60kPa,300kPa")(
+  opts.add_options()("cells", po::value(&cells), "cell pressures, comma separated, e.g. 60kPa,300kPa")(
       "steps", po::value(&steps)->default_value(steps), "axial strain steps, comma separated (fractions or %)")(
       "run", po::value(&run), "strain path (eps_a, eps_v) from an analysed DEM run or analysis CSV")(
       "k", po::value(&k)->default_value(1.8), "Eq. 7 constant")(
@@ -147,20 +147,20 @@ int cmd_table(const Args& args) {
   if (!parse_options("table", args, opts, {}, vm,
                      "--membrane-E E --membrane-t t --diameter D --height H --cell p[,p...] [--run run.h5 | --lab ...]",
                      "  triaxkit table --membrane-E 1.4MPa --membrane-t 0.3mm --diameter 38mm --height 76mm \\\n"
-                     "                 --cell 60kPa,300kPa --run run.h5 -o corrections.csv\n"))
+                     "                 --cells 60kPa,300kPa --run run.h5 -o corrections.csv\n"))
     return 0;
   if (mem.e.empty() || mem.t.empty()) throw InputError("", "triaxkit table: --membrane-E and --membrane-t are required");
   const std::string& diameter = lab.diameter;
   const std::string& height = lab.height;
   if (diameter.empty() || height.empty() || cells.empty())
-    throw InputError("", "triaxkit table: --diameter, --height and --cell are required");
+    throw InputError("", "triaxkit table: --diameter, --height and --cells are required");
   corrections::CorrectionTableSpec spec;
   spec.youngs_modulus = parse_quantity(mem.e, Dim::pressure, "--membrane-E", true);
   spec.thickness = parse_quantity(mem.t, Dim::length, "--membrane-t", true);
   spec.poisson_ratio = parse_quantity(mem.nu, Dim::dimensionless, "--membrane-nu");
   spec.diameter = parse_quantity(diameter, Dim::length, "--diameter", true);
   spec.height = parse_quantity(height, Dim::length, "--height", true);
-  spec.cell_pressures = parse_list(cells, Dim::pressure, "cell");
+  spec.cell_pressures = parse_list(cells, Dim::pressure, "cells");
   spec.eps_a_steps = parse_list(steps, Dim::dimensionless, "steps");
   spec.k = k;
   Vec eps_a, eps_v;
@@ -216,7 +216,7 @@ int cmd_correct(const Args& args) {
   po::variables_map vm;
   if (!parse_options("correct", args, opts, {}, vm, "--lab FILE [mapping] --membrane-E E --membrane-t t [-o out.csv]",
                      "  triaxkit correct --lab sample_data/lab/CD_100kPa.csv --no-header --axial 1:mm --load 2:kN \\\n"
-                     "     --volume 3:cm3 --cell 100kPa --height 200mm --diameter 100mm \\\n"
+                     "     --volume 3:cm3 --volume-sign expansion --cell 100kPa --height 200mm --diameter 100mm \\\n"
                      "     --membrane-E 1.4MPa --membrane-t 0.3mm\n"))
     return 0;
   const corrections::LabTest t = read_lab(lab);
@@ -291,7 +291,7 @@ int cmd_compare(const Args& args) {
   po::variables_map vm;
   if (!parse_options("compare", args, opts, pos, vm, "--lab FILE [mapping] <run.h5>... [-o comparison.csv]",
                      "  triaxkit compare --lab sample_data/lab/CD_100kPa.csv --no-header --axial 1:mm --load 2:kN \\\n"
-                     "     --volume 3:cm3 --cell 100kPa --height 200mm --diameter 100mm run.h5\n"))
+                     "     --volume 3:cm3 --volume-sign expansion --cell 100kPa --height 200mm --diameter 100mm run.h5\n"))
     return 0;
   if (runs.empty()) throw InputError("", "triaxkit compare: give at least one DEM run");
   if (dem_stress != "meas" && dem_stress != "int") throw InputError("--dem-stress", "expected meas or int");

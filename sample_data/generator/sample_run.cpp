@@ -118,6 +118,8 @@ Frame lattice_frame(const LatticeSpec& s, int k) {
   ps.bottom_force = Eigen::Vector3d(0, 0, -f_platen);  // grains push the bottom platen down
   ps.top_force = Eigen::Vector3d(0, 0, f_platen);
   f.platens = ps;
+  // Box through the external contact points: the volume the applied stress acts on.
+  f.scalars["sample_volume"] = (s.nx * dx) * (s.ny * dx) * (top_z - zb);
   f.scalars["sigma_ax_exact"] = sigma_ax;
   f.scalars["sigma_lat_exact"] = sigma_lat;
   return f;

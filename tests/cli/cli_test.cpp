@@ -118,8 +118,12 @@ TEST(Cli, AnalyzeWritesTheLibraryTableWithAbsentFieldsEmpty) {
     ASSERT_TRUE(a && b) << name;
     for (std::size_t k = 0; k < 4; ++k) EXPECT_EQ(a->values[k], b->values[k]) << name << " row " << k;
   }
-  // The sample lattice is in exact equilibrium under diag(p, p, p + q): q = 0, 20, 40, 60 kPa.
-  EXPECT_NEAR(cli.find("q_int")->values[3], 60e3, 1e-6 * 60e3);
+  // The sample lattice is in exact equilibrium under diag(p, p, p + q), q = 0, 20, 40, 60 kPa:
+  // as measured (platen forces over A = V/H, sigma_rad = p) q is exact; the internal Eq. 3
+  // stress from grain contacts alone is (n - 1)/n of the applied one per direction (the
+  // boundary contacts' r-terms are not in it): q_int = 120 kPa * 5/6 - 60 kPa * 3/4 = 55 kPa.
+  EXPECT_NEAR(cli.find("q_meas")->values[3], 60e3, 1e-9 * 60e3);
+  EXPECT_NEAR(cli.find("q_int")->values[3], 55e3, 1e-9 * 60e3);
   // No membrane: its columns are empty fields, not zeros.
   EXPECT_TRUE(std::isnan(cli.find("sigma_g5_ax")->values[0]));
   const std::string text = read_file(d / "a.csv");
@@ -182,7 +186,7 @@ TEST(Cli, XdmfDatasetPathsResolve) {
 TEST(Cli, TableGivesTheAstmCorrectionAndMarkdown) {
   const fs::path d = temp_dir("table");
   const Result r = run_cli(
-      "table --membrane-E 1.4MPa --membrane-t 0.3mm --diameter 38mm --height 76mm --cell 60kPa,300kPa "
+      "table --membrane-E 1.4MPa --membrane-t 0.3mm --diameter 38mm --height 76mm --cells 60kPa,300kPa "
       "--steps 0,5%,10% -o " + (d / "t.csv").string(), d);
   ASSERT_EQ(r.code, 0) << r.err;
   const Table t = Table::read_csv(d / "t.csv");
@@ -191,7 +195,7 @@ TEST(Cli, TableGivesTheAstmCorrectionAndMarkdown) {
   EXPECT_NEAR(t.find("d_q_astm")->values[2], 4 * 1.4e6 * 0.3e-3 * 0.1 / 0.038, 1e-6);
   EXPECT_TRUE(fs::exists(d / "t.md"));
   EXPECT_THAT(read_file(d / "t.md"), HasSubstr("|"));
-  const Result bad = run_cli("table --membrane-E 1.4mm --membrane-t 0.3mm --diameter 38mm --height 76mm --cell 60kPa", d);
+  const Result bad = run_cli("table --membrane-E 1.4mm --membrane-t 0.3mm --diameter 38mm --height 76mm --cells 60kPa", d);
   EXPECT_EQ(bad.code, 2);
   EXPECT_THAT(bad.err, HasSubstr("--membrane-E: '1.4mm': unit 'mm' is a length, expected a pressure"));
 }
@@ -205,7 +209,7 @@ TEST(Cli, FitRefusesARunWithoutMembrane) {
 
 const std::string kLabArgs =
     "--lab " + (kSource / "sample_data/lab/CD_100kPa.csv").string() +
-    " --no-header --axial 1:mm --load 2:kN --volume 3:cm3 --cell 100kPa --height 200mm --diameter 100mm";
+    " --no-header --axial 1:mm --load 2:kN --volume 3:cm3 --volume-sign expansion --cell 100kPa --height 200mm --diameter 100mm";
 
 TEST(Cli, CorrectAppliesTheMembraneCorrection) {
   const fs::path d = temp_dir("correct");
