@@ -61,7 +61,9 @@ int cmd_analyze(const Args& args) {
             << (store ? " (also stored in " + inputs.front() + ":/analysis/decomposition)" : "") << "\n";
   for (const auto& n : rep.notes) std::cerr << "note: " << n << "\n";
   // Closure residuals: the first measure of a run's error.
-  for (const char* eq : {"eq4", "eq5", "eq6"}) {
+  // eqN_static: static equilibrium (resultants taken as zero); eqN: with the measured
+  // resultants, which closes to round-off when the bookkeeping of the forces is right.
+  for (const char* eq : {"eq4_static", "eq5_static", "eq6_static", "eq4", "eq5", "eq6"}) {
     const Column* c = rep.table.find(std::string(eq) + "_res_frac");
     if (!c) continue;
     double worst = NAN, sum = 0;

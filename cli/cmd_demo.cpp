@@ -71,12 +71,17 @@ AnalysedRun simulate_and_analyse(const std::filesystem::path& scene_path, const 
   return r;
 }
 
+/// Largest |value| of a column over the shear frames (NaN if absent).
 double max_abs(const Table& t, const std::string& name) {
   const Column* c = t.find(name);
+  const Column* st = t.find("stage");
   double m = NAN;
   if (c)
-    for (double v : c->values)
-      if (!std::isnan(v)) m = std::isnan(m) ? std::abs(v) : std::max(m, std::abs(v));
+    for (std::size_t i = 0; i < c->values.size(); ++i) {
+      const double v = c->values[i];
+      if (std::isnan(v) || (st && st->values[i] != static_cast<double>(Stage::shear))) continue;
+      m = std::isnan(m) ? std::abs(v) : std::max(m, std::abs(v));
+    }
   return m;
 }
 
@@ -116,8 +121,8 @@ int cmd_demo(const Args& args) {
   for (const auto& r : runs) {
     char buf[256];
     std::snprintf(buf, sizeof buf, "| %s | %zu | %.3g %% of p | %.3g %% of p | %.3g %% of p |\n", r.name.c_str(),
-                  r.table.rows(), 100 * max_abs(r.table, "eq4_res_frac"), 100 * max_abs(r.table, "eq5_res_frac"),
-                  100 * max_abs(r.table, "eq6_res_frac"));
+                  r.table.rows(), 100 * max_abs(r.table, "eq4_static_res_frac"),
+                  100 * max_abs(r.table, "eq5_static_res_frac"), 100 * max_abs(r.table, "eq6_static_res_frac"));
     summary << buf;
   }
   const AnalysedRun& main_run = runs.front();

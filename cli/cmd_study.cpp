@@ -114,9 +114,9 @@ void run_one(const std::filesystem::path& scene_path, const std::vector<std::str
   RunReader again(out);
   const Table t = corrections::analyze_run(again, ao);
   auto get = [&](const char* n) { return column(t, n); };
-  if (const Vec* v = get("eq4_res_frac")) r.eq4 = mean_abs(*v, quasi);
-  if (const Vec* v = get("eq5_res_frac")) r.eq5 = mean_abs(*v, quasi);
-  if (const Vec* v = get("eq6_res_frac")) r.eq6 = mean_abs(*v, quasi);
+  if (const Vec* v = get("eq4_static_res_frac")) r.eq4 = mean_abs(*v, quasi);
+  if (const Vec* v = get("eq5_static_res_frac")) r.eq5 = mean_abs(*v, quasi);
+  if (const Vec* v = get("eq6_static_res_frac")) r.eq6 = mean_abs(*v, quasi);
   const Vec *ea = get("eps_a"), *q = get("q_int"), *ev = get("eps_v"), *mem = get("eq6_left_rad"), *st = get("stage");
   if (!ea || !q || !ev || !st) return;
   for (std::size_t i = 0; i < ea->size(); ++i) {

@@ -114,6 +114,12 @@ AnalysisReport analyze_run_report(FrameSource& source, const AnalysisOptions& op
     w.put_closure("eq4", d.eq4);
     w.put_closure("eq5", d.eq5);
     w.put_closure("eq6", d.eq6);
+    for (const auto& [name, c] : {std::pair<const char*, const Closure*>{"eq4_static", &d.eq4_static},
+                                  {"eq5_static", &d.eq5_static}, {"eq6_static", &d.eq6_static}}) {
+      w.put_cyl(std::string(name) + "_res", c->residual);
+      w.put(std::string(name) + "_res_norm", "Pa", c->residual_norm);
+      w.put(std::string(name) + "_res_frac", "1", c->residual_fraction);
+    }
     w.put_cyl("mem_oring", d.mem_oring);
     w.put_cyl("mem_internal", d.mem_internal);
     w.put_cyl("mem_transfer", d.mem_transfer);

@@ -10,7 +10,9 @@
 ///   sigma_g2_rterm (Eq. 2 second term), sigma_g3, sigma_g6 (Eq. 3 pair terms),
 ///   sigma_res_p, sigma_res_m (resultant terms): _ax, _rad;
 ///   eq4/eq5/eq6 _left, _right, _res: _ax, _rad; eqN_res_norm [Pa] (max |component|),
-///   eqN_res_frac [1] (over p); mem_oring, mem_internal, mem_transfer, mem_unbalanced:
+///   eqN_res_frac [1] (over p); eqN_static_res_ax/_rad, eqN_static_res_norm [Pa],
+///   eqN_static_res_frac [1]: the same residuals with the resultant terms taken as zero (static
+///   equilibrium), the closure residual to quote for quasi-static frames; mem_oring, mem_internal, mem_transfer, mem_unbalanced:
 ///   _ax, _rad (Eq. 6 breakdown of eq6_left = membrane stress);
 ///   app_zz_closed [Pa] = p (1 - H A_end / V), app_rad_over_p [1];
 ///   sigma_int_xx .. _yz [Pa] (Eq. 3 of the grains);

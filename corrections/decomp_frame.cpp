@@ -155,6 +155,9 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
     if (has(G::platen_grain) && has(G::membrane_grain)) left = to_stress(X(G::platen_grain) + X(G::membrane_grain), V);
     if (has(G::grain_grain) && Rp) right = to_stress(raw_i.at(G::grain_grain) + *Rp, V);
     d.eq4 = make_closure(left, right, p);
+    OptTensor right_static;
+    if (has(G::grain_grain)) right_static = to_stress(raw_i.at(G::grain_grain), V);
+    d.eq4_static = make_closure(left, right_static, p);
   }
   // Eq. 5
   const bool membrane_groups = has(G::oring) && has(G::fluid_membrane) && has(G::membrane_internal) && has(G::membrane_grain);
@@ -167,6 +170,10 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
                             L2 + *Rp + *Rm,
                         V);
     d.eq5 = make_closure(left, right, p);
+    OptTensor right_static;
+    if (has(G::grain_grain) && has(G::membrane_internal) && has(G::membrane_grain))
+      right_static = to_stress(raw_i.at(G::grain_grain) + raw_i.at(G::membrane_internal) + L2, V);
+    d.eq5_static = make_closure(left, right_static, p);
   }
   // Eq. 6: left = sigma_mem = sigma^(5) - sigma^(2, centres); right = its breakdown.
   if (has(G::membrane_grain) && has(G::fluid_membrane)) {
@@ -181,6 +188,9 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
     OptTensor right;
     if (membrane_groups && Rm) right = Eigen::Matrix3d(*d.mem_oring + *d.mem_internal + *d.mem_transfer + *d.mem_unbalanced);
     d.eq6 = make_closure(d.membrane_stress, right, p);
+    OptTensor right_static;
+    if (membrane_groups) right_static = Eigen::Matrix3d(*d.mem_oring + *d.mem_internal + *d.mem_transfer);
+    d.eq6_static = make_closure(d.membrane_stress, right_static, p);
   }
 
   // Item 5: applied lateral pressure vs the closed form (physics notes).

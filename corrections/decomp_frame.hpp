@@ -93,6 +93,11 @@ struct FrameDecomposition {
   OptTensor grain_resultant;     ///< -R_p / V
   OptTensor membrane_resultant;  ///< -R_m / V
   Closure eq4, eq5, eq6;
+  /// The same identities as static equilibrium: the resultant (unbalanced-force) terms taken
+  /// as zero. With measured resultants eq4..eq6 close to round-off by construction (they check
+  /// the bookkeeping); these residuals say how far the frame is from static equilibrium, the
+  /// closure residual to quote for a quasi-static run (physics notes).
+  Closure eq4_static, eq5_static, eq6_static;
   /// Eq. 6 membrane stress and its breakdown (see the file comment).
   OptTensor membrane_stress, mem_oring, mem_internal, mem_transfer, mem_unbalanced;
   /// Item 5: applied lateral pressure tensor (= boundary[5]); closed form of its zz component

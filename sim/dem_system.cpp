@@ -1,0 +1,751 @@
+#include "sim/dem_system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "core/error.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace tx::sim {
+
+namespace {
+// Below this many grains the OpenMP barriers cost more than the work: run serially.
+constexpr Eigen::Index kParallelMin = 1000;
+int thread_count(Eigen::Index n) {
+#ifdef _OPENMP
+  return n >= kParallelMin ? omp_get_max_threads() : 1;
+#else
+  (void)n;
+  return 1;
+#endif
+}
+int thread_id() {
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+inline int image_code(int sx, int sy, int sz) { return (sx + 1) + 3 * (sy + 1) + 9 * (sz + 1); }
+}  // namespace
+
+void DemSystem::set_config(const Config& c) {
+  cfg_ = c;
+  if (cfg_.periodic)
+    for (int d = 0; d < 3; ++d) box_len_[d] = cfg_.box_hi[d] - cfg_.box_lo[d];
+  rebuild_needed_ = true;
+}
+
+void DemSystem::set_grains(const Matrix3X& pos, const Eigen::VectorXd& rad, const Eigen::VectorXd& m) {
+  const Eigen::Index n = pos.cols();
+  position = pos;
+  radius = rad;
+  mass = m;
+  velocity = Matrix3X::Zero(3, n);
+  angular_velocity = Matrix3X::Zero(3, n);
+  force = Matrix3X::Zero(3, n);
+  torque = Matrix3X::Zero(3, n);
+  inv_mass_ = mass.cwiseInverse();
+  inv_inertia_.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) inv_inertia_[i] = 1.0 / (0.4 * mass[i] * radius[i] * radius[i]);
+  plat_hist_ = Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, n);
+  rec_bottom_ = Matrix3X::Zero(3, n);
+  rec_top_ = Matrix3X::Zero(3, n);
+  plat_touch_.assign(static_cast<std::size_t>(n), 0);
+  start_.assign(static_cast<std::size_t>(n) + 1, 0);
+  nb_j_.clear();
+  nb_img_.clear();
+  hist_.clear();
+  rebuild_needed_ = true;
+}
+
+void DemSystem::set_masses(const Eigen::VectorXd& m) {
+  mass = m;
+  inv_mass_ = mass.cwiseInverse();
+  for (Eigen::Index i = 0; i < mass.size(); ++i) inv_inertia_[i] = 1.0 / (0.4 * mass[i] * radius[i] * radius[i]);
+  if (nb_j_.size()) update_pair_constants(start_, nb_j_);
+}
+
+void DemSystem::ensure_buffers(int threads) {
+  const Eigen::Index n = position.cols();
+  if (static_cast<int>(tforce_.size()) != threads || (threads > 0 && tforce_[0].cols() != n)) {
+    tforce_.assign(static_cast<std::size_t>(threads), Matrix3X::Zero(3, n));
+    ttorque_.assign(static_cast<std::size_t>(threads), Matrix3X::Zero(3, n));
+  }
+  tdiss_.resize(static_cast<std::size_t>(threads) * 8);  // padded against false sharing
+  std::fill(tdiss_.begin(), tdiss_.end(), 0.0);
+}
+
+void DemSystem::kick_drift(double dt) {
+  const Eigen::Index n = position.cols();
+  const double alpha = cfg_.local_damping;
+  double* v = velocity.data();
+  double* x = position.data();
+  double* w = angular_velocity.data();
+  const double* f = force.data();
+  const double* t = torque.data();
+  const double* xr = x_ref_.cols() == n ? x_ref_.data() : nullptr;
+  double disp2 = 0, vmax2 = 0, diss = 0;
+  std::int64_t imax = -1;
+  bool bad = false;
+  std::int64_t ibad = -1;
+#pragma omp parallel if (n >= kParallelMin)
+  {
+    double ldisp2 = 0, lvmax2 = 0, ldiss = 0;
+    std::int64_t limax = -1, lbad = -1;
+#pragma omp for schedule(static) nowait
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double hm = 0.5 * dt * inv_mass_[i], hi = 0.5 * dt * inv_inertia_[i];
+      double v2 = 0, d2 = 0;
+      for (int k = 0; k < 3; ++k) {
+        double fk = f[3 * i + k], tk = t[3 * i + k];
+        if (alpha > 0) {
+          const double pf = fk * v[3 * i + k], pt = tk * w[3 * i + k];
+          ldiss += alpha * (std::abs(pf) + std::abs(pt)) * 0.5 * dt;
+          fk *= 1 - alpha * (pf > 0 ? 1 : (pf < 0 ? -1 : 0));
+          tk *= 1 - alpha * (pt > 0 ? 1 : (pt < 0 ? -1 : 0));
+        }
+        v[3 * i + k] += hm * fk;
+        w[3 * i + k] += hi * tk;
+        x[3 * i + k] += dt * v[3 * i + k];
+        v2 += v[3 * i + k] * v[3 * i + k];
+        if (xr) {
+          const double d = x[3 * i + k] - xr[3 * i + k];
+          d2 += d * d;
+        }
+      }
+      if (!(v2 <= std::numeric_limits<double>::max()) || !std::isfinite(x[3 * i] + x[3 * i + 1] + x[3 * i + 2])) {
+        if (lbad < 0) lbad = i;
+      }
+      if (v2 > lvmax2) { lvmax2 = v2; limax = i; }
+      ldisp2 = std::max(ldisp2, d2);
+    }
+#pragma omp critical
+    {
+      disp2 = std::max(disp2, ldisp2);
+      if (lvmax2 > vmax2 || (lvmax2 == vmax2 && limax >= 0 && (imax < 0 || limax < imax))) { vmax2 = lvmax2; imax = limax; }
+      diss += ldiss;  // two terms for two threads: order-independent
+      if (lbad >= 0 && (!bad || lbad < ibad)) { bad = true; ibad = lbad; }
+    }
+  }
+  dissipated_ += diss;
+  if (bad) {
+    max_speed_ = std::numeric_limits<double>::quiet_NaN();
+    max_speed_index_ = ibad;
+  } else {
+    max_speed_ = std::sqrt(vmax2);
+    max_speed_index_ = imax;
+  }
+  if (!xr || 4 * disp2 > cfg_.skin * cfg_.skin) rebuild_needed_ = true;
+}
+
+void DemSystem::kick(double dt) {
+  const Eigen::Index n = position.cols();
+  const double alpha = cfg_.local_damping;
+  double* v = velocity.data();
+  double* w = angular_velocity.data();
+  const double* f = force.data();
+  const double* t = torque.data();
+  double diss = 0;
+#pragma omp parallel for schedule(static) reduction(+ : diss) if (n >= kParallelMin)
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double hm = 0.5 * dt * inv_mass_[i], hi = 0.5 * dt * inv_inertia_[i];
+    for (int k = 0; k < 3; ++k) {
+      double fk = f[3 * i + k], tk = t[3 * i + k];
+      if (alpha > 0) {
+        const double pf = fk * v[3 * i + k], pt = tk * w[3 * i + k];
+        diss += alpha * (std::abs(pf) + std::abs(pt)) * 0.5 * dt;
+        fk *= 1 - alpha * (pf > 0 ? 1 : (pf < 0 ? -1 : 0));
+        tk *= 1 - alpha * (pt > 0 ? 1 : (pt < 0 ? -1 : 0));
+      }
+      v[3 * i + k] += hm * fk;
+      w[3 * i + k] += hi * tk;
+    }
+  }
+  dissipated_ += diss;
+}
+
+void DemSystem::move_platens(double dt) {
+  bottom_z += bottom_velocity * dt;
+  top_z += top_velocity * dt;
+}
+
+void DemSystem::set_box_height(double lz) {
+  if (!cfg_.periodic) throw InternalError("set_box_height on a non-periodic system");
+  const double lo = cfg_.box_lo[2], f = lz / box_len_[2];
+  for (Eigen::Index i = 0; i < position.cols(); ++i) {
+    position(2, i) = lo + (position(2, i) - lo) * f;
+    if (x_ref_.cols() == position.cols()) x_ref_(2, i) = lo + (x_ref_(2, i) - lo) * f;
+  }
+  box_len_[2] = lz;
+  cfg_.box_hi[2] = lo + lz;
+}
+
+// --- neighbour list ---------------------------------------------------------------------
+
+void DemSystem::update_pair_constants(const std::vector<std::int32_t>& start, const std::vector<std::int32_t>& nbj) {
+  const Eigen::Index n = position.cols();
+  pair_const_.resize(2 * nbj.size());
+  const double c = cfg_.grain_grain.damping * std::sqrt(2 * cfg_.grain_grain.e_star);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (std::int32_t k = start[i]; k < start[i + 1]; ++k) {
+      const std::int32_t j = nbj[k];
+      pair_const_[2 * k] = radius[i] * radius[j] / (radius[i] + radius[j]);
+      pair_const_[2 * k + 1] = c * std::sqrt(mass[i] * mass[j] / (mass[i] + mass[j]));
+    }
+}
+
+void DemSystem::rebuild() {
+  const Eigen::Index n = position.cols();
+  ++rebuilds_;
+  const double rmax = n ? radius.maxCoeff() : 0;
+  const double cut = 2 * rmax + cfg_.skin;
+  Eigen::Vector3d lo, hi;
+  if (cfg_.periodic) {
+    lo = cfg_.box_lo;
+    hi = cfg_.box_hi;
+    // wrap into the box (the list stores images, so positions may leave it between builds)
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (int d = 0; d < 3; ++d) {
+        double& xd = position(d, i);
+        xd -= box_len_[d] * std::floor((xd - lo[d]) / box_len_[d]);
+      }
+  } else {
+    lo = n ? Eigen::Vector3d(position.rowwise().minCoeff()) : Eigen::Vector3d::Zero();
+    hi = n ? Eigen::Vector3d(position.rowwise().maxCoeff()) : Eigen::Vector3d::Zero();
+  }
+  int nc[3];
+  double csz[3];
+  for (int d = 0; d < 3; ++d) {
+    const double len = std::max(hi[d] - lo[d], 1e-300);
+    nc[d] = std::max(1, static_cast<int>(std::floor(len / cut)));
+    if (!cfg_.periodic) nc[d] = std::min(nc[d], 1 << 10);
+    if (cfg_.periodic && nc[d] < 3) throw InputError("", "periodic box smaller than three neighbour cells");
+    csz[d] = len / nc[d];
+  }
+  const std::size_t ncell = static_cast<std::size_t>(nc[0]) * nc[1] * nc[2];
+  std::vector<int> cell_of(static_cast<std::size_t>(n));
+  std::vector<std::int32_t> cstart(ncell + 1, 0), clist(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    int c[3];
+    for (int d = 0; d < 3; ++d)
+      c[d] = std::clamp(static_cast<int>((position(d, i) - lo[d]) / csz[d]), 0, nc[d] - 1);
+    cell_of[i] = c[0] + nc[0] * (c[1] + nc[1] * c[2]);
+    ++cstart[cell_of[i] + 1];
+  }
+  for (std::size_t c = 0; c < ncell; ++c) cstart[c + 1] += cstart[c];
+  {
+    std::vector<std::int32_t> fill(cstart.begin(), cstart.end() - 1);
+    for (Eigen::Index i = 0; i < n; ++i) clist[fill[cell_of[i]]++] = static_cast<std::int32_t>(i);
+  }
+
+  // candidate lists per grain, built in parallel into per-thread chunks, then concatenated
+  std::vector<std::int32_t> new_start(static_cast<std::size_t>(n) + 1, 0);
+  std::vector<std::vector<std::int64_t>> per_i(static_cast<std::size_t>(n));  // j | img << 32
+#pragma omp parallel for schedule(dynamic, 64) if (n >= kParallelMin)
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const int ci = cell_of[i];
+    const int cx = ci % nc[0], cy = (ci / nc[0]) % nc[1], cz = ci / (nc[0] * nc[1]);
+    std::vector<std::int64_t>& out = per_i[i];
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          int c[3] = {cx + dx, cy + dy, cz + dz}, s[3] = {0, 0, 0};
+          bool skip = false;
+          for (int d = 0; d < 3; ++d) {
+            if (c[d] < 0 || c[d] >= nc[d]) {
+              if (!cfg_.periodic) { skip = true; break; }
+              s[d] = c[d] < 0 ? -1 : 1;  // neighbour cell is an image across the boundary
+              c[d] -= s[d] * nc[d];
+            }
+          }
+          if (skip) continue;
+          const int cc = c[0] + nc[0] * (c[1] + nc[1] * c[2]);
+          for (std::int32_t q = cstart[cc]; q < cstart[cc + 1]; ++q) {
+            const std::int32_t j = clist[q];
+            if (j <= i) continue;
+            double r2 = 0;
+            for (int d = 0; d < 3; ++d) {
+              const double dd = position(d, i) - position(d, j) - s[d] * box_len_[d];
+              r2 += dd * dd;
+            }
+            const double rc = radius[i] + radius[j] + cfg_.skin;
+            if (r2 < rc * rc)
+              out.push_back(static_cast<std::int64_t>(j) | (static_cast<std::int64_t>(image_code(s[0], s[1], s[2])) << 32));
+          }
+        }
+    std::sort(out.begin(), out.end());
+  }
+  for (Eigen::Index i = 0; i < n; ++i) new_start[i + 1] = new_start[i] + static_cast<std::int32_t>(per_i[i].size());
+  const std::size_t m = static_cast<std::size_t>(new_start[n]);
+  std::vector<std::int32_t> new_j(m);
+  std::vector<std::int8_t> new_img(m);
+  std::vector<double> new_hist(3 * m, 0.0);
+  // carry the tangential springs over by a sorted merge of old and new entries of each grain
+#pragma omp parallel for schedule(static) if (n >= kParallelMin)
+  for (Eigen::Index i = 0; i < n; ++i) {
+    std::int32_t k = new_start[i];
+    std::int32_t o = start_.size() == static_cast<std::size_t>(n) + 1 ? start_[i] : 0;
+    const std::int32_t oe = start_.size() == static_cast<std::size_t>(n) + 1 ? start_[i + 1] : 0;
+    for (std::int64_t key : per_i[i]) {
+      const std::int32_t j = static_cast<std::int32_t>(key & 0xffffffff);
+      const std::int8_t img = static_cast<std::int8_t>(key >> 32);
+      new_j[k] = j;
+      new_img[k] = img;
+      while (o < oe && (nb_j_[o] < j || (nb_j_[o] == j && nb_img_[o] < img))) ++o;
+      if (o < oe && nb_j_[o] == j && nb_img_[o] == img)
+        for (int d = 0; d < 3; ++d) new_hist[3 * k + d] = hist_[3 * o + d];
+      ++k;
+    }
+  }
+  update_pair_constants(new_start, new_j);
+  start_.swap(new_start);
+  nb_j_.swap(new_j);
+  nb_img_.swap(new_img);
+  hist_.swap(new_hist);
+  rec_force_.assign(3 * m, 0.0);
+  touching_.assign(m, 0);
+  x_ref_ = position;
+  rebuild_needed_ = false;
+}
+
+std::vector<std::int64_t> DemSystem::spatial_sort() {
+  const Eigen::Index n = position.cols();
+  std::vector<std::int64_t> perm(static_cast<std::size_t>(n));
+  std::iota(perm.begin(), perm.end(), 0);
+  if (n == 0) return perm;
+  const Eigen::Vector3d lo = position.rowwise().minCoeff();
+  const double cell = 2 * radius.maxCoeff();
+  auto key = [&](std::int64_t i) {
+    std::uint64_t k = 0;
+    std::uint32_t c[3];
+    for (int d = 0; d < 3; ++d) c[d] = static_cast<std::uint32_t>((position(d, i) - lo[d]) / cell) & 0x1fffff;
+    for (int b = 20; b >= 0; --b)  // Morton order (z-curve)
+      for (int d = 2; d >= 0; --d) k = (k << 1) | ((c[d] >> b) & 1u);
+    return k;
+  };
+  std::vector<std::uint64_t> keys(static_cast<std::size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) keys[i] = key(i);
+  std::stable_sort(perm.begin(), perm.end(), [&](std::int64_t a, std::int64_t b) { return keys[a] < keys[b]; });
+  auto permute3 = [&](Matrix3X& mtx) {
+    Matrix3X o(3, n);
+    for (Eigen::Index k = 0; k < n; ++k) o.col(k) = mtx.col(perm[k]);
+    mtx.swap(o);
+  };
+  auto permute1 = [&](Eigen::VectorXd& v) {
+    Eigen::VectorXd o(n);
+    for (Eigen::Index k = 0; k < n; ++k) o[k] = v[perm[k]];
+    v.swap(o);
+  };
+  permute3(position); permute3(velocity); permute3(angular_velocity); permute3(force); permute3(torque);
+  permute1(radius); permute1(mass); permute1(inv_mass_); permute1(inv_inertia_);
+  Eigen::Matrix<double, 6, Eigen::Dynamic> ph(6, n);
+  for (Eigen::Index k = 0; k < n; ++k) ph.col(k) = plat_hist_.col(perm[k]);
+  plat_hist_.swap(ph);
+  // pair history is dropped: sort before the first step (or accept fresh springs)
+  start_.assign(static_cast<std::size_t>(n) + 1, 0);
+  nb_j_.clear(); nb_img_.clear(); hist_.clear();
+  rebuild_needed_ = true;
+  return perm;
+}
+
+// --- forces ---------------------------------------------------------------------------------
+
+template <bool Periodic, bool Record>
+void DemSystem::pair_forces(double dt) {
+  const Eigen::Index n = position.cols();
+  const PairLaw law = cfg_.grain_grain;
+  const double e43 = 4.0 / 3.0 * law.e_star, g8 = 8 * law.g_star;
+  const double mu = law.friction, tdr = law.tangential_damping_ratio;
+  const double* x = position.data();
+  const double* v = velocity.data();
+  const double* w = angular_velocity.data();
+  const double* r = radius.data();
+  double shift[81];  // image code -> (sx Lx, sy Ly, sz Lz)
+  for (int c = 0; c < 27; ++c) {
+    shift[3 * c] = (c % 3 - 1) * box_len_[0];
+    shift[3 * c + 1] = ((c / 3) % 3 - 1) * box_len_[1];
+    shift[3 * c + 2] = (c / 9 - 1) * box_len_[2];
+  }
+  const int nt = static_cast<int>(tforce_.size());
+  // split the grains so each thread gets about the same number of list entries
+  const std::int64_t total = start_.empty() ? 0 : start_[n];
+#pragma omp parallel num_threads(nt)
+  {
+    const int tid = thread_id();
+    const int nth = nt;
+    const std::int64_t e0 = total * tid / nth, e1 = total * (tid + 1) / nth;
+    const Eigen::Index i0 = std::upper_bound(start_.begin(), start_.end() - 1, static_cast<std::int32_t>(e0)) - start_.begin() - 1;
+    const Eigen::Index i1 = tid == nth - 1 ? n : std::upper_bound(start_.begin(), start_.end() - 1, static_cast<std::int32_t>(e1)) - start_.begin() - 1;
+    double* F = tid == 0 ? force.data() : tforce_[tid].data();
+    double* T = tid == 0 ? torque.data() : ttorque_[tid].data();
+    double diss = 0;
+    for (Eigen::Index i = std::max<Eigen::Index>(i0, 0); i < i1; ++i) {
+      const double xi0 = x[3 * i], xi1 = x[3 * i + 1], xi2 = x[3 * i + 2];
+      const double ri = r[i];
+      double fi0 = 0, fi1 = 0, fi2 = 0, ti0 = 0, ti1 = 0, ti2 = 0;
+      for (std::int32_t k = start_[i]; k < start_[i + 1]; ++k) {
+        const std::int32_t j = nb_j_[k];
+        double d0 = xi0 - x[3 * j], d1 = xi1 - x[3 * j + 1], d2 = xi2 - x[3 * j + 2];
+        if constexpr (Periodic) {
+          const double* sh = &shift[3 * nb_img_[k]];
+          d0 -= sh[0];
+          d1 -= sh[1];
+          d2 -= sh[2];
+        }
+        const double rj = r[j], rs = ri + rj;
+        const double dist2 = d0 * d0 + d1 * d1 + d2 * d2;
+        double* h = &hist_[3 * k];
+        if (dist2 >= rs * rs) {
+          if (h[0] != 0 || h[1] != 0 || h[2] != 0) h[0] = h[1] = h[2] = 0;
+          if constexpr (Record) touching_[k] = 0;
+          continue;
+        }
+        const double dist = std::sqrt(dist2), inv = 1.0 / dist;
+        const double n0 = d0 * inv, n1 = d1 * inv, n2 = d2 * inv;
+        const double delta = rs - dist;
+        const double* pc = &pair_const_[2 * k];  // R*, damping * sqrt(2 E* m*)
+        const double a = std::sqrt(pc[0] * delta);
+        const double li = ri - 0.5 * delta, lj = rj - 0.5 * delta;
+        // relative velocity at the contact point: v_i - v_j - (l_i w_i + l_j w_j) x n
+        const double c0 = li * w[3 * i] + lj * w[3 * j], c1 = li * w[3 * i + 1] + lj * w[3 * j + 1],
+                     c2 = li * w[3 * i + 2] + lj * w[3 * j + 2];
+        const double vr0 = v[3 * i] - v[3 * j] - (c1 * n2 - c2 * n1);
+        const double vr1 = v[3 * i + 1] - v[3 * j + 1] - (c2 * n0 - c0 * n2);
+        const double vr2 = v[3 * i + 2] - v[3 * j + 2] - (c0 * n1 - c1 * n0);
+        const double vn = vr0 * n0 + vr1 * n1 + vr2 * n2;
+        const double gn = pc[1] * std::sqrt(a);
+        const double fne = e43 * a * delta;
+        double fn = fne - gn * vn;
+        if (fn < 0) fn = 0;  // no attraction (LIGGGHTS limitForce)
+        diss += (fne - fn) * vn * dt;  // work of the (clamped) damping force
+        double ft0 = 0, ft1 = 0, ft2 = 0;
+        if (mu > 0) {
+          const double vt0 = vr0 - vn * n0, vt1 = vr1 - vn * n1, vt2 = vr2 - vn * n2;
+          // rotate the spring onto the current contact plane, keeping its length
+          double h0 = h[0], h1 = h[1], h2 = h[2];
+          const double hn = h0 * n0 + h1 * n1 + h2 * n2;
+          if (hn != 0) {
+            const double old2 = h0 * h0 + h1 * h1 + h2 * h2;
+            h0 -= hn * n0; h1 -= hn * n1; h2 -= hn * n2;
+            // rescale to the old length; below 1e-10 the length lost by the projection
+            // (hn^2/2|xi|^2 per step) is negligible over any run, and the sqrt is saved
+            if (hn * hn > 1e-10 * old2) {
+              const double new2 = h0 * h0 + h1 * h1 + h2 * h2;
+              if (new2 > 0) {
+                const double s = std::sqrt(old2 / new2);
+                h0 *= s; h1 *= s; h2 *= s;
+              }
+            }
+          }
+          h0 += vt0 * dt; h1 += vt1 * dt; h2 += vt2 * dt;
+          const double e_trial = h0 * h0 + h1 * h1 + h2 * h2;
+          const double kt = g8 * a, gt = gn * tdr;
+          ft0 = -kt * h0 - gt * vt0; ft1 = -kt * h1 - gt * vt1; ft2 = -kt * h2 - gt * vt2;
+          const double ft2n = ft0 * ft0 + ft1 * ft1 + ft2 * ft2, cap = mu * fn;
+          if (ft2n > cap * cap) {
+            const double s = cap / std::sqrt(ft2n);
+            ft0 *= s; ft1 *= s; ft2 *= s;
+            const double ikt = 1.0 / kt;
+            h0 = -(ft0 + gt * vt0) * ikt; h1 = -(ft1 + gt * vt1) * ikt; h2 = -(ft2 + gt * vt2) * ikt;
+          }
+          // dissipated: viscous gamma_t |v_t|^2 dt (also while sliding, where the cap keeps the
+          // damping part in the spring reset), plus the spring energy released by the slip
+          diss += gt * (vt0 * vt0 + vt1 * vt1 + vt2 * vt2) * dt + 0.5 * kt * (e_trial - (h0 * h0 + h1 * h1 + h2 * h2));
+          h[0] = h0; h[1] = h1; h[2] = h2;
+        }
+        const double f0 = fn * n0 + ft0, f1 = fn * n1 + ft1, f2 = fn * n2 + ft2;
+        fi0 += f0; fi1 += f1; fi2 += f2;
+        F[3 * j] -= f0; F[3 * j + 1] -= f1; F[3 * j + 2] -= f2;
+        // torques: tau_i = -l_i n x F_t, tau_j = -l_j n x F_t
+        const double m0 = n1 * ft2 - n2 * ft1, m1 = n2 * ft0 - n0 * ft2, m2 = n0 * ft1 - n1 * ft0;
+        ti0 -= li * m0; ti1 -= li * m1; ti2 -= li * m2;
+        T[3 * j] -= lj * m0; T[3 * j + 1] -= lj * m1; T[3 * j + 2] -= lj * m2;
+        if constexpr (Record) {
+          touching_[k] = 1;
+          rec_force_[3 * k] = f0; rec_force_[3 * k + 1] = f1; rec_force_[3 * k + 2] = f2;
+        }
+      }
+      F[3 * i] += fi0; F[3 * i + 1] += fi1; F[3 * i + 2] += fi2;
+      T[3 * i] += ti0; T[3 * i + 1] += ti1; T[3 * i + 2] += ti2;
+    }
+    tdiss_[8 * tid] = diss;
+  }
+}
+
+void DemSystem::compute_forces(double dt, bool record) {
+  const Eigen::Index n = position.cols();
+  if (rebuild_needed_ || x_ref_.cols() != n) rebuild();
+  const int nt = thread_count(n);
+  ensure_buffers(nt);
+  force.setZero();
+  torque.setZero();
+  for (int t = 1; t < nt; ++t) {
+    tforce_[t].setZero();
+    ttorque_[t].setZero();
+  }
+  if (record) {
+    std::fill(touching_.begin(), touching_.end(), 0);
+    if (cfg_.periodic) pair_forces<true, true>(dt); else pair_forces<false, true>(dt);
+  } else {
+    if (cfg_.periodic) pair_forces<true, false>(dt); else pair_forces<false, false>(dt);
+  }
+  double diss = 0;
+  for (int t = 0; t < nt; ++t) diss += tdiss_[8 * t];
+  // reduce the per-thread buffers, then the platens (each touches only grain i)
+  const PairLaw pl = cfg_.grain_platen;
+  const bool bot = cfg_.bottom_platen && !cfg_.periodic, top = cfg_.top_platen && !cfg_.periodic;
+  double fb[3] = {0, 0, 0}, ftp[3] = {0, 0, 0}, pdiss = 0, kb = 0, ktop = 0;
+#pragma omp parallel if (nt > 1)
+  {
+    double lb[3] = {0, 0, 0}, lt[3] = {0, 0, 0}, ld = 0, lkb = 0, lkt = 0;
+#pragma omp for schedule(static) nowait
+    for (Eigen::Index i = 0; i < n; ++i) {
+      for (int t = 1; t < nt; ++t) {
+        force.col(i) += tforce_[t].col(i);
+        torque.col(i) += ttorque_[t].col(i);
+      }
+      std::uint8_t touch = 0;
+      for (int side = 0; side < 2; ++side) {
+        if ((side == 0 && !bot) || (side == 1 && !top)) continue;
+        const double nz = side == 0 ? 1.0 : -1.0;
+        const double gap = side == 0 ? position(2, i) - bottom_z : top_z - position(2, i);
+        const double delta = radius[i] - gap;
+        double* h = &plat_hist_(3 * side, i);
+        if (delta <= 0) {
+          h[0] = h[1] = h[2] = 0;
+          continue;
+        }
+        touch |= static_cast<std::uint8_t>(1 << side);
+        const double a = std::sqrt(radius[i] * delta), li = radius[i] - 0.5 * delta;
+        const double vp = side == 0 ? bottom_velocity : top_velocity;
+        // v_rel = v_i - v_p - l_i w_i x n, n = (0,0,nz)
+        const double vr0 = velocity(0, i) - li * (angular_velocity(1, i) * nz);
+        const double vr1 = velocity(1, i) + li * (angular_velocity(0, i) * nz);
+        const double vr2 = velocity(2, i) - vp;
+        const double vn = vr2 * nz;
+        const double gn = pl.damping * std::sqrt(2 * pl.e_star * a * mass[i]);
+        const double fne = 4.0 / 3.0 * pl.e_star * a * delta;
+        double fn = fne - gn * vn;
+        if (fn < 0) fn = 0;
+        ld += (fne - fn) * vn * dt;
+        (side == 0 ? lkb : lkt) += 2 * pl.e_star * a;
+        double ft0 = 0, ft1 = 0;
+        if (pl.friction > 0) {
+          h[0] += vr0 * dt; h[1] += vr1 * dt; h[2] = 0;
+          const double e_trial = h[0] * h[0] + h[1] * h[1];
+          const double kt = 8 * pl.g_star * a, gt = gn * pl.tangential_damping_ratio;
+          ft0 = -kt * h[0] - gt * vr0; ft1 = -kt * h[1] - gt * vr1;
+          const double f2 = ft0 * ft0 + ft1 * ft1, cap = pl.friction * fn;
+          if (f2 > cap * cap) {
+            const double s = cap / std::sqrt(f2);
+            ft0 *= s; ft1 *= s;
+            h[0] = -(ft0 + gt * vr0) / kt; h[1] = -(ft1 + gt * vr1) / kt;
+          }
+          ld += gt * (vr0 * vr0 + vr1 * vr1) * dt + 0.5 * kt * (e_trial - (h[0] * h[0] + h[1] * h[1]));
+        }
+        const double f[3] = {ft0, ft1, fn * nz};
+        for (int d = 0; d < 3; ++d) force(d, i) += f[d];
+        // torque -l_i n x F_t
+        torque(0, i) -= li * (-nz * ft1);
+        torque(1, i) -= li * (nz * ft0);
+        double* acc = side == 0 ? lb : lt;
+        for (int d = 0; d < 3; ++d) acc[d] -= f[d];
+        if (record) {
+          Matrix3X& rec = side == 0 ? rec_bottom_ : rec_top_;
+          for (int d = 0; d < 3; ++d) rec(d, i) = f[d];
+        }
+      }
+      if (record) plat_touch_[i] = touch;
+    }
+#pragma omp critical
+    {
+      for (int d = 0; d < 3; ++d) { fb[d] += lb[d]; ftp[d] += lt[d]; }
+      pdiss += ld;
+      kb += lkb;
+      ktop += lkt;
+    }
+  }
+  bottom_force = Eigen::Vector3d(fb[0], fb[1], fb[2]);
+  top_force = Eigen::Vector3d(ftp[0], ftp[1], ftp[2]);
+  bottom_stiffness_ = kb;
+  top_stiffness_ = ktop;
+  dissipated_ += diss + pdiss;
+}
+
+// --- diagnostics ----------------------------------------------------------------------------
+
+double DemSystem::kinetic_energy() const {
+  double e = 0;
+  for (Eigen::Index i = 0; i < position.cols(); ++i)
+    e += 0.5 * mass[i] * velocity.col(i).squaredNorm() +
+         0.5 / inv_inertia_[i] * angular_velocity.col(i).squaredNorm();
+  return e;
+}
+
+double DemSystem::elastic_energy() const {
+  double e = 0;
+  const Eigen::Index n = position.cols();
+  if (start_.size() != static_cast<std::size_t>(n) + 1) return 0;
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (std::int32_t k = start_[i]; k < start_[i + 1]; ++k) {
+      const std::int32_t j = nb_j_[k];
+      Eigen::Vector3d d = position.col(i) - position.col(j);
+      if (cfg_.periodic) {
+        const int c = nb_img_[k];
+        d[0] -= (c % 3 - 1) * box_len_[0];
+        d[1] -= ((c / 3) % 3 - 1) * box_len_[1];
+        d[2] -= (c / 9 - 1) * box_len_[2];
+      }
+      const double delta = radius[i] + radius[j] - d.norm();
+      if (delta <= 0) continue;
+      const double rstar = radius[i] * radius[j] / (radius[i] + radius[j]);
+      e += 0.4 * hertz_normal_force(cfg_.grain_grain.e_star, rstar, delta) * delta;
+      const double kt = 8 * cfg_.grain_grain.g_star * std::sqrt(rstar * delta);
+      e += 0.5 * kt * (hist_[3 * k] * hist_[3 * k] + hist_[3 * k + 1] * hist_[3 * k + 1] + hist_[3 * k + 2] * hist_[3 * k + 2]);
+    }
+  if (!cfg_.periodic)
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (int side = 0; side < 2; ++side) {
+        if ((side == 0 && !cfg_.bottom_platen) || (side == 1 && !cfg_.top_platen)) continue;
+        const double gap = side == 0 ? position(2, i) - bottom_z : top_z - position(2, i);
+        const double delta = radius[i] - gap;
+        if (delta <= 0) continue;
+        e += 0.4 * hertz_normal_force(cfg_.grain_platen.e_star, radius[i], delta) * delta;
+        const double kt = 8 * cfg_.grain_platen.g_star * std::sqrt(radius[i] * delta);
+        e += 0.5 * kt * (plat_hist_(3 * side, i) * plat_hist_(3 * side, i) + plat_hist_(3 * side + 1, i) * plat_hist_(3 * side + 1, i));
+      }
+  return e;
+}
+
+std::size_t DemSystem::contact_count() const {
+  return static_cast<std::size_t>(std::count(touching_.begin(), touching_.end(), 1));
+}
+
+void DemSystem::grain_grain_forces(ForceSet& out) const {
+  const std::size_t m = contact_count();
+  out.resize(m, true);
+  std::size_t c = 0;
+  for (Eigen::Index i = 0; i < position.cols(); ++i)
+    for (std::int32_t k = start_[i]; k < start_[i + 1]; ++k) {
+      if (!touching_[k]) continue;
+      const std::int32_t j = nb_j_[k];
+      Eigen::Vector3d d = position.col(i) - position.col(j);
+      if (cfg_.periodic) {
+        const int code = nb_img_[k];
+        d[0] -= (code % 3 - 1) * box_len_[0];
+        d[1] -= ((code / 3) % 3 - 1) * box_len_[1];
+        d[2] -= (code / 9 - 1) * box_len_[2];
+      }
+      const double dist = d.norm(), delta = radius[i] + radius[j] - dist;
+      const Eigen::Vector3d nrm = d / dist;
+      out.force.col(c) = Eigen::Vector3d(rec_force_[3 * k], rec_force_[3 * k + 1], rec_force_[3 * k + 2]);
+      out.point.col(c) = position.col(i) - (radius[i] - 0.5 * delta) * nrm;
+      out.branch.col(c) = -d;  // x_j - x_i
+      out.body[c] = i;
+      out.other[c] = j;
+      ++c;
+    }
+}
+
+void DemSystem::platen_grain_forces(ForceSet& out) const {
+  std::size_t m = 0;
+  for (std::uint8_t t : plat_touch_) m += (t & 1) + ((t >> 1) & 1);
+  out.resize(m, false);
+  std::size_t c = 0;
+  for (int side = 0; side < 2; ++side)
+    for (Eigen::Index i = 0; i < position.cols(); ++i) {
+      if (!((plat_touch_[i] >> side) & 1)) continue;
+      const double nz = side == 0 ? 1.0 : -1.0;
+      const double gap = side == 0 ? position(2, i) - bottom_z : top_z - position(2, i);
+      const double delta = radius[i] - gap;
+      out.force.col(c) = (side == 0 ? rec_bottom_ : rec_top_).col(i);
+      out.point.col(c) = position.col(i) - Eigen::Vector3d(0, 0, (radius[i] - 0.5 * delta) * nz);
+      out.body[c] = i;
+      out.other[c] = side;
+      ++c;
+    }
+}
+
+double DemSystem::mean_contact_force() const {
+  double s = 0;
+  std::size_t m = 0;
+  for (std::size_t k = 0; k < touching_.size(); ++k)
+    if (touching_[k]) {
+      s += std::sqrt(rec_force_[3 * k] * rec_force_[3 * k] + rec_force_[3 * k + 1] * rec_force_[3 * k + 1] +
+                     rec_force_[3 * k + 2] * rec_force_[3 * k + 2]);
+      ++m;
+    }
+  for (Eigen::Index i = 0; i < position.cols(); ++i) {
+    if (plat_touch_[i] & 1) { s += rec_bottom_.col(i).norm(); ++m; }
+    if (plat_touch_[i] & 2) { s += rec_top_.col(i).norm(); ++m; }
+  }
+  return m ? s / static_cast<double>(m) : 0.0;
+}
+
+// --- restart -----------------------------------------------------------------------------
+
+void DemSystem::save_restart(std::map<std::string, Eigen::MatrixXd>& out) const {
+  std::size_t m = 0;
+  for (std::size_t k = 0; k < nb_j_.size(); ++k)
+    if (hist_[3 * k] != 0 || hist_[3 * k + 1] != 0 || hist_[3 * k + 2] != 0) ++m;
+  Eigen::MatrixXd pairs(6, static_cast<Eigen::Index>(m));  // i, j, image, xi (3)
+  Eigen::Index c = 0;
+  for (Eigen::Index i = 0; i < position.cols(); ++i)
+    for (std::int32_t k = start_[i]; k < start_[i + 1]; ++k) {
+      if (hist_[3 * k] == 0 && hist_[3 * k + 1] == 0 && hist_[3 * k + 2] == 0) continue;
+      pairs(0, c) = static_cast<double>(i);
+      pairs(1, c) = nb_j_[k];
+      pairs(2, c) = nb_img_[k];
+      for (int d = 0; d < 3; ++d) pairs(3 + d, c) = hist_[3 * k + d];
+      ++c;
+    }
+  out["tangential_springs"] = pairs;
+  out["platen_springs"] = plat_hist_;
+  out["torque"] = torque;
+  Eigen::MatrixXd misc(1, 1);
+  misc(0, 0) = dissipated_;
+  out["grain_dissipated"] = misc;
+}
+
+void DemSystem::load_restart(const std::map<std::string, Eigen::MatrixXd>& in) {
+  auto get = [&](const char* k) -> const Eigen::MatrixXd& {
+    auto it = in.find(k);
+    if (it == in.end()) throw InputError("", std::string("restart: missing ") + k);
+    return it->second;
+  };
+  const Eigen::Index n = position.cols();
+  const Eigen::MatrixXd& t = get("torque");
+  const Eigen::MatrixXd& ph = get("platen_springs");
+  if (t.rows() != 3 || t.cols() != n || ph.rows() != 6 || ph.cols() != n)
+    throw InputError("", "restart: torque/platen_springs do not match the grain count");
+  torque = t;
+  plat_hist_ = ph;
+  dissipated_ = get("grain_dissipated")(0, 0);
+  // build the list now from the restored positions, then put the springs back
+  start_.assign(static_cast<std::size_t>(n) + 1, 0);
+  nb_j_.clear(); nb_img_.clear(); hist_.clear();
+  rebuild();
+  const Eigen::MatrixXd& p = get("tangential_springs");
+  if (p.rows() != 6) throw InputError("", "restart: tangential_springs must have 6 rows");
+  for (Eigen::Index c = 0; c < p.cols(); ++c) {
+    const auto i = static_cast<std::int32_t>(p(0, c)), j = static_cast<std::int32_t>(p(1, c));
+    const auto img = static_cast<std::int8_t>(p(2, c));
+    if (i < 0 || i >= n) throw InputError("", "restart: tangential_springs: grain index out of range");
+    bool found = false;
+    for (std::int32_t k = start_[i]; k < start_[i + 1]; ++k)
+      if (nb_j_[k] == j && nb_img_[k] == img) {
+        for (int d = 0; d < 3; ++d) hist_[3 * k + d] = p(3 + d, c);
+        found = true;
+        break;
+      }
+    if (!found) throw InputError("", "restart: tangential spring of pair (" + std::to_string(i) + ", " + std::to_string(j) + ") not in the neighbour list");
+  }
+}
+
+}  // namespace tx::sim

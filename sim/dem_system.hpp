@@ -1,0 +1,137 @@
+#pragma once
+/// \file The grain system of the DEM driver: structure-of-arrays grain storage, half Verlet
+/// neighbour list built from cell lists, persistent Hertz-Mindlin tangential history per list
+/// entry, rigid frictionless (or frictional) platens, velocity-Verlet with optional local
+/// (Cundall) damping, OpenMP over grains with per-thread force buffers (race-free and
+/// deterministic for a fixed thread count). Optionally periodic (orthogonal box) for the
+/// benchmark scene of ../shared/reference/lammps/bench.lmp.
+///
+/// Step (velocity-Verlet, see sim/lateral_boundary.hpp for the interleaving with a boundary):
+///   kick_drift(dt); [move platens, boundary]; compute_forces(dt); [boundary forces]; kick(dt)
+#include <Eigen/Core>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/run.hpp"
+#include "sim/hertz_mindlin.hpp"
+
+namespace tx::sim {
+
+class DemSystem {
+ public:
+  struct Config {
+    PairLaw grain_grain;
+    PairLaw grain_platen;
+    double local_damping = 0;  ///< Cundall alpha in [0,1): F_k <- F_k (1 - alpha sgn(F_k v_k))
+    double skin = 0;           ///< m, Verlet skin (list cut-off r_i + r_j + skin)
+    bool bottom_platen = true, top_platen = true;
+    bool periodic = false;     ///< periodic orthogonal box [box_lo, box_hi] (bench only)
+    Eigen::Vector3d box_lo = Eigen::Vector3d::Zero(), box_hi = Eigen::Vector3d::Zero();
+  };
+
+  /// Grain arrays (column i = grain i). SI: m, m/s, N, rad/s, N m, kg.
+  Matrix3X position, velocity, force, angular_velocity, torque;
+  Eigen::VectorXd radius, mass;
+  /// Platens (axis z): faces at bottom_z (normal +z) and top_z (normal -z), m and m/s.
+  double bottom_z = 0, top_z = 0, bottom_velocity = 0, top_velocity = 0;
+  /// Force of the grains on the bottom / top platen from the last compute_forces (N).
+  Eigen::Vector3d bottom_force = Eigen::Vector3d::Zero(), top_force = Eigen::Vector3d::Zero();
+
+  /// Sets the grains (positions m, radii m, masses kg); zeroes velocities and history.
+  void set_grains(const Matrix3X& pos, const Eigen::VectorXd& rad, const Eigen::VectorXd& m);
+  void set_config(const Config& c);
+  const Config& config() const { return cfg_; }
+  std::size_t size() const { return static_cast<std::size_t>(position.cols()); }
+
+  /// Half kick (damped force) and drift; updates the displacement since the last list build
+  /// and the stability guard (largest speed, non-finite values).
+  void kick_drift(double dt);
+  /// Zeroes force/torque and adds grain-grain and grain-platen forces; rebuilds the
+  /// neighbour list when a grain moved more than skin/2. With record = true the forces of
+  /// every contact are kept for grain_grain_forces()/platen_grain_forces().
+  void compute_forces(double dt, bool record = false);
+  /// Second half kick (damped force).
+  void kick(double dt);
+  /// Platen drift: z += v dt.
+  void move_platens(double dt);
+  /// Periodic box only: sets the box height, remapping z affinely (LAMMPS `remap x`).
+  void set_box_height(double lz);
+  /// Forces the next compute_forces to rebuild the neighbour list (used at each output frame
+  /// so that a resumed run follows the same arithmetic as an uninterrupted one).
+  void request_rebuild() { rebuild_needed_ = true; }
+  /// Rebuilds the neighbour list now (from the current positions).
+  void rebuild_now() { rebuild(); }
+  /// Changes the radii only (growth); masses and inertias stay. Rebuild is the caller's call.
+  void set_radii(const Eigen::VectorXd& r) {
+    radius = r;
+    if (nb_j_.size()) update_pair_constants(start_, nb_j_);  // R* per list entry depends on the radii
+  }
+  /// Changes the masses (kg) keeping radii; inertias follow (solid spheres).
+  void set_masses(const Eigen::VectorXd& m);
+  /// Sum of the tangent normal stiffnesses S_n of the contacts on the bottom / top platen (N/m).
+  double bottom_stiffness() const { return bottom_stiffness_; }
+  double top_stiffness() const { return top_stiffness_; }
+  /// Permutes the grains along cells (locality); returns perm with new k = old perm[k].
+  std::vector<std::int64_t> spatial_sort();
+
+  /// Guard: largest |v| (m/s) seen in the last kick_drift and its grain; -1 if none / a
+  /// non-finite value was found at guard_index() (then max_speed() is NaN).
+  double max_speed() const { return max_speed_; }
+  std::int64_t max_speed_index() const { return max_speed_index_; }
+
+  // Energies (J)
+  double kinetic_energy() const;
+  /// Stored elastic energy: sum (2/5) F_ne delta + k_t |xi|^2 / 2 over grain-grain and platen contacts.
+  double elastic_energy() const;
+  /// Cumulative dissipation: viscous damping, Coulomb slip, local damping.
+  double dissipated_energy() const { return dissipated_; }
+  void set_dissipated_energy(double d) { dissipated_ = d; }
+
+  /// Recorded contact forces (after compute_forces(dt, true)).
+  void grain_grain_forces(ForceSet& out) const;   ///< group (3): force on body from other
+  void platen_grain_forces(ForceSet& out) const;  ///< group (1): other = 0 bottom, 1 top
+  /// Mean magnitude of the recorded contact forces (N; 0 without contacts).
+  double mean_contact_force() const;
+  std::size_t contact_count() const;         ///< grain-grain pairs in contact (last step)
+  std::size_t neighbour_count() const { return nb_j_.size(); }
+  std::size_t rebuild_count() const { return rebuilds_; }
+
+  /// History for --resume: pairs, springs, platen springs, torques.
+  void save_restart(std::map<std::string, Eigen::MatrixXd>& out) const;
+  void load_restart(const std::map<std::string, Eigen::MatrixXd>& in);
+
+ private:
+  template <bool Periodic, bool Record>
+  void pair_forces(double dt);
+  void rebuild();
+  void update_pair_constants(const std::vector<std::int32_t>& start, const std::vector<std::int32_t>& nbj);
+  void ensure_buffers(int threads);
+
+  Config cfg_;
+  Eigen::VectorXd inv_mass_, inv_inertia_;
+  // half neighbour list (CSR): entries k in [start_[i], start_[i+1]) have j = nb_j_[k] > i
+  std::vector<std::int32_t> start_, nb_j_;
+  std::vector<std::int8_t> nb_img_;  ///< periodic image code (sx+1) + 3 (sy+1) + 9 (sz+1)
+  std::vector<double> hist_;         ///< 3 per entry: tangential spring xi (m)
+  std::vector<double> pair_const_;   ///< 2 per entry: R* (m), damping sqrt(2 E* m*) (radii change only with a rebuild)
+  std::vector<double> rec_force_;    ///< 3 per entry when recording; NaN-free
+  std::vector<std::uint8_t> touching_;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> plat_hist_;  ///< 6 x N: bottom and top tangential springs
+  Matrix3X rec_bottom_, rec_top_;    ///< recorded platen->grain forces (3 x N)
+  std::vector<std::uint8_t> plat_touch_;  ///< bit 0 bottom, bit 1 top
+  Matrix3X x_ref_;
+  bool rebuild_needed_ = true;
+  double max_disp2_ = 0;
+  std::size_t rebuilds_ = 0;
+  double dissipated_ = 0;
+  double max_speed_ = 0;
+  std::int64_t max_speed_index_ = -1;
+  double box_len_[3] = {0, 0, 0};
+  double bottom_stiffness_ = 0, top_stiffness_ = 0;
+  std::vector<Matrix3X> tforce_, ttorque_;  ///< per-thread accumulators (thread >= 1)
+  std::vector<double> tdiss_;
+};
+
+}  // namespace tx::sim

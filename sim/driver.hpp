@@ -1,0 +1,99 @@
+#pragma once
+/// \file The DEM triaxial driver: sample generation (PSD from d50 and Cu, random placement at
+/// a reduced size, growth to e0, relaxation), isotropic consolidation (pressure ramped on the
+/// lateral boundary and the servo-controlled top platen, bottom fixed) and shear (bottom
+/// platen up at constant speed, top fixed) to the target axial strain, writing the HDF5 run
+/// format frame by frame (every force group the scene has, energy budget, restart state).
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sim/dem_system.hpp"
+#include "sim/lateral_boundary.hpp"
+#include "sim/scene.hpp"
+
+namespace tx::sim {
+
+/// The run became unstable (NaN/Inf, speed blow-up, a grain left the sample). what() names
+/// the step, the grain and the likely cause; frames written before stay readable.
+class SimulationError : public std::runtime_error {
+ public:
+  SimulationError(std::int64_t step, std::int64_t grain, const std::string& message)
+      : std::runtime_error(message), step_(step), grain_(grain) {}
+  std::int64_t step() const { return step_; }
+  std::int64_t grain() const { return grain_; }
+
+ private:
+  std::int64_t step_, grain_;
+};
+
+/// Progress report (also drawn as a bar on stderr when it is a terminal and not quiet).
+struct Progress {
+  Stage stage = Stage::unknown;
+  std::int64_t step = 0;
+  double fraction = 0;       ///< of the current stage, 0..1 (consolidation: of the ramp)
+  double axial_strain = 0;
+  double eta_seconds = -1;   ///< -1 if unknown
+};
+
+struct SimulationOptions {
+  std::filesystem::path output;       ///< run file (.h5); written as <output>.partial until done
+  bool resume = false;                ///< continue <output>.partial from its last complete frame
+  bool overwrite = false;             ///< replace an existing finished run
+  bool quiet = false;                 ///< no progress bar, no warnings on stderr
+  std::function<void(const Progress&)> progress;       ///< optional
+  std::function<void(std::size_t frames)> on_frame;    ///< after each appended frame (tests)
+  std::int64_t max_steps = -1;        ///< stop (without finishing the file) after this step; -1 = no limit
+};
+
+struct RunSummary {
+  std::size_t grains = 0;
+  int threads = 1;                     ///< OpenMP threads used
+  std::int64_t steps = 0;              ///< total steps of the run (including resumed part)
+  std::int64_t steps_this_call = 0;
+  std::size_t frames = 0;
+  double timestep = 0, critical_timestep = 0;  ///< s
+  std::string critical_pair;                   ///< what sets the critical timestep
+  double wall_seconds = 0;
+  double particle_steps_per_second = 0;        ///< grains x steps / wall time of this call
+  double consolidated_pressure_error = 0;      ///< relative, at the end of consolidation
+  double consolidated_top_stress_error = 0;    ///< relative
+  double final_axial_strain = 0;
+  double max_inertial_number = 0;
+  bool finished = false;
+  std::vector<std::string> warnings;
+};
+
+/// Critical timestep and what sets it.
+struct TimestepLimit {
+  double critical = 0;        ///< s
+  std::string pair;           ///< e.g. "grain-grain (Rayleigh time of the smallest grain, r = 0.62 mm)"
+};
+/// Rayleigh time of the smallest grain for grain-grain contacts; for grain-platen and
+/// grain-boundary contacts that time scaled by the Hertz frequency ratio at equal force
+/// (omega ~ sqrt(E*^(2/3) R*^(1/3) / m*)); and the boundary's own limit. The minimum wins.
+TimestepLimit critical_timestep(const Scene& scene, double min_radius, double min_mass,
+                                const LateralBoundary* boundary);
+
+/// Particle size distribution (documented in docs/scene-format.md): the mass-passing curve is
+/// linear in d between d_min and d_max, d50 = (d_min + d_max)/2, Cu = d60/d10; number density
+/// ~ d^-3. Returns `count` diameters (m) drawn with the seed, unscaled.
+std::vector<double> sample_diameters(double d50, double cu, std::size_t count, std::uint64_t seed);
+/// d_min and d_max of that distribution.
+std::pair<double, double> psd_bounds(double d50, double cu);
+
+/// Checks the stability guard after a step: throws SimulationError naming the step, the grain
+/// and the likely cause when a value is NaN/Inf or a grain moves faster than
+/// `speed_limit` (m/s).
+void check_stability(const DemSystem& dem, std::int64_t step, double dt, double speed_limit,
+                     const std::string& hint);
+
+/// Runs (or resumes) the scene. Throws InputError for bad input, SimulationError when the run
+/// becomes unstable.
+RunSummary run_simulation(const Scene& scene, const SimulationOptions& options);
+
+}  // namespace tx::sim

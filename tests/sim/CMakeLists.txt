@@ -1,0 +1,15 @@
+# tests for sim (owned by its area)
+tx_add_test_exe(tx_sim_tests
+  hertz_mindlin_test.cpp dem_system_test.cpp scene_test.cpp rigid_cylinder_test.cpp driver_test.cpp)
+target_link_libraries(tx_sim_tests PRIVATE tx::sim tx::core GTest::gmock)
+gtest_discover_tests(tx_sim_tests PROPERTIES LABELS unit)
+
+# a command-line runner of run_simulation for the slow tests (SIGKILL + --resume)
+add_executable(tx_sim_run sim_runner.cpp)
+target_link_libraries(tx_sim_run PRIVATE tx::sim tx::core tx_warnings)
+
+tx_add_test_exe(tx_sim_slow_tests sim_slow_test.cpp)
+target_link_libraries(tx_sim_slow_tests PRIVATE tx::sim tx::core GTest::gmock)
+target_compile_definitions(tx_sim_slow_tests PRIVATE TX_SIM_RUNNER="$<TARGET_FILE:tx_sim_run>")
+add_dependencies(tx_sim_slow_tests tx_sim_run)
+gtest_discover_tests(tx_sim_slow_tests PROPERTIES LABELS slow DISCOVERY_TIMEOUT 30)

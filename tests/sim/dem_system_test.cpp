@@ -1,0 +1,166 @@
+// Dynamics of the grain system: energy of an elastic collision, Coulomb sliding, stability guard.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim/dem_system.hpp"
+#include "sim/driver.hpp"
+
+namespace {
+using tx::sim::DemSystem;
+using tx::sim::PairLaw;
+
+DemSystem pair_system(const PairLaw& law, double gap, double speed) {
+  DemSystem d;
+  DemSystem::Config c;
+  c.grain_grain = law;
+  c.grain_platen = law;
+  c.skin = 2e-4;
+  c.bottom_platen = c.top_platen = false;
+  d.set_config(c);
+  const double r = 0.85e-3;
+  tx::Matrix3X x(3, 2);
+  x.col(0) = Eigen::Vector3d(0, 0, 0);
+  x.col(1) = Eigen::Vector3d(2 * r + gap, 0, 0);
+  Eigen::VectorXd rad(2), m(2);
+  rad << r, r;
+  m << 6.8e-6, 6.8e-6;
+  d.set_grains(x, rad, m);
+  d.velocity(0, 0) = speed / 2;
+  d.velocity(0, 1) = -speed / 2;
+  return d;
+}
+
+TEST(DemSystem, ElasticHeadOnCollisionConservesEnergy) {
+  const PairLaw law = PairLaw::make(70e9, 0.2, 70e9, 0.2, 0.2, 1.0);  // restitution 1: no damping
+  DemSystem d = pair_system(law, 1e-5, 0.2);
+  const double e0 = d.kinetic_energy();
+  const double dt = 2e-9;
+  d.compute_forces(dt);
+  double emin = e0;
+  int steps = 0;
+  for (; steps < 200000; ++steps) {
+    d.kick_drift(dt);
+    d.compute_forces(dt);
+    d.kick(dt);
+    emin = std::min(emin, d.kinetic_energy());
+    if (steps > 100 && d.velocity(0, 0) < 0 && d.force.col(0).norm() == 0) break;
+  }
+  ASSERT_LT(steps, 200000);
+  EXPECT_LT(emin, 0.5 * e0);  // a real collision happened
+  EXPECT_NEAR(d.kinetic_energy(), e0, 1e-6 * e0);
+  EXPECT_NEAR(d.velocity(0, 0), -0.1, 1e-6 * 0.1);  // velocities exchanged
+  EXPECT_EQ(d.dissipated_energy(), 0.0);
+}
+
+TEST(DemSystem, DampedCollisionHasRequestedRestitution) {
+  const PairLaw law = PairLaw::make(70e9, 0.2, 70e9, 0.2, 0.0, 0.5);
+  DemSystem d = pair_system(law, 1e-5, 0.2);
+  const double dt = 2e-9;
+  d.compute_forces(dt);
+  for (int s = 0; s < 200000; ++s) {
+    d.kick_drift(dt);
+    d.compute_forces(dt);
+    d.kick(dt);
+    if (s > 100 && d.velocity(0, 0) < 0 && d.force.col(0).norm() == 0) break;
+  }
+  // LIGGGHTS measures 0.49946 for this law without the no-attraction clamp (reference/liggghts/
+  // README); the clamp removes the damping while the spheres separate, so e is a bit higher
+  const double e = -d.velocity(0, 0) / 0.1;
+  EXPECT_GT(e, 0.5);
+  EXPECT_LT(e, 0.6);
+  const double e0 = 2 * 0.5 * 6.8e-6 * 0.01;
+  // energy audit closes (the spheres may still overlap while the clamp holds F_n at 0)
+  EXPECT_NEAR(d.kinetic_energy() + d.dissipated_energy() + d.elastic_energy(), e0, 1e-3 * e0);
+}
+
+TEST(DemSystem, TangentialSpringReachesCoulombLimitAndSlides) {
+  const double mu = 0.3;
+  const PairLaw law = PairLaw::make(70e9, 0.2, 70e9, 0.2, mu, 1.0);
+  const double overlap = 2e-6, r = 0.85e-3;
+  DemSystem d = pair_system(law, -overlap, 0.0);
+  const double vt = 1e-3, dt = 1e-7;
+  d.velocity(1, 1) = vt;  // grain 1 slides along +y relative to grain 0 (positions held fixed)
+  const double rstar = r / 2, a = std::sqrt(rstar * overlap);
+  const double fn = 4.0 / 3.0 * law.e_star * a * overlap, kt = 8 * law.g_star * a;
+  const int stick_steps = static_cast<int>(mu * fn / (kt * vt * dt));
+  ASSERT_GT(stick_steps, 20);
+  double prev_diss = 0;
+  for (int s = 1; s <= 3 * stick_steps; ++s) {
+    d.compute_forces(dt);
+    const double ft = std::abs(d.force(1, 0));  // tangential force on grain 0 (along y)
+    EXPECT_NEAR(d.force(0, 0), -fn, 1e-9 * fn);
+    if (s < stick_steps - 1) {
+      EXPECT_NEAR(ft, kt * vt * dt * s, 1e-9 * kt * vt * dt * s) << s;  // elastic: k_t xi
+      EXPECT_EQ(d.dissipated_energy(), 0.0);
+    } else if (s > stick_steps + 1) {
+      EXPECT_NEAR(ft, mu * fn, 1e-12 * mu * fn) << s;  // Coulomb limit, sliding
+      EXPECT_GT(d.dissipated_energy(), prev_diss);     // slip dissipates
+    }
+    EXPECT_GT(d.force(1, 0), 0.0);  // friction on grain 0 drags it along +y (with grain 1)
+    prev_diss = d.dissipated_energy();
+  }
+  // sliding dissipation per step = released spring energy = mu F_n v_t dt + (k_t/2)(v_t dt)^2
+  const double before = d.dissipated_energy();
+  d.compute_forces(dt);
+  EXPECT_NEAR(d.dissipated_energy() - before, mu * fn * vt * dt + 0.5 * kt * vt * dt * vt * dt, 1e-9 * mu * fn * vt * dt);
+}
+
+TEST(DemSystem, StabilityGuardCatchesBlowUp) {
+  // grains starting at 40 % overlap with a timestep 100x too large: the run explodes
+  const PairLaw law = PairLaw::make(70e9, 0.2, 70e9, 0.2, 0.2, 1.0);
+  DemSystem d = pair_system(law, -0.4 * 0.85e-3, 0.0);
+  const double dt = 5e-6, limit = 0.05 * 0.85e-3 / dt;
+  d.compute_forces(dt);
+  std::int64_t caught = -1;
+  std::string msg;
+  for (int s = 1; s <= 10 && caught < 0; ++s) {
+    d.kick_drift(dt);
+    d.compute_forces(dt);
+    d.kick(dt);
+    try {
+      tx::sim::check_stability(d, s, dt, limit, "grains starting with large overlaps");
+    } catch (const tx::sim::SimulationError& e) {
+      caught = e.step();
+      msg = e.what();
+      EXPECT_GE(e.grain(), 0);
+    }
+  }
+  ASSERT_GE(caught, 1);
+  EXPECT_LE(caught, 3);  // within a few steps
+  EXPECT_NE(msg.find("step " + std::to_string(caught)), std::string::npos) << msg;
+  EXPECT_NE(msg.find("grain "), std::string::npos) << msg;
+  EXPECT_NE(msg.find("likely cause: grains starting with large overlaps"), std::string::npos) << msg;
+}
+
+TEST(DemSystem, GuardReportsNaN) {
+  const PairLaw law = PairLaw::make(70e9, 0.2, 70e9, 0.2, 0.2, 1.0);
+  DemSystem d = pair_system(law, 1e-5, 0.1);
+  d.velocity(2, 1) = std::nan("");
+  d.compute_forces(1e-8);
+  d.kick_drift(1e-8);
+  try {
+    tx::sim::check_stability(d, 7, 1e-8, 1e3, "test");
+    FAIL() << "NaN not caught";
+  } catch (const tx::sim::SimulationError& e) {
+    EXPECT_EQ(e.step(), 7);
+    EXPECT_EQ(e.grain(), 1);
+    EXPECT_NE(std::string(e.what()).find("NaN"), std::string::npos);
+  }
+}
+
+TEST(DemSystem, NeighbourListKeepsHistoryAcrossRebuilds) {
+  // the same sliding contact with a forced rebuild every step gives the same force history
+  const PairLaw law = PairLaw::make(70e9, 0.2, 70e9, 0.2, 0.3, 1.0);
+  DemSystem a = pair_system(law, -2e-6, 0.0), b = pair_system(law, -2e-6, 0.0);
+  a.velocity(1, 1) = b.velocity(1, 1) = 1e-3;
+  for (int s = 0; s < 50; ++s) {
+    a.compute_forces(1e-7);
+    b.request_rebuild();
+    b.compute_forces(1e-7);
+    ASSERT_EQ(a.force(1, 0), b.force(1, 0)) << s;
+  }
+  EXPECT_GT(b.rebuild_count(), 40u);
+}
+
+}  // namespace
