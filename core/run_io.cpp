@@ -598,8 +598,15 @@ Hid open_file(const std::filesystem::path& path, unsigned flags) {
   if (!std::filesystem::exists(path)) throw InputError(path.string(), "no such file");
   if (H5Fis_hdf5(path.string().c_str()) <= 0)
     throw InputError(path.string(), "not a readable HDF5 file (truncated, corrupt or not HDF5)");
-  hid_t f = H5Fopen(path.string().c_str(), flags, H5P_DEFAULT);
-  if (f < 0) throw InputError(path.string(), "cannot open HDF5 file (truncated or corrupt?)");
+  // Readers do not take HDF5's file lock, so a run can be inspected while its writer is still
+  // appending (frames count only once their `complete` attribute is written).
+  Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (flags == H5F_ACC_RDONLY) H5Pset_file_locking(fapl.get(), false, true);
+  hid_t f = H5Fopen(path.string().c_str(), flags, fapl.get());
+  if (f < 0)
+    throw InputError(path.string(), flags == H5F_ACC_RDONLY
+                                        ? "cannot open HDF5 file (truncated or corrupt?)"
+                                        : "cannot open HDF5 file for writing (open in another program, or corrupt?)");
   return Hid(f, H5Fclose);
 }
 

@@ -259,6 +259,21 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
     if (m.facets.cols() > 0) {
       lateral = m.facets;
       method = "membrane_facets";
+      // Facets whose three nodes are all attached lie beyond the platen faces (a faceted
+      // membrane's end layers wrap the platen sides): not part of the sample's surface.
+      if (m.node_ring.size() == m.node_count()) {
+        std::vector<Eigen::Index> keep;
+        for (Eigen::Index t = 0; t < m.facets.cols(); ++t) {
+          bool free_node = false;
+          for (int a = 0; a < 3; ++a) free_node = free_node || m.node_ring[static_cast<std::size_t>(m.facets(a, t))] < 0;
+          if (free_node) keep.push_back(t);
+        }
+        if (!keep.empty() && static_cast<Eigen::Index>(keep.size()) < m.facets.cols()) {
+          lateral.resize(3, static_cast<Eigen::Index>(keep.size()));
+          for (std::size_t k = 0; k < keep.size(); ++k) lateral.col(static_cast<Eigen::Index>(k)) = m.facets.col(keep[k]);
+          method = "membrane_facets_free_height";
+        }
+      }
     } else if (m.kind == MembraneKind::bonded && m.bonds.cols() > 0) {
       lateral = lattice_triangles_from_bonds(m);
       method = "bonded_lattice";

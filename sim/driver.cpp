@@ -107,17 +107,21 @@ constexpr double kInertialLimit = 1e-3;
 struct DriverState {  // everything besides grains/platens/boundary needed to resume
   double stage = 0, step = 0, time = 0, stage_step = 0, stage_time = 0;
   double shear_h0 = 0, next_strain = 0, platen_work = 0, frames = 0;
-  double boundary_kind = 0;  // 0 generation container, 1 scene boundary
+  // 0 generation container, 1 scene boundary, 2 servo cylinder consolidating a membrane scene
+  double boundary_kind = 0;
   double threads = 1;        // OpenMP threads (a resumed run uses the same: same arithmetic)
   double dt = 0, growth_done = 0, ramp_from = 0;
+  double membrane_radius = 0;  // m, stress-free radius of the membrane (0 = sample radius)
   Eigen::MatrixXd pack() const {
-    Eigen::MatrixXd m(1, 14);
-    m << stage, step, time, stage_step, stage_time, shear_h0, next_strain, platen_work, frames, boundary_kind, threads, dt, growth_done, ramp_from;
+    Eigen::MatrixXd m(1, 15);
+    m << stage, step, time, stage_step, stage_time, shear_h0, next_strain, platen_work, frames, boundary_kind, threads, dt,
+        growth_done, ramp_from, membrane_radius;
     return m;
   }
   void unpack(const Eigen::MatrixXd& m) {
-    if (m.size() != 14) throw InputError("", "restart: driver_state has the wrong size");
+    if (m.size() != 15) throw InputError("", "restart: driver_state has the wrong size");
     ramp_from = m(13);
+    membrane_radius = m(14);
     stage = m(0); step = m(1); time = m(2); stage_step = m(3); stage_time = m(4);
     shear_h0 = m(5); next_strain = m(6); platen_work = m(7); frames = m(8); boundary_kind = m(9); threads = m(10);
     dt = m(11); growth_done = m(12);
@@ -134,6 +138,7 @@ class Simulation {
   void setup_dem();
   std::unique_ptr<LateralBoundary> make_container() const;
   std::unique_ptr<LateralBoundary> make_boundary() const;
+  std::unique_ptr<LateralBoundary> make_servo_container() const;
   void step(bool record);
   double unbalanced_ratio() const;
   Frame make_frame();
@@ -176,6 +181,23 @@ std::unique_ptr<LateralBoundary> Simulation::make_container() const {
   return std::make_unique<RigidServoCylinder>(p, c);
 }
 
+std::unique_ptr<LateralBoundary> Simulation::make_servo_container() const {
+  // Membrane scenes consolidate first in a servo-controlled rigid cylinder of the platen
+  // material: a soft membrane cannot take over a packing that is not yet in equilibrium at p
+  // (it is blown out and grains escape). The membrane is put on at the consolidated radius,
+  // like a lab membrane whose reference is the diameter after consolidation D_c.
+  BoundaryContactParams c;
+  c.youngs_modulus = sc_.grain_platen.youngs_modulus;
+  c.poisson_ratio = sc_.grain_platen.poisson_ratio;
+  c.grain_youngs_modulus = sc_.grain_grain.youngs_modulus;
+  c.grain_poisson_ratio = sc_.grain_grain.poisson_ratio;
+  RigidCylinderParams p;
+  p.radius = sc_.diameter / 2;
+  p.servo_gain = sc_.wall_servo_gain;
+  p.max_velocity = sc_.wall_max_velocity;
+  return std::make_unique<RigidServoCylinder>(p, c);
+}
+
 std::unique_ptr<LateralBoundary> Simulation::make_boundary() const {
   BoundaryContactParams c;
   c.youngs_modulus = sc_.grain_membrane.youngs_modulus;
@@ -191,7 +213,7 @@ std::unique_ptr<LateralBoundary> Simulation::make_boundary() const {
     p.max_velocity = sc_.wall_max_velocity;
     return std::make_unique<RigidServoCylinder>(p, c);
   }
-  MembraneGeometry g{sc_.diameter / 2, dem_.bottom_z, dem_.top_z};
+  MembraneGeometry g{st_.membrane_radius > 0 ? st_.membrane_radius : sc_.diameter / 2, dem_.bottom_z, dem_.top_z};
   try {
     if (sc_.lateral_model == "faceted") return make_faceted_membrane(sc_.membrane, g, c);
     return make_bonded_membrane(sc_.membrane, g, c);
@@ -487,7 +509,7 @@ void Simulation::restore(const Frame& f) {
   std::map<std::string, Eigen::MatrixXd> b;
   for (const auto& [k, v] : f.restart)
     if (k.rfind("boundary_", 0) == 0) b[k.substr(9)] = v;
-  boundary_ = st_.boundary_kind == 0 ? make_container() : make_boundary();
+  boundary_ = st_.boundary_kind == 0 ? make_container() : st_.boundary_kind == 2 ? make_servo_container() : make_boundary();
   boundary_->load_restart(b);
 }
 
@@ -654,7 +676,8 @@ RunSummary Simulation::run() {
       st_.stage = static_cast<double>(Stage::consolidation);
       st_.stage_step = 0;
       st_.stage_time = 0;
-      st_.boundary_kind = 1;
+      const bool membrane = sc_.lateral_model != "rigid_servo_cylinder";
+      st_.boundary_kind = membrane ? 2 : 1;
       {
         // the ramp starts at the stress the packing already carries (capped at p), so that a
         // membrane is not asked to hold a pre-stressed packing at zero pressure
@@ -667,7 +690,7 @@ RunSummary Simulation::run() {
       // the energy budget starts here: the growth did work on the grains that is not tracked
       st_.platen_work = 0;
       dem_.set_dissipated_energy(0);
-      boundary_ = make_boundary();
+      boundary_ = membrane ? make_servo_container() : make_boundary();
       limit_ = critical_timestep(sc_, rmin_, mmin_, boundary_.get());
       if (limit_.critical < dt_)
         throw InputError(sc_.location("lateral.model"), "lateral.model = " + sc_.lateral_model + ": the boundary's critical timestep " +
@@ -689,6 +712,21 @@ RunSummary Simulation::run() {
         boundary_->diagnostics(diag);
         const double pw = diag.count("wall_pressure") ? diag["wall_pressure"] : p;
         const double ep = std::abs(pw - p) / p, et = std::abs(sig_top - p) / p;
+        if (ep < sc_.pressure_tolerance && et < sc_.pressure_tolerance && unbalanced_ratio() < sc_.equilibrium_tolerance &&
+            st_.boundary_kind == 2) {
+          // consolidated in the servo cylinder: put the membrane on at this radius, at p
+          st_.membrane_radius = boundary_->mean_radius();
+          st_.boundary_kind = 1;
+          boundary_ = make_boundary();
+          limit_ = critical_timestep(sc_, rmin_, mmin_, boundary_.get());
+          if (limit_.critical < dt_)
+            throw InputError(sc_.location("lateral.model"), "lateral.model = " + sc_.lateral_model +
+                                                                ": the boundary's critical timestep " + fmt(limit_.critical) +
+                                                                " s is below dt = " + fmt(dt_) + " s (set by " + limit_.pair + ")");
+          boundary_->set_pressure(sc_.confining_pressure);
+          dem_.request_rebuild();
+          continue;
+        }
         if (ep < sc_.pressure_tolerance && et < sc_.pressure_tolerance && unbalanced_ratio() < sc_.equilibrium_tolerance) {
           sum_.consolidated_pressure_error = ep;
           sum_.consolidated_top_stress_error = et;
