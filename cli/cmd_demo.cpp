@@ -1,10 +1,10 @@
 // triaxkit demo: the README's main job. Runs the bundled default scene (faceted membrane),
-// and the same sample with the bonded-sphere membrane, analyses both, and writes the figures,
-// the Eq. 7 fit, a correction table and ParaView files into one folder.
+// optionally the same sample with the bonded-sphere membrane, analyses the runs, and writes
+// the figures, the Eq. 7 fit, a correction table and ParaView files into one folder.
 //
 // Sample runs:
-//   triaxkit demo --out out/demo
-//   triaxkit demo --out out/demo --no-bonded          (faceted membrane only, faster)
+//   triaxkit demo --out out/demo                       (faceted membrane, about 4 minutes)
+//   triaxkit demo --out out/demo --with-bonded         (also the bonded lattice, about 10 more)
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -94,18 +94,18 @@ int cmd_demo(const Args& args) {
   opts.add_options()("out,o", po::value(&out)->default_value(out), "output folder")(
       "scene", po::value(&scene), "scene file (default: sample_data/scenes/default_sand.toml)")(
       "set", po::value(&sets)->composing(), "override a scene key (repeatable)")(
-      "no-bonded", "skip the bonded-sphere membrane run")("quiet,q", "no progress bars");
+      "with-bonded", "also run the bonded-sphere membrane on the same sample (slow: about 10 more minutes)")("quiet,q", "no progress bars");
   po::variables_map vm;
-  if (!parse_options("demo", args, opts, {}, vm, "[--out folder] [--no-bonded]", "  triaxkit demo --out out/demo\n"))
+  if (!parse_options("demo", args, opts, {}, vm, "[--out folder] [--with-bonded]", "  triaxkit demo --out out/demo\n"))
     return 0;
   const std::filesystem::path dir = out;
   std::filesystem::create_directories(dir);
   const std::filesystem::path scene_path = scene.empty() ? default_scene() : std::filesystem::path(scene);
   const bool quiet = vm.count("quiet") > 0;
   std::vector<AnalysedRun> runs;
-  std::fprintf(stderr, "[1/4] faceted membrane: %s\n", scene_path.string().c_str());
+  std::fprintf(stderr, "[1/4] faceted membrane (about 4 minutes on 2 cores): %s\n", scene_path.string().c_str());
   runs.push_back(simulate_and_analyse(scene_path, sets, dir / "faceted.h5", quiet));
-  if (!vm.count("no-bonded")) {
+  if (vm.count("with-bonded")) {
     std::fprintf(stderr, "[2/4] bonded-sphere membrane, same sample\n");
     std::vector<std::string> s2 = sets;
     s2.push_back("lateral.model=bonded");
@@ -116,8 +116,9 @@ int cmd_demo(const Args& args) {
   const PlotResult figs = make_figures(runs, dir / "figures");
   std::fprintf(stderr, "[4/4] Eq. 7 fit and correction table\n");
   std::ostringstream summary;
-  summary << "# triaxkit demo\n\nScene: `" << scene_path.string() << "`\n\n| run | frames | max Eq. 4 residual | "
-          << "max Eq. 5 residual | max Eq. 6 residual |\n|---|---|---|---|---|\n";
+  summary << "# triaxkit demo\n\nScene: `" << scene_path.string() << "`\n\n"
+          << "Closure residuals on the shear frames as static equilibrium (resultant terms taken as zero), "
+          << "largest over the frames, as a fraction of p:\n\n| run | frames | Eq. 4 | Eq. 5 | Eq. 6 |\n|---|---|---|---|---|\n";
   for (const auto& r : runs) {
     char buf[256];
     std::snprintf(buf, sizeof buf, "| %s | %zu | %.3g %% of p | %.3g %% of p | %.3g %% of p |\n", r.name.c_str(),

@@ -12,6 +12,13 @@
 #include "core/run_io.hpp"
 
 namespace tx::cli {
+namespace {
+std::string fmt_g(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+}  // namespace
 
 int cmd_inspect(const Args& args) {
   po::options_description opts("inspect options");
@@ -31,7 +38,7 @@ int cmd_inspect(const Args& args) {
             << "lateral boundary: " << m.lateral_boundary << "\n"
             << "H0, D0:           " << m.initial_height * 1e3 << " mm, " << m.initial_diameter * 1e3 << " mm\n"
             << "confining p:      " << m.confining_pressure / 1e3 << " kPa\n"
-            << "timestep:         " << (m.timestep > 0 ? std::to_string(m.timestep) + " s" : "unknown") << "\n"
+            << "timestep:         " << (m.timestep > 0 ? fmt_g(m.timestep) + " s" : "unknown") << "\n"
             << "gravity:          " << (m.gravity ? "yes" : "none (no weight term)") << "\n";
   if (m.membrane)
     std::cout << "membrane:         " << m.membrane->model << ", E_m = " << m.membrane->youngs_modulus / 1e6

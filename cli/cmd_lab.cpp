@@ -52,6 +52,14 @@ corrections::Eq7Data eq7_data(const AnalysedRun& r) {
   d.name = r.name;
   d.eps_a = need(r, "eps_a");
   d.eps_r = need(r, "eps_r");
+  // Strains are referenced to the first shear frame: fit the shear stage only.
+  if (const Vec* st = maybe(r, "stage")) {
+    bool any_shear = false;
+    for (double v : *st) any_shear = any_shear || v == 3;
+    if (any_shear)
+      for (std::size_t i = 0; i < d.eps_a.size(); ++i)
+        if ((*st)[i] != 3) d.eps_a[i] = NAN;
+  }
   const Vec& g5 = need(r, "sigma_g5_ax");
   bool any = false;
   for (double v : g5) any = any || !std::isnan(v);

@@ -242,7 +242,7 @@ int cmd_study(const Args& args) {
     o << markdown.str();
   }
   Figure fig{"study_error_vs_time", "Error against run time - " + std::filesystem::path(scene).stem().string(),
-             "wall-clock run time [s]", "combined error (largest relative measure) [%]", "", {}, "top right"};
+             "wall-clock run time [s]", "combined error (largest relative measure) [%]", "", {}};
   std::map<std::string, Series> by_key;
   Series front{"Pareto front", {}, {}, false, "lines dashtype 2"};
   std::vector<std::pair<double, double>> fp;

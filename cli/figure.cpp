@@ -73,19 +73,19 @@ std::filesystem::path render(const Figure& fig, const std::filesystem::path& dir
   for (const auto& s : fig.series) has_y2 = has_y2 || s.right_axis;
   std::ostringstream body;
   body << "set datafile separator comma\nset datafile missing ''\nset key autotitle columnhead\n"
-       << "set termoption noenhanced\n"
+
        << "set title " << gp_quote(fig.title) << "\n"
-       << "set xlabel " << gp_quote(fig.xlabel) << "\nset ylabel " << gp_quote(fig.ylabel) << "\n"
-       << "set key " << fig.key_position << " box opaque\nset grid\nset tics nomirror\n"
-       << "set border 3\nset lmargin 12\nset bmargin 4\n";
+       << "set xlabel " << gp_quote(fig.xlabel) << " offset 0,0.6\nset ylabel " << gp_quote(fig.ylabel) << "\n"
+       << "set key " << fig.key_position << (fig.key_position == "below" ? " nobox" : " box opaque") << "\nset grid\nset tics nomirror\n"
+       << "set border 3\nset lmargin 12\n";
   if (has_y2) body << "set y2label " << gp_quote(fig.y2label) << "\nset y2tics\nset border 11\nset rmargin 12\n";
   // Data lines start on row 2 (row 1 is the header): skip it explicitly for older gnuplots.
   const std::string plot = plot_lines(fig, csv.filename().string());
   std::ostringstream script;
   script << "# " << fig.title << "\n# data: " << csv.filename().string() << "\n" << body.str()
-         << "set terminal pngcairo size 1000,700 font 'DejaVu Sans,12'\nset output "
+         << "set terminal pngcairo noenhanced size 1000,760 font 'DejaVu Sans,12'\nset output "
          << gp_quote(png.filename().string()) << "\n"
-         << plot << "set terminal svg size 1000,700 dynamic font 'DejaVu Sans,12'\nset output "
+         << plot << "set terminal svg noenhanced size 1000,760 dynamic font 'DejaVu Sans,12'\nset output "
          << gp_quote(svg.filename().string()) << "\n"
          << "replot\nunset output\n";
   {

@@ -21,7 +21,7 @@ struct Figure {
   std::string title;    ///< includes the run name
   std::string xlabel, ylabel, y2label;
   std::vector<Series> series;
-  std::string key_position = "top left";
+  std::string key_position = "below";  ///< gnuplot "set key" position (below the plot: never over the data)
 };
 
 /// Writes the four files into `dir`; returns the PNG path. Throws InputError if gnuplot fails.

@@ -1,6 +1,7 @@
 #include "cli/plots.hpp"
 
 #include <cmath>
+#include <map>
 
 #include "cli/figure.hpp"
 #include "cli/source.hpp"
@@ -15,12 +16,33 @@ namespace {
 
 using Vec = std::vector<double>;
 
+/// The figures show the shear stage (strains are referenced to its first frame); a run
+/// without stages (foreign dumps) is shown whole. Values of other frames become NaN.
+std::vector<bool> shown_rows(const AnalysedRun& r) {
+  const Column* st = r.table.find("stage");
+  std::vector<bool> m(r.table.rows(), true);
+  if (!st) return m;
+  bool any_shear = false;
+  for (double v : st->values) any_shear = any_shear || v == static_cast<double>(Stage::shear);
+  if (!any_shear) return m;
+  for (std::size_t i = 0; i < m.size(); ++i) m[i] = st->values[i] == static_cast<double>(Stage::shear);
+  return m;
+}
+
 const Vec* col(const AnalysedRun& r, const std::string& name) {
+  static thread_local std::map<std::pair<const AnalysedRun*, std::string>, Vec> cache;
   const Column* c = r.table.find(name);
   if (!c) return nullptr;
-  for (double v : c->values)
-    if (!std::isnan(v)) return &c->values;
-  return nullptr;  // absent in every frame
+  const std::vector<bool> rows = shown_rows(r);
+  Vec v(c->values.size(), NAN);
+  bool any = false;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (rows[i] && !std::isnan(c->values[i])) {
+      v[i] = c->values[i];
+      any = true;
+    }
+  if (!any) return nullptr;  // absent in every frame shown
+  return &(cache[{&r, name}] = std::move(v));
 }
 
 Vec scaled(const Vec& v, double f) {
@@ -67,8 +89,17 @@ AnalysedRun load_analysed_run(const std::filesystem::path& path) {
   return r;
 }
 
-PlotResult make_figures(const std::vector<AnalysedRun>& runs, const std::filesystem::path& dir) {
+PlotResult make_figures(const std::vector<AnalysedRun>& runs_in, const std::filesystem::path& dir) {
   PlotResult res;
+  // Runs of the same scene share a name: tell them apart by their lateral boundary.
+  std::vector<AnalysedRun> runs = runs_in;
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    for (std::size_t j = 0; j < runs.size(); ++j)
+      if (i != j && runs_in[i].name == runs_in[j].name) {
+        const std::string model = runs_in[i].meta.membrane ? runs_in[i].meta.membrane->model : runs_in[i].meta.lateral_boundary;
+        runs[i].name = runs_in[i].name + " (" + (model.empty() ? std::to_string(i + 1) : model) + ")";
+        break;
+      }
   const bool multi = runs.size() > 1;
   auto label = [&](const AnalysedRun& r, const std::string& what) { return multi ? r.name + ": " + what : what; };
   auto emit = [&](Figure& fig, const std::string& why_empty) {
@@ -82,7 +113,7 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs, const std::filesys
 
   {  // Fig. 8: stress-strain and volumetric response
     Figure f{"fig08_stress_strain", title_of(runs, "Deviator stress and volumetric strain"), eps_a,
-             "deviator stress q [kPa]", "volumetric strain eps_v [%] (contraction +)", {}, "bottom right"};
+             "deviator stress q [kPa]", "volumetric strain eps_v [%] (contraction +)", {}};
     for (const auto& r : runs) {
       add_vs_eps_a(f, r, "q_int", 1e-3, label(r, "q internal (Love-Weber)"));
       add_vs_eps_a(f, r, "q_meas", 1e-3, label(r, "q as measured (platens, A = V/H)"), false, "dashed");
@@ -92,13 +123,13 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs, const std::filesys
   }
   {  // Fig. 9: membrane radial stress vs eps_a
     Figure f{"fig09_membrane_radial_stress", title_of(runs, "Membrane radial stress (Eq. 6)"), eps_a,
-             "membrane radial stress [kPa]", "", {}, "top left"};
+             "membrane radial stress [kPa]", "", {}};
     for (const auto& r : runs) add_vs_eps_a(f, r, "eq6_left_rad", 1e-3, label(r, "sigma_rad membrane"));
     emit(f, "no membrane in the run(s)");
   }
   {  // Fig. 10: eps_v with the membrane radial stress on two axes
     Figure f{"fig10_volumetric_vs_membrane", title_of(runs, "Volumetric strain and membrane radial stress"), eps_a,
-             "volumetric strain eps_v [%] (contraction +)", "membrane radial stress [kPa]", {}, "top left"};
+             "volumetric strain eps_v [%] (contraction +)", "membrane radial stress [kPa]", {}};
     for (const auto& r : runs) {
       if (!col(r, "eq6_left_rad")) continue;
       add_vs_eps_a(f, r, "eps_v", 100, label(r, "eps_v"));
@@ -108,17 +139,16 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs, const std::filesys
   }
   {  // Fig. 12: membrane models compared (radial and axial membrane stress of every run)
     Figure f{"fig12_membrane_models", title_of(runs, "Membrane stress of the models"), eps_a, "membrane stress [kPa]",
-             "", {}, "top left"};
+             "", {}};
     for (const auto& r : runs) {
-      const std::string model = r.meta.membrane ? r.meta.membrane->model : r.meta.lateral_boundary;
-      add_vs_eps_a(f, r, "eq6_left_rad", 1e-3, r.name + " (" + model + "): radial");
-      add_vs_eps_a(f, r, "eq6_left_ax", 1e-3, r.name + " (" + model + "): axial", false, "dashed");
+      add_vs_eps_a(f, r, "eq6_left_rad", 1e-3, r.name + ": radial");
+      add_vs_eps_a(f, r, "eq6_left_ax", 1e-3, r.name + ": axial", false, "dashed");
     }
     emit(f, "no membrane in the run(s)");
   }
   {  // Figs. 13-14: vertical stress components
     Figure f{"fig14_vertical_components", title_of(runs, "Vertical stress components"), eps_a,
-             "vertical stress sigma_zz [kPa]", "", {}, "top left"};
+             "vertical stress sigma_zz [kPa]", "", {}};
     for (const auto& r : runs) {
       add_vs_eps_a(f, r, "sigma_g1_ax", 1e-3, label(r, "platens on grains (1)"));
       const Vec *g1 = col(r, "sigma_g1_ax"), *g4 = col(r, "sigma_g4_ax"), *g5 = col(r, "sigma_g5_ax"),
@@ -136,7 +166,7 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs, const std::filesys
   }
   {  // Fig. 15: sigma_zz^app,lat vs radial strain with the Eq. 7 fit and the closed form
     Figure f{"fig15_eq7_fit", title_of(runs, "Axial part of the confining pressure (Eq. 7)"),
-             "radial expansion -eps_r [%]", "sigma_zz^app,lat [kPa]", "", {}, "top left"};
+             "radial expansion -eps_r [%]", "sigma_zz^app,lat [kPa]", "", {}};
     for (const auto& r : runs) {
       const Vec *g5 = col(r, "sigma_g5_ax"), *er = col(r, "eps_r"), *ea = col(r, "eps_a"),
                 *cf = col(r, "app_zz_closed");
@@ -168,7 +198,7 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs, const std::filesys
   }
   {  // Figs. 16-17: q and p internal vs as measured with the standard Delta_q
     Figure f{"fig16_q_p_internal_vs_measured", title_of(runs, "q and p: internal vs as measured"), eps_a,
-             "stress [kPa]", "", {}, "bottom right"};
+             "stress [kPa]", "", {}};
     for (const auto& r : runs) {
       add_vs_eps_a(f, r, "q_int", 1e-3, label(r, "q internal"));
       add_vs_eps_a(f, r, "q_meas", 1e-3, label(r, "q as measured"), false, "dashed");
@@ -189,7 +219,7 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs, const std::filesys
   }
   {  // Fig. 18: phi and the cylindrical components
     Figure f{"fig18_phi_and_components", title_of(runs, "Mobilised friction angle and stress components"), eps_a,
-             "sigma_ax, sigma_rad [kPa]", "mobilised friction angle phi [deg]", {}, "bottom right"};
+             "sigma_ax, sigma_rad [kPa]", "mobilised friction angle phi [deg]", {}};
     for (const auto& r : runs) {
       add_vs_eps_a(f, r, "sigma_ax_int", 1e-3, label(r, "sigma_ax internal"));
       add_vs_eps_a(f, r, "sigma_rad_int", 1e-3, label(r, "sigma_rad internal"));

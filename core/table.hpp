@@ -3,6 +3,7 @@
 /// A value that was not measured (an absent force group) is NaN in memory, an empty field in
 /// CSV and NaN in HDF5 (a column absent in every row is listed in the "absent" attribute).
 #include <filesystem>
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -16,12 +17,13 @@ struct Column {
 
 class Table {
  public:
-  /// Adds a column (all columns must end with the same length).
+  /// Adds a column (all columns must end with the same length). The reference stays valid
+  /// while further columns are added (deque storage).
   Column& add(std::string name, std::string unit);
   Column* find(const std::string& name);
   const Column* find(const std::string& name) const;
-  const std::vector<Column>& columns() const { return columns_; }
-  std::vector<Column>& columns() { return columns_; }
+  const std::deque<Column>& columns() const { return columns_; }
+  std::deque<Column>& columns() { return columns_; }
   std::size_t rows() const { return columns_.empty() ? 0 : columns_.front().values.size(); }
   /// CSV with header "name [unit]"; NaN written as an empty field. Written to a temporary
   /// name and renamed, so an existing file is never half-overwritten.
@@ -30,7 +32,7 @@ class Table {
   static Table read_csv(const std::filesystem::path& path);
 
  private:
-  std::vector<Column> columns_;
+  std::deque<Column> columns_;
 };
 
 }  // namespace tx

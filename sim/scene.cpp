@@ -347,6 +347,9 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::v
   s.membrane.density = num("membrane.density");
   s.membrane.mass_scaling = num("membrane.mass_scaling");
   s.membrane.layers = static_cast<int>(num("membrane.layers"));
+  // The default of 12 layers is the faceted sand mesh; a bonded lattice derives its rings from
+  // the sphere radius unless the scene sets them (12 rings would leave gaps wider than grains).
+  if (s.lateral_model == "bonded" && !raw.count("membrane.layers")) s.membrane.layers = 0;
   s.membrane.nodes_per_layer = static_cast<int>(num("membrane.nodes_per_layer"));
   s.membrane.sphere_radius = num("membrane.sphere_radius");
   s.membrane.arrangement = str("membrane.arrangement");

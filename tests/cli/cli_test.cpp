@@ -143,7 +143,7 @@ TEST(Cli, PlotWritesFiguresWithDataAndSkipsMembraneFiguresWithoutMembrane) {
     EXPECT_TRUE(fs::exists(d / "figs" / (std::string(f) + ".svg"))) << f;
     EXPECT_GT(fs::file_size(d / "figs" / (std::string(f) + ".png")), 5000u) << f;
     const std::string gp = read_file(d / "figs" / (std::string(f) + ".gp"));
-    EXPECT_THAT(gp, HasSubstr("set xlabel \"axial strain eps_a [%]\""));
+    EXPECT_THAT(gp, HasSubstr("set xlabel \"axial strain eps_a [%]\" offset 0,0.6"));
     EXPECT_THAT(gp, HasSubstr("sample_lattice"));  // run name in the title
   }
   const std::string csv = read_file(d / "figs/fig08_stress_strain.csv");
@@ -238,6 +238,57 @@ TEST(Cli, CompareLabWithADemRun) {
   const Table t = Table::read_csv(d / "cmp.csv");
   EXPECT_EQ(t.rows(), 1u);
   EXPECT_THAT(r.out, HasSubstr("q RMSE"));
+}
+
+}  // namespace
+}  // namespace tx::cli
+
+namespace tx::cli {
+namespace {
+
+TEST(Cli, SimulateWritesARunAndRefusesBadScenes) {
+  const fs::path d = temp_dir("simulate");
+  const fs::path scene = kSource / "sample_data/scenes/tiny_rigid.toml";
+  const Result r = run_cli("simulate " + scene.string() + " -o " + (d / "tiny.h5").string() + " -q", d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  RunReader reader(d / "tiny.h5");
+  EXPECT_GT(reader.frame_count(), 3u);
+  EXPECT_EQ(reader.meta().producer, "triaxkit");
+  EXPECT_NEAR(reader.meta().confining_pressure, 60e3, 1e-9);
+  EXPECT_TRUE(fs::exists(d / "tiny.xdmf"));
+  // An existing run is never overwritten without --overwrite.
+  const Result again = run_cli("simulate " + scene.string() + " -o " + (d / "tiny.h5").string() + " -q", d);
+  EXPECT_EQ(again.code, 2);
+  EXPECT_THAT(again.err, HasSubstr("output exists"));
+  // A scene key that does not exist: file:line and "did you mean".
+  std::ofstream(d / "bad.toml") << read_file(scene) << "\n[grains2]\ncount = 3\n";
+  const Result bad = run_cli("simulate " + (d / "bad.toml").string() + " -o " + (d / "b.h5").string(), d);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_THAT(bad.err, HasSubstr((d / "bad.toml").string() + ":"));
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+  const Result unit = run_cli("simulate " + scene.string() + " -o " + (d / "u.h5").string() +
+                                  " --set loading.confining_pressure=60mm", d);
+  EXPECT_EQ(unit.code, 2);
+  EXPECT_THAT(unit.err, HasSubstr("--set"));
+  EXPECT_THAT(unit.err, HasSubstr("expected a pressure"));
+}
+
+TEST(Cli, ConvertALammpsDumpAndAnalyseItLikeTheLibrary) {
+  const fs::path d = temp_dir("convert");
+  const fs::path atoms = kSource / "sample_data/readers/lammps/atoms_2frames.lammpstrj.gz";
+  const fs::path pairs = kSource / "sample_data/readers/lammps/contacts_2frames.local.gz";
+  const Result r = run_cli("convert " + atoms.string() + " --pairs " + pairs.string() + " -o " +
+                               (d / "pack.h5").string(), d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  RunReader reader(d / "pack.h5");
+  ASSERT_EQ(reader.frame_count(), 2u);
+  const Frame f = reader.frame(0);
+  EXPECT_EQ(f.grains.size(), 500u);
+  EXPECT_TRUE(f.has(ForceGroup::grain_grain));
+  EXPECT_FALSE(f.has(ForceGroup::platen_grain));  // a periodic packing has no platens
+  const Result bad = run_cli("convert " + atoms.string() + " --format nope -o " + (d / "x.h5").string(), d);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("lammps_dump"));  // the error lists the known formats
 }
 
 }  // namespace
