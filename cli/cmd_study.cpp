@@ -35,7 +35,7 @@ struct StudyRun {
   bool reference = false;
   double wall_seconds = NAN, timestep = NAN;
   double eq4 = NAN, eq5 = NAN, eq6 = NAN;  ///< mean |residual| / p over quasi-static shear frames
-  double energy_error = NAN;               ///< |W - (E + K + D)| / |W| at the last frame
+  double energy_error = NAN;               ///< |W - (dE + dK + D)| / |W| between the first and last frames with a budget
   double q_dev = NAN, eps_v_dev = NAN, mem_dev = NAN;  ///< vs the reference run
   double combined = NAN;
   std::string status = "ok";
@@ -99,16 +99,23 @@ void run_one(const std::filesystem::path& scene_path, const std::vector<std::str
   RunReader reader(out);
   r.p = reader.meta().confining_pressure;
   std::vector<bool> quasi;
-  std::optional<EnergyBudget> last;
+  std::optional<EnergyBudget> first, last;
   for (std::size_t k = 0; k < reader.frame_count(); ++k) {
     const Frame f = reader.frame(k);
     auto it = f.scalars.find("inertial_number");
     quasi.push_back(f.stage == Stage::shear && (it == f.scalars.end() || it->second <= 1e-3));
-    if (f.energy) last = f.energy;
+    if (f.energy) {
+      if (!first) first = f.energy;
+      last = f.energy;
+    }
   }
-  if (last && std::abs(last->boundary_work) > 0)
-    r.energy_error =
-        std::abs(last->boundary_work - (last->elastic + last->kinetic + last->dissipated)) / std::abs(last->boundary_work);
+  // The budget is cumulative from the start of consolidation: W = dE_elastic + dE_kinetic + D.
+  if (first && last) {
+    const double w = last->boundary_work - first->boundary_work;
+    const double rhs = (last->elastic - first->elastic) + (last->kinetic - first->kinetic) +
+                       (last->dissipated - first->dissipated);
+    if (std::abs(w) > 0) r.energy_error = std::abs(w - rhs) / std::abs(w);
+  }
   corrections::AnalysisOptions ao;
   ao.source_name = out.string();
   RunReader again(out);

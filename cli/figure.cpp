@@ -95,7 +95,8 @@ std::filesystem::path render(const Figure& fig, const std::filesystem::path& dir
   }
   {
     // gnuplot runs in the figure's folder so the script's relative paths resolve.
-    Gnuplot g("cd " + gp_quote(dir.string()) + " && gnuplot 2>" + gp_quote((dir / (fig.name + ".gnuplot.log")).string()));
+    const std::filesystem::path adir = std::filesystem::absolute(dir);
+    Gnuplot g("cd " + gp_quote(adir.string()) + " && gnuplot 2>" + gp_quote((adir / (fig.name + ".gnuplot.log")).string()));
     g << "load " << gp_quote(gp.filename().string()) << "\n";
     g.flush();
   }  // closing the pipe waits for gnuplot

@@ -43,7 +43,8 @@ struct Result {
 /// Runs the real binary (exit codes and stderr are part of the interface).
 Result run_cli(const std::string& args, const fs::path& dir) {
   const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = std::string(TX_CLI_BINARY) + " " + args + " >" + out.string() + " 2>" + err.string();
+  const std::string cmd = "cd " + dir.string() + " && " + std::string(TX_CLI_BINARY) + " " + args + " >" + out.string() +
+                          " 2>" + err.string();
   const int status = std::system(cmd.c_str());
   Result r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -136,7 +137,11 @@ TEST(Cli, AnalyzeWritesTheLibraryTableWithAbsentFieldsEmpty) {
 
 TEST(Cli, PlotWritesFiguresWithDataAndSkipsMembraneFiguresWithoutMembrane) {
   const fs::path d = temp_dir("plot");
-  const Result r = run_cli("plot " + kSampleRun.string() + " -o " + (d / "figs").string(), d);
+  // A relative output folder (as in the README) must work too: run from inside `d`.
+  const Result r = run_cli("plot " + kSampleRun.string() + " -o figs_rel", d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(d / "figs_rel/fig08_stress_strain.png"));
+  fs::rename(d / "figs_rel", d / "figs");
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* f : {"fig08_stress_strain", "fig14_vertical_components", "fig16_q_p_internal_vs_measured"}) {
     EXPECT_TRUE(fs::exists(d / "figs" / (std::string(f) + ".png"))) << f;
