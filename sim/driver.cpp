@@ -136,9 +136,8 @@ class Simulation {
  private:
   void generate();
   void setup_dem();
-  std::unique_ptr<LateralBoundary> make_container() const;
+  std::unique_ptr<LateralBoundary> make_container(bool servo = false) const;
   std::unique_ptr<LateralBoundary> make_boundary() const;
-  std::unique_ptr<LateralBoundary> make_servo_container() const;
   void step(bool record);
   double unbalanced_ratio() const;
   Frame make_frame();
@@ -168,24 +167,12 @@ class Simulation {
   std::int64_t steps_call_ = 0;
 };
 
-std::unique_ptr<LateralBoundary> Simulation::make_container() const {
-  // generation container: a fixed rigid cylinder of the platen material (servo off)
-  BoundaryContactParams c;
-  c.youngs_modulus = sc_.grain_platen.youngs_modulus;
-  c.poisson_ratio = sc_.grain_platen.poisson_ratio;
-  c.grain_youngs_modulus = sc_.grain_grain.youngs_modulus;
-  c.grain_poisson_ratio = sc_.grain_grain.poisson_ratio;
-  RigidCylinderParams p;
-  p.radius = sc_.diameter / 2;
-  p.max_velocity = 0;
-  return std::make_unique<RigidServoCylinder>(p, c);
-}
-
-std::unique_ptr<LateralBoundary> Simulation::make_servo_container() const {
-  // Membrane scenes consolidate first in a servo-controlled rigid cylinder of the platen
-  // material: a soft membrane cannot take over a packing that is not yet in equilibrium at p
-  // (it is blown out and grains escape). The membrane is put on at the consolidated radius,
-  // like a lab membrane whose reference is the diameter after consolidation D_c.
+std::unique_ptr<LateralBoundary> Simulation::make_container(bool servo) const {
+  // A rigid cylinder of the platen material: fixed (servo off) while the grains are generated;
+  // servo-controlled while a membrane scene consolidates, because a soft membrane cannot take
+  // over a packing that is not yet in equilibrium at p (it is blown out and grains escape).
+  // The membrane is then put on at the consolidated radius, like a lab membrane whose
+  // reference is the diameter after consolidation D_c.
   BoundaryContactParams c;
   c.youngs_modulus = sc_.grain_platen.youngs_modulus;
   c.poisson_ratio = sc_.grain_platen.poisson_ratio;
@@ -194,7 +181,7 @@ std::unique_ptr<LateralBoundary> Simulation::make_servo_container() const {
   RigidCylinderParams p;
   p.radius = sc_.diameter / 2;
   p.servo_gain = sc_.wall_servo_gain;
-  p.max_velocity = sc_.wall_max_velocity;
+  p.max_velocity = servo ? sc_.wall_max_velocity : 0;
   return std::make_unique<RigidServoCylinder>(p, c);
 }
 
@@ -509,7 +496,7 @@ void Simulation::restore(const Frame& f) {
   std::map<std::string, Eigen::MatrixXd> b;
   for (const auto& [k, v] : f.restart)
     if (k.rfind("boundary_", 0) == 0) b[k.substr(9)] = v;
-  boundary_ = st_.boundary_kind == 0 ? make_container() : st_.boundary_kind == 2 ? make_servo_container() : make_boundary();
+  boundary_ = st_.boundary_kind == 0 ? make_container() : st_.boundary_kind == 2 ? make_container(true) : make_boundary();
   boundary_->load_restart(b);
 }
 
@@ -690,7 +677,7 @@ RunSummary Simulation::run() {
       // the energy budget starts here: the growth did work on the grains that is not tracked
       st_.platen_work = 0;
       dem_.set_dissipated_energy(0);
-      boundary_ = membrane ? make_servo_container() : make_boundary();
+      boundary_ = membrane ? make_container(true) : make_boundary();
       limit_ = critical_timestep(sc_, rmin_, mmin_, boundary_.get());
       if (limit_.critical < dt_)
         throw InputError(sc_.location("lateral.model"), "lateral.model = " + sc_.lateral_model + ": the boundary's critical timestep " +
