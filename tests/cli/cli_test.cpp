@@ -298,3 +298,91 @@ TEST(Cli, ConvertALammpsDumpAndAnalyseItLikeTheLibrary) {
 
 }  // namespace
 }  // namespace tx::cli
+
+namespace tx::cli {
+namespace {
+
+// A small faceted-membrane run, made once for the tests below (about 5 s).
+class CliMembraneRun : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(temp_dir("membrane_run"));
+    const Result r = run_cli("simulate " + (kSource / "sample_data/faceted/tiny_faceted.toml").string() +
+                                 " -o tiny_faceted.h5 -q", *dir_);
+    ASSERT_EQ(r.code, 0) << r.err;
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static fs::path* dir_;
+};
+fs::path* CliMembraneRun::dir_ = nullptr;
+
+TEST_F(CliMembraneRun, FitGivesKAndTheExactClosedForm) {
+  const Result r = run_cli("fit tiny_faceted.h5 -o fit.csv", *dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Table t = Table::read_csv(*dir_ / "fit.csv");
+  ASSERT_EQ(t.rows(), 1u);
+  // Group (5) equals p (1 - H A_end / V) on every frame (physics notes), so the closed form
+  // leaves no residual and its least-squares k is the fitted k.
+  EXPECT_LT(t.find("closed_form_rms_residual")->values[0], 1e-6);
+  EXPECT_NEAR(t.find("k_closed_form")->values[0], t.find("k")->values[0], 1e-9);
+  EXPECT_GT(t.find("frames")->values[0], 3);
+  EXPECT_THAT(r.out, HasSubstr("tiny_faceted"));
+}
+
+TEST_F(CliMembraneRun, AnalyzeFindsThePressureIdentityOnEveryFrame) {
+  const Result r = run_cli("analyze tiny_faceted.h5 -o a.csv --no-store", *dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Table t = Table::read_csv(*dir_ / "a.csv");
+  const auto& rad = t.find("app_rad_over_p")->values;
+  const auto& g5 = t.find("sigma_g5_ax")->values;
+  const auto& cf = t.find("app_zz_closed")->values;
+  int n = 0;
+  for (std::size_t i = 0; i < rad.size(); ++i) {
+    if (std::isnan(rad[i])) continue;  // frames before the membrane was put on
+    EXPECT_NEAR(rad[i], 1.0, 1e-9);
+    EXPECT_NEAR(g5[i], cf[i], 1e-9 * 60e3);
+    ++n;
+  }
+  EXPECT_GT(n, 5);
+}
+
+TEST(Cli, DemoOnATinySceneLeavesEveryFigure) {
+  const fs::path d = temp_dir("demo");
+  const Result r = run_cli("demo --scene " + (kSource / "sample_data/faceted/tiny_faceted.toml").string() +
+                               " --out demo -q", d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"fig08_stress_strain", "fig09_membrane_radial_stress", "fig10_volumetric_vs_membrane",
+                        "fig12_membrane_models", "fig14_vertical_components", "fig15_eq7_fit",
+                        "fig16_q_p_internal_vs_measured", "fig18_phi_and_components"}) {
+    EXPECT_TRUE(fs::exists(d / "demo/figures" / (std::string(f) + ".png"))) << f;
+    EXPECT_TRUE(fs::exists(d / "demo/figures" / (std::string(f) + ".csv"))) << f;
+  }
+  EXPECT_TRUE(fs::exists(d / "demo/faceted.xdmf"));
+  EXPECT_TRUE(fs::exists(d / "demo/corrections.md"));
+  const std::string summary = read_file(d / "demo/summary.md");
+  EXPECT_THAT(summary, HasSubstr("Eq. 7 fit"));
+  EXPECT_THAT(r.out, HasSubstr("All outputs are in demo/"));
+}
+
+TEST(Cli, StudyTabulatesTimesAndErrorsAgainstTheReference) {
+  const fs::path d = temp_dir("study");
+  const Result r = run_cli("study " + (kSource / "sample_data/scenes/tiny_rigid.toml").string() +
+                               " -o st --vary numerics.timestep_safety=0.1,0.3", d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Table t = Table::read_csv(d / "st/study.csv");
+  ASSERT_EQ(t.rows(), 2u);
+  EXPECT_EQ(t.find("q_deviation")->values[0], 0.0);  // the reference against itself
+  EXPECT_GT(t.find("q_deviation")->values[1], 0.0);
+  EXPECT_GT(t.find("wall_time")->values[0], 0.0);
+  EXPECT_NEAR(t.find("timestep")->values[1] / t.find("timestep")->values[0], 3.0, 1e-9);
+  EXPECT_LT(t.find("energy_error")->values[0], 0.01);
+  EXPECT_TRUE(fs::exists(d / "st/study_error_vs_time.png"));
+  EXPECT_TRUE(fs::exists(d / "st/study.md"));
+  const Result bad = run_cli("study " + (kSource / "sample_data/scenes/tiny_rigid.toml").string() +
+                                 " --vary numerics.nope=1,2", d);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("numerics.nope"));
+}
+
+}  // namespace
+}  // namespace tx::cli
