@@ -1,3 +1,4 @@
+#include <unistd.h>
 // Slow (about 20 s): the tiny faceted-membrane scene through the DEM driver, consolidated at
 // 60 kPa and sheared to 2 % axial strain; checks on every recorded frame: the group-5 identity
 // (sigma_rad = p, sigma_zz = p (1 - H A_end / V)), the exact membrane free-body balance, the
@@ -23,7 +24,7 @@ Eigen::Matrix3d virial(const tx::ForceSet& g, bool use_branch) {
 double radial(const Eigen::Matrix3d& s) { return 0.5 * (s(0, 0) + s(1, 1)); }
 
 TEST(FacetedScene, ConsolidatesAndShearsWithExactPressureIdentityAndClosure) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "tx_faceted_scene_test";
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("tx_faceted_scene_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::filesystem::path out = dir / "tiny_faceted.h5";
   std::filesystem::remove(out);

@@ -1,3 +1,4 @@
+#include <unistd.h>
 #include "corrections/correction_table.hpp"
 
 #include <gmock/gmock.h>
@@ -89,7 +90,7 @@ TEST(CorrectionTable, MarkdownAndCsv) {
   // 2 header lines + 4 rows.
   EXPECT_EQ(std::count(md.begin(), md.end(), '\n'), 6);
   // CSV round trip through tx::Table.
-  const fs::path p = fs::temp_directory_path() / "tx_lab_correction_table.csv";
+  const fs::path p = fs::temp_directory_path() / ("tx_lab_correction_table_" + std::to_string(::getpid()) + ".csv");
   t.write_csv(p);
   const tx::Table back = tx::Table::read_csv(p);
   fs::remove(p);

@@ -1,4 +1,5 @@
 #pragma once
+#include <unistd.h>
 // Shared helpers of the reader tests: fixture paths, temp files, Love-Weber sums.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -30,9 +31,9 @@ inline std::string slurp(const std::filesystem::path& p) {
   return out;
 }
 
-/// A fresh temp directory for this test.
+/// A fresh temp directory for this test (per process: ctest -j runs tests side by side).
 inline std::filesystem::path temp_dir(const std::string& name) {
-  std::filesystem::path d = std::filesystem::temp_directory_path() / ("tx_readers_test_" + name);
+  std::filesystem::path d = std::filesystem::temp_directory_path() / ("tx_readers_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
