@@ -21,7 +21,10 @@ void add_reader_options(po::options_description& opts, readers::ReaderOptions& r
       "role of each LIGGGHTS mesh: bottom, top, lateral")(
       "source-timestep", po::value(&ro.timestep)->default_value(0), "timestep of the source in s (0 = unknown)")(
       "length-unit", po::value(&ro.length_unit)->default_value(1.0), "metres per length unit (unitless CSV)")(
-      "axis", po::value(&ro.axial_axis), "axial direction of the source: x, y or z (default: the source's own)");
+      "axis", po::value(&ro.axial_axis), "axial direction of the source: x, y or z (default: the source's own)")(
+      "wall-normal-only", po::bool_switch(&ro.wall_normal_force_only),
+      "use only the normal part of wall contact forces (LIGGGHTS local computes add a tangential damping term "
+      "that frictionless walls never applied)");
 }
 
 bool is_run_file(const std::filesystem::path& path) {
