@@ -348,11 +348,18 @@ void Simulation::guard() {
     const double x = dem_.position(0, i), y = dem_.position(1, i), z = dem_.position(2, i);
     const double rxy = std::sqrt(x * x + y * y);
     if (z < dem_.bottom_z - dmax || z > dem_.top_z + dmax || rxy > 1.5 * rb + dmax) {
+      // A soft membrane under a high pressure: the Hertz overlap of a grain pressed into the
+      // membrane (E_m) approaches the grain radius, and grains are squeezed through.
+      const double ratio = sc_.lateral_model == "rigid_servo_cylinder" ? 0 : sc_.confining_pressure / sc_.membrane.youngs_modulus;
+      const std::string soft = ratio > 0.2 ? "; the confining pressure is " + fmt(ratio) +
+                                                 " x the membrane's E_m, beyond the range of the grain-membrane Hertz contact "
+                                                 "(use a stiffer membrane or a lower pressure)"
+                                           : "";
       throw SimulationError(static_cast<std::int64_t>(st_.step), i,
                             "step " + fmt(st_.step, 12) + ": grain " + std::to_string(i) + " left the sample at (" + fmt(x) +
                                 ", " + fmt(y) + ", " + fmt(z) + ") m (platens at " + fmt(dem_.bottom_z) + ", " + fmt(dem_.top_z) +
                                 " m, lateral radius " + fmt(rb) + " m); likely cause: a gap or hole in the lateral boundary '" +
-                                std::string(boundary_->name()) + "', or a timestep too large for the boundary contact");
+                                std::string(boundary_->name()) + "', or a timestep too large for the boundary contact" + soft);
     }
   }
 }
