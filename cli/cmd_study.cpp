@@ -104,7 +104,7 @@ void run_one(const std::filesystem::path& scene_path, const std::vector<std::str
     const Frame f = reader.frame(k);
     auto it = f.scalars.find("inertial_number");
     quasi.push_back(f.stage == Stage::shear && (it == f.scalars.end() || it->second <= 1e-3));
-    if (f.energy) {
+    if (f.energy && f.stage == Stage::shear) {  // membrane scenes swap their boundary before the shear
       if (!first) first = f.energy;
       last = f.energy;
     }

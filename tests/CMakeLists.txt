@@ -9,3 +9,7 @@ endfunction()
 foreach(area core decomposition lab sim faceted bonded readers cli)
   add_subdirectory(${area})
 endforeach()
+# The stiff/extreme suite (issue 10): minutes, label `extreme` (not run by CI).
+add_test(NAME extreme_suite COMMAND ${PROJECT_SOURCE_DIR}/scripts/extreme_suite ${CMAKE_BINARY_DIR}
+         ${CMAKE_BINARY_DIR}/extreme)
+set_tests_properties(extreme_suite PROPERTIES LABELS extreme TIMEOUT 3600)
