@@ -74,12 +74,12 @@ AnalysedRun simulate_and_analyse(const std::filesystem::path& scene_path, const 
 /// Largest |value| of a column over the shear frames (NaN if absent).
 double max_abs(const Table& t, const std::string& name) {
   const Column* c = t.find(name);
-  const Column* st = t.find("stage");
+  const std::vector<bool> shear = shear_rows(t);
   double m = NAN;
   if (c)
     for (std::size_t i = 0; i < c->values.size(); ++i) {
       const double v = c->values[i];
-      if (std::isnan(v) || (st && st->values[i] != static_cast<double>(Stage::shear))) continue;
+      if (std::isnan(v) || !shear[i]) continue;
       m = std::isnan(m) ? std::abs(v) : std::max(m, std::abs(v));
     }
   return m;
@@ -128,16 +128,7 @@ int cmd_demo(const Args& args) {
   }
   const AnalysedRun& main_run = runs.front();
   try {
-    corrections::Eq7Data d;
-    d.name = main_run.name;
-    d.eps_a = main_run.table.find("eps_a")->values;
-    d.eps_r = main_run.table.find("eps_r")->values;
-    d.sigma_zz_app_lat = main_run.table.find("sigma_g5_ax")->values;
-    d.sigma_zz_total = main_run.table.find("sigma_int_zz")->values;
-    d.p.assign(d.eps_a.size(), main_run.meta.confining_pressure);
-    d.height = main_run.table.find("height")->values;
-    d.end_area = main_run.table.find("a_end")->values;
-    d.volume = main_run.table.find("volume")->values;
+    const corrections::Eq7Data d = eq7_data(main_run);
     const corrections::Eq7Fit f = corrections::fit_eq7(d, corrections::StrainRange{0.0, 1.0});
     char buf[400];
     std::snprintf(buf, sizeof buf,
@@ -159,8 +150,8 @@ int cmd_demo(const Args& args) {
     std::vector<double> ea, ev;
     const auto& a = main_run.table.find("eps_a")->values;
     const auto& v = main_run.table.find("eps_v")->values;
-    for (std::size_t i = 0; i < a.size(); ++i)
-      if (!std::isnan(a[i]) && !std::isnan(v[i]) && a[i] >= 0 && (ea.empty() || a[i] > ea.back())) {
+    for (std::size_t i : shear_path_rows(main_run.table))
+      if (!std::isnan(v[i])) {
         ea.push_back(a[i]);
         ev.push_back(v[i]);
       }

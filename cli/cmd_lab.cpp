@@ -33,10 +33,6 @@ const Vec& need(const AnalysedRun& r, const std::string& name) {
   if (!c) throw InputError(r.name, "analysis column '" + name + "' is missing (is this an analysis of a triaxkit run?)");
   return c->values;
 }
-const Vec* maybe(const AnalysedRun& r, const std::string& name) {
-  const Column* c = r.table.find(name);
-  return c ? &c->values : nullptr;
-}
 
 std::vector<double> parse_list(const std::string& text, Dim dim, const std::string& option) {
   std::vector<double> v;
@@ -45,32 +41,6 @@ std::vector<double> parse_list(const std::string& text, Dim dim, const std::stri
   while (std::getline(ss, item, ',')) v.push_back(parse_quantity(item, dim, "--" + option));
   if (v.empty()) throw InputError("--" + option, "expected a comma-separated list");
   return v;
-}
-
-corrections::Eq7Data eq7_data(const AnalysedRun& r) {
-  corrections::Eq7Data d;
-  d.name = r.name;
-  d.eps_a = need(r, "eps_a");
-  d.eps_r = need(r, "eps_r");
-  // Strains are referenced to the first shear frame: fit the shear stage only.
-  if (const Vec* st = maybe(r, "stage")) {
-    bool any_shear = false;
-    for (double v : *st) any_shear = any_shear || v == 3;
-    if (any_shear)
-      for (std::size_t i = 0; i < d.eps_a.size(); ++i)
-        if ((*st)[i] != 3) d.eps_a[i] = NAN;
-  }
-  const Vec& g5 = need(r, "sigma_g5_ax");
-  bool any = false;
-  for (double v : g5) any = any || !std::isnan(v);
-  if (!any) throw InputError(r.name, "group (5) fluid_membrane is absent: Eq. 7 needs a run with a membrane");
-  d.sigma_zz_app_lat = g5;
-  d.p.assign(d.eps_a.size(), r.meta.confining_pressure);
-  if (const Vec* t = maybe(r, "sigma_int_zz")) d.sigma_zz_total = *t;
-  if (const Vec* h = maybe(r, "height")) d.height = *h;
-  if (const Vec* a = maybe(r, "a_end")) d.end_area = *a;
-  if (const Vec* v = maybe(r, "volume")) d.volume = *v;
-  return d;
 }
 
 struct MembraneArgs {
@@ -175,8 +145,8 @@ int cmd_table(const Args& args) {
   if (!run.empty()) {
     const AnalysedRun r = load_analysed_run(run);
     const Vec &a = need(r, "eps_a"), &v = need(r, "eps_v");
-    for (std::size_t i = 0; i < a.size(); ++i)  // the shear part, monotonic in eps_a
-      if (!std::isnan(a[i]) && !std::isnan(v[i]) && a[i] >= 0 && (eps_a.empty() || a[i] > eps_a.back())) {
+    for (std::size_t i : shear_path_rows(r.table))
+      if (!std::isnan(v[i])) {
         eps_a.push_back(a[i]);
         eps_v.push_back(v[i]);
       }
@@ -311,8 +281,7 @@ int cmd_compare(const Args& args) {
     corrections::StressPath sp = corrections::stress_path_from_table(a.table, dem_stress, r);
     // Shear part only, monotonic in eps_a.
     corrections::StressPath m;
-    for (std::size_t i = 0; i < sp.size(); ++i) {
-      if (std::isnan(sp.eps_a[i]) || sp.eps_a[i] < 0 || (!m.eps_a.empty() && sp.eps_a[i] <= m.eps_a.back())) continue;
+    for (std::size_t i : shear_path_rows(a.table)) {
       m.eps_a.push_back(sp.eps_a[i]);
       m.eps_v.push_back(sp.eps_v[i]);
       m.sigma_ax.push_back(sp.sigma_ax[i]);

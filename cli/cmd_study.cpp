@@ -17,6 +17,7 @@
 
 #include "cli/figure.hpp"
 #include "cli/options.hpp"
+#include "cli/plots.hpp"
 #include "core/error.hpp"
 #include "core/run_io.hpp"
 #include "corrections/analysis.hpp"
@@ -124,11 +125,9 @@ void run_one(const std::filesystem::path& scene_path, const std::vector<std::str
   if (const Vec* v = get("eq4_static_res_frac")) r.eq4 = mean_abs(*v, quasi);
   if (const Vec* v = get("eq5_static_res_frac")) r.eq5 = mean_abs(*v, quasi);
   if (const Vec* v = get("eq6_static_res_frac")) r.eq6 = mean_abs(*v, quasi);
-  const Vec *ea = get("eps_a"), *q = get("q_int"), *ev = get("eps_v"), *mem = get("eq6_left_rad"), *st = get("stage");
-  if (!ea || !q || !ev || !st) return;
-  for (std::size_t i = 0; i < ea->size(); ++i) {
-    if ((*st)[i] != static_cast<double>(Stage::shear) || std::isnan((*ea)[i])) continue;
-    if (!r.eps_a.empty() && (*ea)[i] <= r.eps_a.back()) continue;
+  const Vec *ea = get("eps_a"), *q = get("q_int"), *ev = get("eps_v"), *mem = get("eq6_left_rad");
+  if (!ea || !q || !ev) return;
+  for (std::size_t i : shear_path_rows(t)) {
     r.eps_a.push_back((*ea)[i]);
     r.q.push_back((*q)[i]);
     r.eps_v.push_back((*ev)[i]);

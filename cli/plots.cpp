@@ -16,24 +16,11 @@ namespace {
 
 using Vec = std::vector<double>;
 
-/// The figures show the shear stage (strains are referenced to its first frame); a run
-/// without stages (foreign dumps) is shown whole. Values of other frames become NaN.
-std::vector<bool> shown_rows(const AnalysedRun& r) {
-  const Column* st = r.table.find("stage");
-  std::vector<bool> m(r.table.rows(), true);
-  if (!st) return m;
-  bool any_shear = false;
-  for (double v : st->values) any_shear = any_shear || v == static_cast<double>(Stage::shear);
-  if (!any_shear) return m;
-  for (std::size_t i = 0; i < m.size(); ++i) m[i] = st->values[i] == static_cast<double>(Stage::shear);
-  return m;
-}
-
 const Vec* col(const AnalysedRun& r, const std::string& name) {
   static thread_local std::map<std::pair<const AnalysedRun*, std::string>, Vec> cache;
   const Column* c = r.table.find(name);
   if (!c) return nullptr;
-  const std::vector<bool> rows = shown_rows(r);
+  const std::vector<bool> rows = shear_rows(r.table);
   Vec v(c->values.size(), NAN);
   bool any = false;
   for (std::size_t i = 0; i < v.size(); ++i)
@@ -68,6 +55,62 @@ std::string title_of(const std::vector<AnalysedRun>& runs, const std::string& wh
 }
 
 }  // namespace
+
+std::vector<bool> shear_rows(const Table& table) {
+  const Column* st = table.find("stage");
+  std::vector<bool> m(table.rows(), true);
+  if (!st) return m;
+  bool any_shear = false;
+  for (double v : st->values) any_shear = any_shear || v == static_cast<double>(Stage::shear);
+  if (!any_shear) return m;
+  for (std::size_t i = 0; i < m.size(); ++i) m[i] = st->values[i] == static_cast<double>(Stage::shear);
+  return m;
+}
+
+std::vector<std::size_t> shear_path_rows(const Table& table) {
+  std::vector<std::size_t> rows;
+  const Column* ea = table.find("eps_a");
+  if (!ea) return rows;
+  const std::vector<bool> shear = shear_rows(table);
+  for (std::size_t i = 0; i < ea->values.size(); ++i) {
+    const double e = ea->values[i];
+    if (!shear[i] || std::isnan(e) || e < 0 || (!rows.empty() && e <= ea->values[rows.back()])) continue;
+    rows.push_back(i);
+  }
+  return rows;
+}
+
+corrections::Eq7Data eq7_data(const AnalysedRun& r) {
+  auto need = [&](const std::string& name) -> const Vec& {
+    const Column* c = r.table.find(name);
+    if (!c)
+      throw InputError(r.name, "analysis column '" + name + "' is missing (is this an analysis of a triaxkit run?)");
+    return c->values;
+  };
+  auto maybe = [&](const std::string& name) -> const Vec* {
+    const Column* c = r.table.find(name);
+    return c ? &c->values : nullptr;
+  };
+  corrections::Eq7Data d;
+  d.name = r.name;
+  d.eps_a = need("eps_a");
+  d.eps_r = need("eps_r");
+  // Strains are referenced to the first shear frame: fit the shear stage only.
+  const std::vector<bool> shear = shear_rows(r.table);
+  for (std::size_t i = 0; i < d.eps_a.size(); ++i)
+    if (!shear[i]) d.eps_a[i] = NAN;
+  const Vec& g5 = need("sigma_g5_ax");
+  bool any = false;
+  for (double v : g5) any = any || !std::isnan(v);
+  if (!any) throw InputError(r.name, "group (5) fluid_membrane is absent: Eq. 7 needs a run with a membrane");
+  d.sigma_zz_app_lat = g5;
+  d.p.assign(d.eps_a.size(), r.meta.confining_pressure);
+  if (const Vec* t = maybe("sigma_int_zz")) d.sigma_zz_total = *t;
+  if (const Vec* h = maybe("height")) d.height = *h;
+  if (const Vec* a = maybe("a_end")) d.end_area = *a;
+  if (const Vec* v = maybe("volume")) d.volume = *v;
+  return d;
+}
 
 AnalysedRun load_analysed_run(const std::filesystem::path& path) {
   AnalysedRun r;
@@ -171,14 +214,7 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs_in, const std::file
       const Vec *g5 = col(r, "sigma_g5_ax"), *er = col(r, "eps_r"), *ea = col(r, "eps_a"),
                 *cf = col(r, "app_zz_closed");
       if (!g5 || !er || !ea) continue;
-      corrections::Eq7Data d;
-      d.name = r.name;
-      d.eps_a = *ea;
-      d.eps_r = *er;
-      d.p.assign(ea->size(), r.meta.confining_pressure);
-      d.sigma_zz_app_lat = *g5;
-      if (const Vec* t = col(r, "sigma_int_zz")) d.sigma_zz_total = *t;
-      else d.sigma_zz_total = *g5;
+      const corrections::Eq7Data d = eq7_data(r);
       const Vec mer = scaled(*er, -100);
       f.series.push_back(Series{label(r, "measured, group (5)"), mer, scaled(*g5, 1e-3), false, "points"});
       try {

@@ -6,6 +6,7 @@
 
 #include "core/run.hpp"
 #include "core/table.hpp"
+#include "corrections/eq7_fit.hpp"
 
 namespace tx::cli {
 
@@ -20,6 +21,16 @@ struct PlotResult {
   std::vector<std::filesystem::path> figures;  ///< PNGs written
   std::vector<std::string> skipped;            ///< "figure: why" for figures with no data
 };
+
+/// Rows of the shear stage (strains are referenced to its first frame); every row of a
+/// table without stages or without shear frames (foreign dumps).
+std::vector<bool> shear_rows(const Table& table);
+/// Shear rows whose eps_a is finite, >= 0 and strictly increasing: a monotonic strain path
+/// for interpolation on eps_a (correction tables, lab comparison, study curves).
+std::vector<std::size_t> shear_path_rows(const Table& table);
+/// The Eq. 7 inputs of an analysed run (shear frames only); throws InputError naming the run
+/// if a column is missing or group (5) is absent.
+corrections::Eq7Data eq7_data(const AnalysedRun& run);
 
 /// Writes every figure that the runs have data for into `dir` (PNG, SVG, CSV, .gp each).
 /// With several runs, the comparison figures overlay them (e.g. faceted vs bonded membrane).
