@@ -4,9 +4,11 @@
 // Sample runs:
 //   triaxkit analyze run.h5                          (-> run_analysis.csv and /analysis in run.h5)
 //   triaxkit analyze atoms.lammpstrj --pairs contacts.local -o pack_analysis.csv
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <vector>
 
 #include "cli/options.hpp"
 #include "cli/source.hpp"
@@ -63,20 +65,29 @@ int cmd_analyze(const Args& args) {
   // Closure residuals: the first measure of a run's error.
   // eqN_static: static equilibrium (resultants taken as zero); eqN: with the measured
   // resultants, which closes to round-off when the bookkeeping of the forces is right.
+  // A run with a shear stage is summarised over its shear frames: generation and the
+  // consolidation ramp are not in equilibrium and would swamp the figure.
+  const Column* stage = rep.table.find("stage");
+  std::vector<bool> use(rep.table.rows(), true);
+  std::string over = "frames";
+  if (stage && std::count(stage->values.begin(), stage->values.end(), static_cast<double>(static_cast<int>(Stage::shear)))) {
+    for (std::size_t k = 0; k < use.size(); ++k) use[k] = stage->values[k] == static_cast<double>(static_cast<int>(Stage::shear));
+    over = "shear frames";
+  }
   for (const char* eq : {"eq4_static", "eq5_static", "eq6_static", "eq4", "eq5", "eq6"}) {
     const Column* c = rep.table.find(std::string(eq) + "_res_frac");
     if (!c) continue;
     double worst = NAN, sum = 0;
     int n = 0;
-    for (double v : c->values)
-      if (!std::isnan(v)) {
+    for (std::size_t k = 0; k < c->values.size(); ++k)
+      if (const double v = c->values[k]; use[k] && !std::isnan(v)) {
         worst = std::isnan(worst) ? std::abs(v) : std::max(worst, std::abs(v));
         sum += std::abs(v);
         ++n;
       }
     if (n)
-      std::fprintf(stderr, "%s closure residual: mean %.3g %%, max %.3g %% of p over %d frames\n", eq, 100 * sum / n,
-                   100 * worst, n);
+      std::fprintf(stderr, "%s closure residual: mean %.3g %%, max %.3g %% of p over %d %s\n", eq, 100 * sum / n,
+                   100 * worst, n, over.c_str());
     else
       std::fprintf(stderr, "%s closure residual: not computable (a term is absent in every frame)\n", eq);
   }

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <sstream>
 
 #include "cli/figure.hpp"
@@ -36,6 +37,8 @@ struct StudyRun {
   bool reference = false;
   double wall_seconds = NAN, timestep = NAN;
   double eq4 = NAN, eq5 = NAN, eq6 = NAN;  ///< mean |residual| / p over quasi-static shear frames
+  double eq_max = NAN;                     ///< largest |Eq. 4-6 residual| / p on any quasi-static shear frame
+  int same_as = -1;                        ///< the scene equals that earlier run's: its results, not run again
   double energy_error = NAN;               ///< |W - (dE + dK + D)| / |W| between the first and last frames with a budget
   double q_dev = NAN, eps_v_dev = NAN, mem_dev = NAN;  ///< vs the reference run
   double combined = NAN;
@@ -125,6 +128,10 @@ void run_one(const std::filesystem::path& scene_path, const std::vector<std::str
   if (const Vec* v = get("eq4_static_res_frac")) r.eq4 = mean_abs(*v, quasi);
   if (const Vec* v = get("eq5_static_res_frac")) r.eq5 = mean_abs(*v, quasi);
   if (const Vec* v = get("eq6_static_res_frac")) r.eq6 = mean_abs(*v, quasi);
+  for (const char* n : {"eq4_static_res_frac", "eq5_static_res_frac", "eq6_static_res_frac"})
+    if (const Vec* v = get(n))
+      for (std::size_t i = 0; i < v->size(); ++i)
+        if (quasi[i] && !std::isnan((*v)[i])) r.eq_max = std::isnan(r.eq_max) ? std::abs((*v)[i]) : std::max(r.eq_max, std::abs((*v)[i]));
   const Vec *ea = get("eps_a"), *q = get("q_int"), *ev = get("eps_v"), *mem = get("eq6_left_rad");
   if (!ea || !q || !ev) return;
   for (std::size_t i : shear_path_rows(t)) {
@@ -173,10 +180,33 @@ int cmd_study(const Args& args) {
     }
   }
   (void)sim::load_scene(scene, sets);  // bad scene or key: fail before the first run
+  // One-at-a-time variation repeats the base scene once per key (its own value in each
+  // list): run each distinct scene once.
+  std::vector<std::map<std::string, std::string>> canon;
+  for (const auto& r : runs) {
+    std::vector<std::string> s = sets;
+    s.push_back(r.key + "=" + r.value);
+    canon.push_back(sim::load_scene(scene, s).canonical);
+  }
+  const auto t_study = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < runs.size(); ++i) {
     std::fprintf(stderr, "[%zu/%zu] %s = %s ... ", i + 1, runs.size(), runs[i].key.c_str(), runs[i].value.c_str());
+    for (std::size_t j = 0; j < i && runs[i].same_as < 0; ++j)
+      if (canon[j] == canon[i] && runs[j].same_as < 0) {
+        const StudyRun keep = runs[i];
+        runs[i] = runs[j];
+        runs[i].key = keep.key;
+        runs[i].value = keep.value;
+        runs[i].reference = keep.reference;
+        runs[i].same_as = static_cast<int>(j);
+      }
+    if (runs[i].same_as >= 0) {
+      std::fprintf(stderr, "same scene as run %d, not run again\n", runs[i].same_as);
+      continue;
+    }
     run_one(scene, sets, runs[i], dir, i);
-    std::fprintf(stderr, "%.1f s, %s\n", runs[i].wall_seconds, runs[i].status.c_str());
+    std::fprintf(stderr, "%.1f s, %s (study so far %.0f s)\n", runs[i].wall_seconds, runs[i].status.c_str(),
+                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t_study).count());
   }
   // Deviations from each key's reference run.
   for (auto& r : runs) {
@@ -209,10 +239,10 @@ int cmd_study(const Args& args) {
          &e4 = t.add("eq4_residual_mean", "1"), &e5 = t.add("eq5_residual_mean", "1"),
          &e6 = t.add("eq6_residual_mean", "1"), &en = t.add("energy_error", "1"), &qd = t.add("q_deviation", "1"),
          &vd = t.add("eps_v_deviation", "1"), &md = t.add("membrane_deviation", "1"), &cb = t.add("combined_error", "1"),
-         &pf = t.add("pareto", "1");
+         &pf = t.add("pareto", "1"), &mx = t.add("residual_max", "1"), &sa = t.add("same_as_run", "1");
   std::ostringstream markdown;
   markdown << "| # | key | value | wall [s] | dt [s] | Eq.4 res | Eq.5 res | Eq.6 res | energy err | q dev | eps_v dev | "
-              "membrane dev | Pareto | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+              "membrane dev | max res | Pareto | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   auto pct = [](double v) {
     char b[32];
     if (std::isnan(v)) return std::string("–");
@@ -233,14 +263,17 @@ int cmd_study(const Args& args) {
     md.values.push_back(r.mem_dev);
     cb.values.push_back(r.combined);
     pf.values.push_back(pareto[i] ? 1 : 0);
+    mx.values.push_back(r.eq_max);
+    sa.values.push_back(r.same_as >= 0 ? r.same_as : NAN);
     char b[64];
     std::snprintf(b, sizeof b, "%.1f", r.wall_seconds);
     char d[32];
     std::snprintf(d, sizeof d, "%.3g", r.timestep);
     markdown << "| " << i << " | `" << r.key << "` | " << r.value << (r.reference ? " (ref)" : "") << " | " << b << " | "
              << d << " | " << pct(r.eq4) << " | " << pct(r.eq5) << " | " << pct(r.eq6) << " | " << pct(r.energy_error)
-             << " | " << pct(r.q_dev) << " | " << pct(r.eps_v_dev) << " | " << pct(r.mem_dev) << " | "
-             << (pareto[i] ? "yes" : "") << " | " << r.status << " |\n";
+             << " | " << pct(r.q_dev) << " | " << pct(r.eps_v_dev) << " | " << pct(r.mem_dev) << " | " << pct(r.eq_max)
+             << " | " << (pareto[i] ? "yes" : "") << " | " << r.status
+             << (r.same_as >= 0 ? " (run " + std::to_string(r.same_as) + ")" : "") << " |\n";
   }
   t.write_csv(dir / "study.csv");
   {

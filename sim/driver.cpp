@@ -140,6 +140,7 @@ class Simulation {
   std::unique_ptr<LateralBoundary> make_boundary() const;
   void step(bool record);
   double unbalanced_ratio() const;
+  double resultant_ratio() const;
   Frame make_frame();
   void write_frame();
   void restore(const Frame& f);
@@ -370,6 +371,22 @@ double Simulation::unbalanced_ratio() const {
   double s = 0;
   for (Eigen::Index i = 0; i < dem_.force.cols(); ++i) s += dem_.force.col(i).norm();
   return s / static_cast<double>(dem_.force.cols()) / fc;
+}
+
+double Simulation::resultant_ratio() const {
+  // |sum F_res (x) x| / V of the grains and, separately, of the boundary's nodes: the static
+  // closure residuals of Eqs. 4 and 6 the analysis quotes, in the frame's own coordinates
+  const double p = sc_.confining_pressure, r = boundary_->mean_radius();
+  const double v = M_PI * r * r * (dem_.top_z - dem_.bottom_z);
+  if (!(p > 0) || !(v > 0)) return 0;
+  // largest component, as the analysis' residual norm (a sideways rocking of the sample on
+  // its membrane shows in the off-diagonal terms only)
+  auto ratio = [&](const Eigen::Matrix3d& m) { return m.cwiseAbs().maxCoeff() / v / p; };
+  double out = ratio(dem_.force * dem_.position.transpose());
+  Frame f;
+  boundary_->record(f);
+  if (f.membrane_resultant && f.membrane) out = std::max(out, ratio(*f.membrane_resultant * f.membrane->node_position.transpose()));
+  return out;
 }
 
 RunMeta Simulation::meta() const {
@@ -721,7 +738,8 @@ RunSummary Simulation::run() {
           dem_.request_rebuild();
           continue;
         }
-        if (ep < sc_.pressure_tolerance && et < sc_.pressure_tolerance && unbalanced_ratio() < sc_.equilibrium_tolerance) {
+        if (ep < sc_.pressure_tolerance && et < sc_.pressure_tolerance && unbalanced_ratio() < sc_.equilibrium_tolerance &&
+            resultant_ratio() < sc_.resultant_tolerance) {
           sum_.consolidated_pressure_error = ep;
           sum_.consolidated_top_stress_error = et;
           break;
@@ -730,7 +748,9 @@ RunSummary Simulation::run() {
       if (st_.stage_step > static_cast<double>(sc_.max_consolidation_steps))
         throw SimulationError(static_cast<std::int64_t>(st_.step), -1,
                               "consolidation: no equilibrium at p within loading.max_consolidation_steps = " +
-                                  std::to_string(sc_.max_consolidation_steps) + " (unbalanced ratio " + fmt(unbalanced_ratio()) + ")");
+                                  std::to_string(sc_.max_consolidation_steps) + " (unbalanced ratio " + fmt(unbalanced_ratio()) +
+                                  ", resultant ratio " + fmt(resultant_ratio()) + "; loosen loading.equilibrium_tolerance / "
+                                  "loading.resultant_tolerance or raise the damping)");
       if (out) write_frame();
       progress(std::min(1.0, st_.stage_time / sc_.ramp_time), 0);
     }

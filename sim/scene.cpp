@@ -1,5 +1,6 @@
 #include "sim/scene.hpp"
 
+#include <cstdio>
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -78,6 +79,7 @@ const std::vector<Key>& schema() {
       {"loading.confining_pressure", Kind::quantity, Dim::pressure, 0, kInf, true, false, kRequired, "confining pressure p (paper 60 / 300 kPa)"},
       {"loading.ramp_time", Kind::quantity, Dim::time, 0, kInf, true, false, "2ms", "consolidation: time to ramp the pressure from 0 to p"},
       {"loading.equilibrium_tolerance", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.01", "unbalanced-force ratio ending relaxation and consolidation"},
+      {"loading.resultant_tolerance", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.005", "first moment of the unbalanced forces of grains and of membrane nodes (the Eq. 4-6 static residual), relative to p, ending consolidation"},
       {"loading.pressure_tolerance", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.01", "relative error on p and the top platen stress ending consolidation"},
       {"loading.max_consolidation_steps", Kind::integer, Dim::dimensionless, 1, 1e12, false, false, "2000000", "consolidation gives up (error) after this many steps"},
       {"loading.shear_velocity", Kind::quantity, Dim::velocity, 0, kInf, true, false, kRequired, "bottom platen speed during shear (paper 0.1 m/s)"},
@@ -313,6 +315,16 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::v
   s.source = source;
   s.text = std::string(text);
   for (const auto& [k, val] : v) s.locations[k] = val.location;
+  for (const Key& k : schema()) {  // canonical values: equal strings <=> the same scene
+    const Value& val = v.at(std::string(k.name));
+    if (k.kind == Kind::string) {
+      s.canonical[std::string(k.name)] = val.text;
+    } else {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.17g", val.number);
+      s.canonical[std::string(k.name)] = buf;
+    }
+  }
   s.name = str("name");
   s.seed = static_cast<std::uint64_t>(num("seed"));
   s.height = num("sample.height");
@@ -359,6 +371,7 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::v
   s.ramp_time = num("loading.ramp_time");
   s.equilibrium_tolerance = num("loading.equilibrium_tolerance");
   s.pressure_tolerance = num("loading.pressure_tolerance");
+  s.resultant_tolerance = num("loading.resultant_tolerance");
   s.max_consolidation_steps = i64("loading.max_consolidation_steps");
   s.shear_velocity = num("loading.shear_velocity");
   s.target_axial_strain = num("loading.target_axial_strain");

@@ -53,6 +53,10 @@ struct Scene {
   double ramp_time = 0;             ///< s, consolidation ramp
   double equilibrium_tolerance = 0; ///< unbalanced-force ratio that ends consolidation
   double pressure_tolerance = 0.01; ///< relative
+  /// |sum F_res (x) x| / V relative to p, grains and membrane nodes each (the static closure
+  /// residual the analysis quotes): a coherent slow mode (the sample breathing on a soft
+  /// membrane) passes the mean unbalanced-force test long before it has died out
+  double resultant_tolerance = 0.005;
   std::int64_t max_consolidation_steps = 0;
   double shear_velocity = 0;        ///< m/s, bottom platen moving up
   double target_axial_strain = 0;
@@ -69,6 +73,9 @@ struct Scene {
 
   /// "file:line" of a key as given (or "--set", or the file name for a default).
   std::map<std::string, std::string> locations;
+  /// Every key's value in a canonical form (numbers in SI, "%.17g"): two scenes with equal
+  /// maps run identically, however their files spell the values ("0.06 m/s" vs "60 mm/s").
+  std::map<std::string, std::string> canonical;
   std::string location(const std::string& key) const;
 };
 
