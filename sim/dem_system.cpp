@@ -32,6 +32,8 @@ int thread_id() {
 #endif
 }
 inline int image_code(int sx, int sy, int sz) { return (sx + 1) + 3 * (sy + 1) + 9 * (sz + 1); }
+// per list entry: tangential spring xi (3, m) and k_t of the step that set it (N/m)
+constexpr int kHist = 4;
 }  // namespace
 
 void DemSystem::set_config(const Config& c) {
@@ -285,7 +287,7 @@ void DemSystem::rebuild() {
   const std::size_t m = static_cast<std::size_t>(new_start[n]);
   std::vector<std::int32_t> new_j(m);
   std::vector<std::int8_t> new_img(m);
-  std::vector<double> new_hist(3 * m, 0.0);
+  std::vector<double> new_hist(kHist * m, 0.0);
   // carry the tangential springs over by a sorted merge of old and new entries of each grain
 #pragma omp parallel for schedule(static) if (n >= kParallelMin)
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -299,7 +301,7 @@ void DemSystem::rebuild() {
       new_img[k] = img;
       while (o < oe && (nb_j_[o] < j || (nb_j_[o] == j && nb_img_[o] < img))) ++o;
       if (o < oe && nb_j_[o] == j && nb_img_[o] == img)
-        for (int d = 0; d < 3; ++d) new_hist[3 * k + d] = hist_[3 * o + d];
+        for (int d = 0; d < kHist; ++d) new_hist[kHist * k + d] = hist_[kHist * o + d];
       ++k;
     }
   }
@@ -400,9 +402,12 @@ void DemSystem::pair_forces(double dt) {
         }
         const double rj = r[j], rs = ri + rj;
         const double dist2 = d0 * d0 + d1 * d1 + d2 * d2;
-        double* h = &hist_[3 * k];
+        double* h = &hist_[kHist * k];
         if (dist2 >= rs * rs) {
-          if (h[0] != 0 || h[1] != 0 || h[2] != 0) h[0] = h[1] = h[2] = 0;
+          if (h[0] != 0 || h[1] != 0 || h[2] != 0) {
+            diss += 0.5 * h[3] * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);  // the spring's energy goes with it
+            h[0] = h[1] = h[2] = h[3] = 0;
+          }
           if constexpr (Record) touching_[k] = 0;
           continue;
         }
@@ -443,9 +448,9 @@ void DemSystem::pair_forces(double dt) {
               }
             }
           }
+          const double kt = g8 * a, gt = gn * tdr, kp = h[3];
+          const double ho0 = h0, ho1 = h1, ho2 = h2;  // xi_n on the current plane
           h0 += vt0 * dt; h1 += vt1 * dt; h2 += vt2 * dt;
-          const double e_trial = h0 * h0 + h1 * h1 + h2 * h2;
-          const double kt = g8 * a, gt = gn * tdr;
           ft0 = -kt * h0 - gt * vt0; ft1 = -kt * h1 - gt * vt1; ft2 = -kt * h2 - gt * vt2;
           const double ft2n = ft0 * ft0 + ft1 * ft1 + ft2 * ft2, cap = mu * fn;
           if (ft2n > cap * cap) {
@@ -455,9 +460,16 @@ void DemSystem::pair_forces(double dt) {
             h0 = -(ft0 + gt * vt0) * ikt; h1 = -(ft1 + gt * vt1) * ikt; h2 = -(ft2 + gt * vt2) * ikt;
           }
           // dissipated: viscous gamma_t |v_t|^2 dt (also while sliding, where the cap keeps the
-          // damping part in the spring reset), plus the spring energy released by the slip
-          diss += gt * (vt0 * vt0 + vt1 * vt1 + vt2 * vt2) * dt + 0.5 * kt * (e_trial - (h0 * h0 + h1 * h1 + h2 * h2));
-          h[0] = h0; h[1] = h1; h[2] = h2;
+          // damping part in the spring reset), plus the spring's: the work of its force over
+          // this increment (trapezoid of k xi before and after, the work velocity-Verlet does)
+          // less the change of its stored energy 1/2 k_t |xi|^2. Zero while sticking at fixed
+          // k_t; mu F_n |v_t| dt while sliding; it also books 1/2 |xi|^2 dk_t, the energy the
+          // spring gains or loses as k_t = 8 G* a follows the overlap (Mindlin's law is not
+          // conservative: no force does that work).
+          const double kx0 = kp * ho0 + kt * h0, kx1 = kp * ho1 + kt * h1, kx2 = kp * ho2 + kt * h2;
+          diss += gt * (vt0 * vt0 + vt1 * vt1 + vt2 * vt2) * dt + 0.5 * dt * (kx0 * vt0 + kx1 * vt1 + kx2 * vt2) -
+                  0.5 * (kt * (h0 * h0 + h1 * h1 + h2 * h2) - kp * (ho0 * ho0 + ho1 * ho1 + ho2 * ho2));
+          h[0] = h0; h[1] = h1; h[2] = h2; h[3] = kt;
         }
         const double f0 = fn * n0 + ft0, f1 = fn * n1 + ft1, f2 = fn * n2 + ft2;
         fi0 += f0; fi1 += f1; fi2 += f2;
@@ -518,6 +530,7 @@ void DemSystem::compute_forces(double dt, bool record) {
         const double delta = radius[i] - gap;
         double* h = &plat_hist_(3 * side, i);
         if (delta <= 0) {
+          ld += 0.5 * h[2] * (h[0] * h[0] + h[1] * h[1]);  // released with the contact
           h[0] = h[1] = h[2] = 0;
           continue;
         }
@@ -537,9 +550,11 @@ void DemSystem::compute_forces(double dt, bool record) {
         (side == 0 ? lkb : lkt) += 2 * pl.e_star * a;
         double ft0 = 0, ft1 = 0;
         if (pl.friction > 0) {
-          h[0] += vr0 * dt; h[1] += vr1 * dt; h[2] = 0;
-          const double e_trial = h[0] * h[0] + h[1] * h[1];
-          const double kt = 8 * pl.g_star * a, gt = gn * pl.tangential_damping_ratio;
+          // h[2] (no normal component on a plane) keeps k_t of the last step: the same
+          // bookkeeping as for grain pairs
+          const double kt = 8 * pl.g_star * a, gt = gn * pl.tangential_damping_ratio, kp = h[2];
+          const double ho0 = h[0], ho1 = h[1];
+          h[0] += vr0 * dt; h[1] += vr1 * dt;
           ft0 = -kt * h[0] - gt * vr0; ft1 = -kt * h[1] - gt * vr1;
           const double f2 = ft0 * ft0 + ft1 * ft1, cap = pl.friction * fn;
           if (f2 > cap * cap) {
@@ -547,7 +562,9 @@ void DemSystem::compute_forces(double dt, bool record) {
             ft0 *= s; ft1 *= s;
             h[0] = -(ft0 + gt * vr0) / kt; h[1] = -(ft1 + gt * vr1) / kt;
           }
-          ld += gt * (vr0 * vr0 + vr1 * vr1) * dt + 0.5 * kt * (e_trial - (h[0] * h[0] + h[1] * h[1]));
+          ld += gt * (vr0 * vr0 + vr1 * vr1) * dt + 0.5 * dt * ((kp * ho0 + kt * h[0]) * vr0 + (kp * ho1 + kt * h[1]) * vr1) -
+                0.5 * (kt * (h[0] * h[0] + h[1] * h[1]) - kp * (ho0 * ho0 + ho1 * ho1));
+          h[2] = kt;
         }
         const double f[3] = {ft0, ft1, fn * nz};
         for (int d = 0; d < 3; ++d) force(d, i) += f[d];
@@ -607,7 +624,8 @@ double DemSystem::elastic_energy() const {
       const double rstar = radius[i] * radius[j] / (radius[i] + radius[j]);
       e += 0.4 * hertz_normal_force(cfg_.grain_grain.e_star, rstar, delta) * delta;
       const double kt = 8 * cfg_.grain_grain.g_star * std::sqrt(rstar * delta);
-      e += 0.5 * kt * (hist_[3 * k] * hist_[3 * k] + hist_[3 * k + 1] * hist_[3 * k + 1] + hist_[3 * k + 2] * hist_[3 * k + 2]);
+      const double* h = &hist_[kHist * k];
+      e += 0.5 * kt * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
     }
   if (!cfg_.periodic)
     for (Eigen::Index i = 0; i < n; ++i)
@@ -690,19 +708,32 @@ double DemSystem::mean_contact_force() const {
 
 // --- restart -----------------------------------------------------------------------------
 
+double DemSystem::restored_kt(Eigen::Index i, std::int32_t k) const {
+  const std::int32_t j = nb_j_[k];
+  Eigen::Vector3d d = position.col(i) - position.col(j);
+  if (cfg_.periodic) {
+    const int c = nb_img_[k];
+    d[0] -= (c % 3 - 1) * box_len_[0];
+    d[1] -= ((c / 3) % 3 - 1) * box_len_[1];
+    d[2] -= (c / 9 - 1) * box_len_[2];
+  }
+  const double delta = radius[i] + radius[j] - d.norm();
+  return delta > 0 ? 8 * cfg_.grain_grain.g_star * std::sqrt(pair_const_[2 * k] * delta) : 0.0;
+}
+
 void DemSystem::save_restart(std::map<std::string, Eigen::MatrixXd>& out) const {
   std::size_t m = 0;
   for (std::size_t k = 0; k < nb_j_.size(); ++k)
-    if (hist_[3 * k] != 0 || hist_[3 * k + 1] != 0 || hist_[3 * k + 2] != 0) ++m;
-  Eigen::MatrixXd pairs(6, static_cast<Eigen::Index>(m));  // i, j, image, xi (3)
+    if (hist_[kHist * k] != 0 || hist_[kHist * k + 1] != 0 || hist_[kHist * k + 2] != 0) ++m;
+  Eigen::MatrixXd pairs(7, static_cast<Eigen::Index>(m));  // i, j, image, xi (3), k_t of the last step
   Eigen::Index c = 0;
   for (Eigen::Index i = 0; i < position.cols(); ++i)
     for (std::int32_t k = start_[i]; k < start_[i + 1]; ++k) {
-      if (hist_[3 * k] == 0 && hist_[3 * k + 1] == 0 && hist_[3 * k + 2] == 0) continue;
+      if (hist_[kHist * k] == 0 && hist_[kHist * k + 1] == 0 && hist_[kHist * k + 2] == 0) continue;
       pairs(0, c) = static_cast<double>(i);
       pairs(1, c) = nb_j_[k];
       pairs(2, c) = nb_img_[k];
-      for (int d = 0; d < 3; ++d) pairs(3 + d, c) = hist_[3 * k + d];
+      for (int d = 0; d < kHist; ++d) pairs(3 + d, c) = hist_[kHist * k + d];
       ++c;
     }
   out["tangential_springs"] = pairs;
@@ -732,7 +763,7 @@ void DemSystem::load_restart(const std::map<std::string, Eigen::MatrixXd>& in) {
   nb_j_.clear(); nb_img_.clear(); hist_.clear();
   rebuild();
   const Eigen::MatrixXd& p = get("tangential_springs");
-  if (p.rows() != 6) throw InputError("", "restart: tangential_springs must have 6 rows");
+  if (p.rows() != 6 && p.rows() != 7) throw InputError("", "restart: tangential_springs must have 7 rows");
   for (Eigen::Index c = 0; c < p.cols(); ++c) {
     const auto i = static_cast<std::int32_t>(p(0, c)), j = static_cast<std::int32_t>(p(1, c));
     const auto img = static_cast<std::int8_t>(p(2, c));
@@ -740,7 +771,9 @@ void DemSystem::load_restart(const std::map<std::string, Eigen::MatrixXd>& in) {
     bool found = false;
     for (std::int32_t k = start_[i]; k < start_[i + 1]; ++k)
       if (nb_j_[k] == j && nb_img_[k] == img) {
-        for (int d = 0; d < 3; ++d) hist_[3 * k + d] = p(3 + d, c);
+        for (int d = 0; d < 3; ++d) hist_[kHist * k + d] = p(3 + d, c);
+        // runs written before k_t was kept: the stiffness at the restored overlap
+        hist_[kHist * k + 3] = p.rows() == 7 ? p(6, c) : restored_kt(i, k);
         found = true;
         break;
       }

@@ -85,7 +85,9 @@ class DemSystem {
   double kinetic_energy() const;
   /// Stored elastic energy: sum (2/5) F_ne delta + k_t |xi|^2 / 2 over grain-grain and platen contacts.
   double elastic_energy() const;
-  /// Cumulative dissipation: viscous damping, Coulomb slip, local damping.
+  /// Cumulative dissipation: viscous damping, Coulomb slip, local damping, and the energy
+  /// change 1/2 |xi|^2 dk_t of the tangential springs from their stiffness following the
+  /// overlap (not the work of any force; booked here so that the energy budget closes).
   double dissipated_energy() const { return dissipated_; }
   void set_dissipated_energy(double d) { dissipated_ = d; }
 
@@ -108,17 +110,18 @@ class DemSystem {
   void rebuild();
   void update_pair_constants(const std::vector<std::int32_t>& start, const std::vector<std::int32_t>& nbj);
   void ensure_buffers(int threads);
+  double restored_kt(Eigen::Index i, std::int32_t k) const;  ///< k_t of entry k at the current overlap
 
   Config cfg_;
   Eigen::VectorXd inv_mass_, inv_inertia_;
   // half neighbour list (CSR): entries k in [start_[i], start_[i+1]) have j = nb_j_[k] > i
   std::vector<std::int32_t> start_, nb_j_;
   std::vector<std::int8_t> nb_img_;  ///< periodic image code (sx+1) + 3 (sy+1) + 9 (sz+1)
-  std::vector<double> hist_;         ///< 3 per entry: tangential spring xi (m)
+  std::vector<double> hist_;         ///< 4 per entry: tangential spring xi (m), k_t of its last step (N/m)
   std::vector<double> pair_const_;   ///< 2 per entry: R* (m), damping sqrt(2 E* m*) (radii change only with a rebuild)
   std::vector<double> rec_force_;    ///< 3 per entry when recording; NaN-free
   std::vector<std::uint8_t> touching_;
-  Eigen::Matrix<double, 6, Eigen::Dynamic> plat_hist_;  ///< 6 x N: bottom and top tangential springs
+  Eigen::Matrix<double, 6, Eigen::Dynamic> plat_hist_;  ///< 6 x N: bottom and top tangential springs (x, y, k_t)
   Matrix3X rec_bottom_, rec_top_;    ///< recorded platen->grain forces (3 x N)
   std::vector<std::uint8_t> plat_touch_;  ///< bit 0 bottom, bit 1 top
   Matrix3X x_ref_;

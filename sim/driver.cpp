@@ -100,6 +100,12 @@ void check_stability(const DemSystem& dem, std::int64_t step, double dt, double 
 
 // --- the run -------------------------------------------------------------------------------
 
+static std::string canonical_text(const Scene& s) {
+  std::string out;
+  for (const auto& [k, v] : s.canonical) out += k + " = " + v + "\n";
+  return out;
+}
+
 namespace {
 
 constexpr double kInertialLimit = 1e-3;
@@ -354,7 +360,8 @@ void Simulation::guard() {
       const double ratio = sc_.lateral_model == "rigid_servo_cylinder" ? 0 : sc_.confining_pressure / sc_.membrane.youngs_modulus;
       const std::string soft = ratio > 0.2 ? "; the confining pressure is " + fmt(ratio) +
                                                  " x the membrane's E_m, beyond the range of the grain-membrane Hertz contact "
-                                                 "(use a stiffer membrane or a lower pressure)"
+                                                 "(use a stiffer grain-membrane contact, materials.grain_membrane.youngs_modulus, "
+                                                 "a stiffer membrane or a lower pressure)"
                                            : "";
       throw SimulationError(static_cast<std::int64_t>(st_.step), i,
                             "step " + fmt(st_.step, 12) + ": grain " + std::to_string(i) + " left the sample at (" + fmt(x) +
@@ -405,6 +412,7 @@ RunMeta Simulation::meta() const {
   if (sc_.lateral_model != "rigid_servo_cylinder")
     m.membrane = MembraneParams{sc_.membrane.model, sc_.membrane.youngs_modulus, sc_.membrane.poisson_ratio, sc_.membrane.thickness};
   m.provenance["scene_source"] = sc_.source;
+  m.provenance["scene_canonical"] = canonical_text(sc_);
   m.provenance["grains"] = std::to_string(dem_.size());
   m.provenance["seed"] = std::to_string(sc_.seed);
   m.provenance["threads"] = std::to_string(static_cast<int>(st_.threads));
@@ -574,6 +582,15 @@ RunSummary Simulation::run() {
     if (reader.frame_count() == 0) throw InputError(partial.string(), "resume: the run has no complete frame");
     if (reader.meta().scene_text != sc_.text)
       throw InputError(sc_.source, "resume: the scene differs from the one the run was started with");
+    // --set overrides are not in the scene text: compare every resolved value
+    const auto& prov = reader.meta().provenance;
+    if (auto it = prov.find("scene_canonical"); it != prov.end() && it->second != canonical_text(sc_)) {
+      std::istringstream a(it->second), b(canonical_text(sc_));
+      std::string la, lb;
+      while (std::getline(a, la) && std::getline(b, lb) && la == lb) {}
+      throw InputError(sc_.source, "resume: the run was started with " + la + ", now " + lb +
+                                       " (give the same --set overrides as the first call)");
+    }
     Frame last = reader.frame(reader.frame_count() - 1);
     sum_.frames = reader.frame_count();
     restore(last);
@@ -612,6 +629,24 @@ RunSummary Simulation::run() {
     write_frame();
   }
   speed_limit_ = 0.05 * rmin_ * sc_.placement_scale / dt_;
+  if (sc_.lateral_model != "rigid_servo_cylinder" && !opt_.resume) {
+    // A grain of radius r pressed into the membrane by p over its cross-section pi r^2:
+    // Hertz gives delta / r = (3 pi p / (4 E*))^(2/3), the same for every grain size.
+    // Near 1 the grain passes through the membrane (measured: escapes at 1.2 and 1.3, none at 0.36).
+    const ContactMaterial& g = sc_.grain_grain;
+    const ContactMaterial& m = sc_.grain_membrane;
+    const double e_star = effective_youngs(g.youngs_modulus, g.poisson_ratio, m.youngs_modulus, m.poisson_ratio);
+    const double ratio = std::pow(3 * M_PI * sc_.confining_pressure / (4 * e_star), 2.0 / 3.0);
+    sum_.membrane_overlap_ratio = ratio;
+    if (ratio > 0.5) {
+      const std::string w = "grain-membrane contact: under p = " + fmt(sc_.confining_pressure) +
+                            " Pa the Hertz overlap of a grain pressed into the membrane is about " + fmt(100 * ratio, 3) +
+                            " % of its radius (E* = " + fmt(e_star) +
+                            " Pa); grains may be squeezed through. Raise materials.grain_membrane.youngs_modulus";
+      sum_.warnings.push_back(w);
+      if (!opt_.quiet) std::cerr << "warning: " << w << "\n";
+    }
+  }
   sum_.grains = dem_.size();
   sum_.threads = static_cast<int>(st_.threads);
   sum_.timestep = dt_;

@@ -64,6 +64,9 @@ struct RunSummary {
   double consolidated_top_stress_error = 0;    ///< relative
   double final_axial_strain = 0;
   double max_inertial_number = 0;
+  /// Membrane scenes: Hertz overlap / radius of a grain pressed into the membrane by p over
+  /// its cross-section, (3 pi p / (4 E*))^(2/3); a warning above 0.5 (0 without a membrane)
+  double membrane_overlap_ratio = 0;
   bool finished = false;
   std::vector<std::string> warnings;
 };

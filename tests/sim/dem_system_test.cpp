@@ -50,7 +50,7 @@ TEST(DemSystem, ElasticHeadOnCollisionConservesEnergy) {
   EXPECT_LT(emin, 0.5 * e0);  // a real collision happened
   EXPECT_NEAR(d.kinetic_energy(), e0, 1e-6 * e0);
   EXPECT_NEAR(d.velocity(0, 0), -0.1, 1e-6 * 0.1);  // velocities exchanged
-  EXPECT_EQ(d.dissipated_energy(), 0.0);
+  EXPECT_NEAR(d.dissipated_energy(), 0.0, 1e-14 * e0);  // round-off of the spring bookkeeping
 }
 
 TEST(DemSystem, DampedCollisionHasRequestedRestitution) {
@@ -92,7 +92,8 @@ TEST(DemSystem, TangentialSpringReachesCoulombLimitAndSlides) {
     EXPECT_NEAR(d.force(0, 0), -fn, 1e-9 * fn);
     if (s < stick_steps - 1) {
       EXPECT_NEAR(ft, kt * vt * dt * s, 1e-9 * kt * vt * dt * s) << s;  // elastic: k_t xi
-      EXPECT_EQ(d.dissipated_energy(), 0.0);
+      // sticking: the work on the spring is its stored energy, nothing dissipated (round-off)
+      EXPECT_NEAR(d.dissipated_energy(), 0.0, 1e-12 * 0.5 * kt * std::pow(vt * dt * s, 2)) << s;
     } else if (s > stick_steps + 1) {
       EXPECT_NEAR(ft, mu * fn, 1e-12 * mu * fn) << s;  // Coulomb limit, sliding
       EXPECT_GT(d.dissipated_energy(), prev_diss);     // slip dissipates
@@ -100,10 +101,11 @@ TEST(DemSystem, TangentialSpringReachesCoulombLimitAndSlides) {
     EXPECT_GT(d.force(1, 0), 0.0);  // friction on grain 0 drags it along +y (with grain 1)
     prev_diss = d.dissipated_energy();
   }
-  // sliding dissipation per step = released spring energy = mu F_n v_t dt + (k_t/2)(v_t dt)^2
+  // sliding dissipation per step: the work of the Coulomb force, mu F_n v_t dt (the spring's
+  // work over the increment less its unchanged stored energy)
   const double before = d.dissipated_energy();
   d.compute_forces(dt);
-  EXPECT_NEAR(d.dissipated_energy() - before, mu * fn * vt * dt + 0.5 * kt * vt * dt * vt * dt, 1e-9 * mu * fn * vt * dt);
+  EXPECT_NEAR(d.dissipated_energy() - before, mu * fn * vt * dt, 1e-9 * mu * fn * vt * dt);
 }
 
 TEST(DemSystem, StabilityGuardCatchesBlowUp) {

@@ -2,6 +2,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
@@ -113,6 +114,17 @@ TEST(Driver, TinySceneConsolidatesShearsAndWritesConsistentFrames) {
   const double rhs = (e1.elastic - e0.elastic) + (e1.kinetic - e0.kinetic) + (e1.dissipated - e0.dissipated);
   std::cout << "energy audit: W " << lhs << " J, dE_el + dE_kin + D " << rhs << " J\n";
   EXPECT_NEAR(lhs, rhs, 0.01 * std::abs(lhs));
+  // the shear stage alone, where friction does most of the work: W goes to dissipation
+  // (measured 3.8e-4 of W; 17 % before the springs' work was booked as velocity-Verlet does it)
+  tx::Frame shear0;
+  for (std::size_t k = 0; k < reader.frame_count(); ++k)
+    if ((shear0 = reader.frame(k)).stage == tx::Stage::shear) break;
+  const tx::EnergyBudget& s0 = *shear0.energy;
+  const double w_shear = e1.boundary_work - s0.boundary_work;
+  const double rhs_shear = (e1.elastic - s0.elastic) + (e1.kinetic - s0.kinetic) + (e1.dissipated - s0.dissipated);
+  std::cout << "shear-stage energy audit: W " << w_shear << " J, dE_el + dE_kin + D " << rhs_shear << " J\n";
+  EXPECT_GT(e1.dissipated - s0.dissipated, 0.5 * w_shear);
+  EXPECT_NEAR(w_shear, rhs_shear, 0.005 * std::abs(w_shear));
   // platen force recorded equals the sum of group (1) forces on that platen
   double top = 0;
   const tx::ForceSet& g1 = last.groups.at(tx::ForceGroup::platen_grain);
@@ -122,4 +134,54 @@ TEST(Driver, TinySceneConsolidatesShearsAndWritesConsistentFrames) {
   fs::remove(o.output);
 }
 
+}  // namespace
+
+namespace {
+const std::string kTinyFaceted = std::string(TX_SOURCE_DIR) + "/sample_data/faceted/tiny_faceted.toml";
+
+TEST(Driver, SoftGrainMembraneContactIsWarnedBeforeTheRun) {
+  tx::sim::SimulationOptions o;
+  o.output = temp_run("soft_contact");
+  o.quiet = true;
+  o.max_steps = 1;
+  const tx::sim::Scene soft =
+      tx::sim::load_scene(kTinyFaceted, {"materials.grain_membrane.youngs_modulus=0.1 MPa", "loading.confining_pressure=60 kPa"});
+  const tx::sim::RunSummary s = tx::sim::run_simulation(soft, o);
+  const double e_star = tx::sim::effective_youngs(soft.grain_grain.youngs_modulus, soft.grain_grain.poisson_ratio, 0.1e6,
+                                                  soft.grain_membrane.poisson_ratio);
+  EXPECT_NEAR(s.membrane_overlap_ratio, std::pow(3 * M_PI * 60e3 / (4 * e_star), 2.0 / 3.0), 1e-12);
+  EXPECT_GT(s.membrane_overlap_ratio, 1.0);  // the case that lost a grain (docs/results.md)
+  bool warned = false;
+  for (const auto& w : s.warnings)
+    warned |= w.find("squeezed through") != std::string::npos && w.find("materials.grain_membrane.youngs_modulus") != std::string::npos;
+  EXPECT_TRUE(warned);
+  // the bundled membrane (1.4 MPa at 60 kPa): about 20 % of the radius, no warning
+  fs::remove(o.output.string() + ".partial");
+  const tx::sim::RunSummary d = tx::sim::run_simulation(tx::sim::load_scene(kTinyFaceted), o);
+  EXPECT_GT(d.membrane_overlap_ratio, 0.1);
+  EXPECT_LT(d.membrane_overlap_ratio, 0.5);
+  for (const auto& w : d.warnings) EXPECT_EQ(w.find("squeezed through"), std::string::npos) << w;
+  fs::remove(o.output.string() + ".partial");
+}
+
+TEST(Driver, ResumeWithOtherOverridesIsRefusedNamingTheKey) {
+  tx::sim::SimulationOptions o;
+  o.output = temp_run("resume_sets");
+  o.quiet = true;
+  o.max_steps = 50;
+  (void)tx::sim::run_simulation(tx::sim::load_scene(kTiny), o);
+  ASSERT_TRUE(fs::exists(o.output.string() + ".partial"));
+  o.resume = true;
+  o.max_steps = 100;
+  try {
+    tx::sim::run_simulation(tx::sim::load_scene(kTiny, {"loading.shear_velocity=0.123 m/s"}), o);
+    FAIL() << "resume with another shear velocity accepted";
+  } catch (const tx::InputError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("loading.shear_velocity = "));
+    EXPECT_THAT(std::string(e.what()), HasSubstr("0.123"));
+  }
+  // the same overrides (none) resume
+  EXPECT_NO_THROW(tx::sim::run_simulation(tx::sim::load_scene(kTiny), o));
+  fs::remove(o.output.string() + ".partial");
+}
 }  // namespace
