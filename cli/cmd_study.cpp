@@ -8,7 +8,16 @@
 // Sample runs:
 //   triaxkit study sample_data/scenes/default_sand.toml -o study/
 //     --vary numerics.timestep_safety=0.1,0.2,0.3,0.4 --vary loading.shear_velocity=0.02,0.05,0.1,0.2
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <chrono>
+#include <cstring>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -78,29 +87,86 @@ double deviation(const Vec& xa, const Vec& ya, const Vec& xb, const Vec& yb, dou
   return n ? std::sqrt(s / n) / scale : NAN;
 }
 
-void run_one(const std::filesystem::path& scene_path, const std::vector<std::string>& base_sets, StudyRun& r,
-             const std::filesystem::path& dir, std::size_t index) {
+std::filesystem::path run_path(const std::filesystem::path& dir, std::size_t index) {
+  return dir / ("run_" + std::to_string(index) + ".h5");
+}
+
+/// Simulates run `index` in this process (all the threads the driver chooses).
+void simulate_here(const std::filesystem::path& scene_path, const std::vector<std::string>& base_sets, StudyRun& r,
+                   const std::filesystem::path& dir, std::size_t index) {
   std::vector<std::string> sets = base_sets;
   sets.push_back(r.key + "=" + r.value);
   const sim::Scene scene = sim::load_scene(scene_path, sets);
-  const std::filesystem::path out = dir / ("run_" + std::to_string(index) + ".h5");
+  const std::filesystem::path out = run_path(dir, index);
   std::filesystem::remove(out);
   std::filesystem::remove(out.string() + ".partial");
   sim::SimulationOptions so;
   so.output = out;
   so.quiet = true;
+  sim::Scene sc = scene;
+  // every run with the same threads: a driver choosing them by the machine's load would
+  // time some runs serial and some parallel
+  bool threads_given = r.key == "numerics.threads";
+  for (const auto& x : base_sets) threads_given |= x.rfind("numerics.threads", 0) == 0;
+#ifdef _OPENMP
+  if (!threads_given) sc.threads = omp_get_num_procs();
+#endif
   const auto t0 = std::chrono::steady_clock::now();
   try {
-    const sim::RunSummary s = sim::run_simulation(scene, so);
-    r.timestep = s.timestep;
+    (void)sim::run_simulation(sc, so);
   } catch (const sim::SimulationError& e) {
     r.status = std::string("unstable: ") + e.what();
   } catch (const InputError& e) {
     r.status = std::string("refused: ") + e.what();
   }
   r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// `triaxkit simulate` of run `index` as a child process, one thread (HDF5 is not
+/// thread-safe, so concurrent runs need processes). Returns the pid.
+pid_t spawn_simulation(const std::filesystem::path& scene_path, const std::vector<std::string>& base_sets, const StudyRun& r,
+                       const std::filesystem::path& dir, std::size_t index) {
+  const std::filesystem::path out = run_path(dir, index);
+  std::filesystem::remove(out);
+  std::filesystem::remove(out.string() + ".partial");
+  std::vector<std::string> args = {"triaxkit", "simulate", scene_path.string(), "-o", out.string(), "-q", "--no-xdmf"};
+  for (const auto& x : base_sets) args.insert(args.end(), {"--set", x});
+  args.insert(args.end(), {"--set", r.key + "=" + r.value});
+  bool threads_given = r.key == "numerics.threads";
+  for (const auto& x : base_sets) threads_given |= x.rfind("numerics.threads", 0) == 0;
+  if (!threads_given) args.insert(args.end(), {"--set", "numerics.threads=1"});
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  const std::string err = (dir / ("run_" + std::to_string(index) + ".err")).string();
+  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) throw InputError("study", std::string("cannot start a simulation process: ") + std::strerror(rc));
+  return pid;
+}
+
+/// Status of a finished child run from its exit code and the last line of its stderr.
+void collect_simulation(StudyRun& r, const std::filesystem::path& dir, std::size_t index, int wait_status) {
+  if (WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 0) return;
+  std::ifstream in(dir / ("run_" + std::to_string(index) + ".err"));
+  std::string line, last;
+  while (std::getline(in, line))
+    if (!line.empty() && line.rfind("warning:", 0) != 0) last = line;
+  if (!WIFEXITED(wait_status)) last = "simulation process killed by signal " + std::to_string(WTERMSIG(wait_status));
+  r.status = (last.find("simulation stopped") != std::string::npos ? "unstable: " : "refused: ") + last;
+}
+
+/// Reads run `index` back: closure residuals, energy budget, shear curves.
+void evaluate(StudyRun& r, const std::filesystem::path& dir, std::size_t index) {
   if (r.status != "ok") return;
+  const std::filesystem::path out = run_path(dir, index);
   RunReader reader(out);
+  r.timestep = reader.meta().timestep;
   r.p = reader.meta().confining_pressure;
   std::vector<bool> quasi;
   std::optional<EnergyBudget> first, last;
@@ -148,11 +214,14 @@ int cmd_study(const Args& args) {
   po::options_description opts("study options");
   std::string scene, out = "study";
   std::vector<std::string> vary, sets;
+  int jobs = 1;
   opts.add_options()("scene", po::value(&scene), "scene file")("out,o", po::value(&out)->default_value(out),
                                                                "output folder")(
       "vary", po::value(&vary)->composing(),
       "key=v1,v2,...: settings of one scene key (repeatable); the first value is the reference (finest)")(
-      "set", po::value(&sets)->composing(), "override a scene key for every run");
+      "set", po::value(&sets)->composing(), "override a scene key for every run")(
+      "jobs,j", po::value(&jobs)->default_value(1),
+      "runs at a time; above 1 each run is a single-threaded child process (times are then single-core times)");
   po::positional_options_description pos;
   pos.add("scene", 1);
   po::variables_map vm;
@@ -188,26 +257,54 @@ int cmd_study(const Args& args) {
     s.push_back(r.key + "=" + r.value);
     canon.push_back(sim::load_scene(scene, s).canonical);
   }
-  const auto t_study = std::chrono::steady_clock::now();
-  for (std::size_t i = 0; i < runs.size(); ++i) {
-    std::fprintf(stderr, "[%zu/%zu] %s = %s ... ", i + 1, runs.size(), runs[i].key.c_str(), runs[i].value.c_str());
+  for (std::size_t i = 0; i < runs.size(); ++i)
     for (std::size_t j = 0; j < i && runs[i].same_as < 0; ++j)
-      if (canon[j] == canon[i] && runs[j].same_as < 0) {
-        const StudyRun keep = runs[i];
-        runs[i] = runs[j];
-        runs[i].key = keep.key;
-        runs[i].value = keep.value;
-        runs[i].reference = keep.reference;
-        runs[i].same_as = static_cast<int>(j);
-      }
-    if (runs[i].same_as >= 0) {
-      std::fprintf(stderr, "same scene as run %d, not run again\n", runs[i].same_as);
-      continue;
+      if (canon[j] == canon[i] && runs[j].same_as < 0) runs[i].same_as = static_cast<int>(j);
+  const auto t_study = std::chrono::steady_clock::now();
+  auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_study).count(); };
+  auto report = [&](std::size_t i) {
+    std::fprintf(stderr, "[%zu/%zu] %s = %s: %.1f s, %s (study so far %.0f s)\n", i + 1, runs.size(), runs[i].key.c_str(),
+                 runs[i].value.c_str(), runs[i].wall_seconds, runs[i].status.c_str(), since());
+  };
+  if (jobs <= 1) {
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+      if (runs[i].same_as >= 0) continue;
+      simulate_here(scene, sets, runs[i], dir, i);
+      evaluate(runs[i], dir, i);
+      report(i);
     }
-    run_one(scene, sets, runs[i], dir, i);
-    std::fprintf(stderr, "%.1f s, %s (study so far %.0f s)\n", runs[i].wall_seconds, runs[i].status.c_str(),
-                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t_study).count());
+  } else {
+    // a pool of `jobs` single-threaded child processes; runs are evaluated as they finish
+    std::map<pid_t, std::pair<std::size_t, std::chrono::steady_clock::time_point>> running;
+    std::size_t next = 0;
+    while (next < runs.size() || !running.empty()) {
+      while (running.size() < static_cast<std::size_t>(jobs) && next < runs.size()) {
+        const std::size_t i = next++;
+        if (runs[i].same_as >= 0) continue;
+        running[spawn_simulation(scene, sets, runs[i], dir, i)] = {i, std::chrono::steady_clock::now()};
+      }
+      if (running.empty()) break;
+      int st = 0;
+      const pid_t pid = ::waitpid(-1, &st, 0);
+      auto it = running.find(pid);
+      if (pid < 0 || it == running.end()) continue;
+      const std::size_t i = it->second.first;
+      runs[i].wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second.second).count();
+      running.erase(it);
+      collect_simulation(runs[i], dir, i, st);
+      evaluate(runs[i], dir, i);
+      report(i);
+    }
   }
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    if (const int j = runs[i].same_as; j >= 0) {
+      const StudyRun keep = runs[i];
+      runs[i] = runs[static_cast<std::size_t>(j)];
+      runs[i].key = keep.key;
+      runs[i].value = keep.value;
+      runs[i].reference = keep.reference;
+      runs[i].same_as = j;
+    }
   // Deviations from each key's reference run.
   for (auto& r : runs) {
     const StudyRun* ref = nullptr;

@@ -9,7 +9,10 @@
 #include <iostream>
 #include <random>
 #include <cstdlib>
+#include <fstream>
+#include <limits>
 #include <sstream>
+#include <thread>
 
 #include "core/error.hpp"
 #include "core/run_io.hpp"
@@ -99,6 +102,28 @@ void check_stability(const DemSystem& dem, std::int64_t step, double dt, double 
 }
 
 // --- the run -------------------------------------------------------------------------------
+
+/// Runnable tasks besides this process: median of a few samples of /proc/stat procs_running
+/// (an instantaneous count); 0 where it cannot be read.
+[[maybe_unused]] static int other_runnable_tasks() {
+  std::vector<int> samples;
+  for (int k = 0; k < 5; ++k) {
+    std::ifstream in("/proc/stat");
+    std::string key;
+    long v = 0;
+    while (in >> key) {
+      if (key == "procs_running" && in >> v) {
+        samples.push_back(static_cast<int>(v) - 1);
+        break;
+      }
+      in.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
+    }
+    if (k < 4) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (samples.empty()) return 0;
+  std::sort(samples.begin(), samples.end());
+  return std::max(0, samples[samples.size() / 2]);
+}
 
 static std::string canonical_text(const Scene& s) {
   std::string out;
@@ -560,10 +585,12 @@ int Simulation::choose_threads() const {
 #ifdef _OPENMP
   int t = sc_.threads > 0 ? static_cast<int>(sc_.threads) : omp_get_max_threads();
   if (sc_.threads == 0) {
-    // fine-grained OpenMP on a machine that is already busy loses far more at every barrier
-    // than the second core gains: run serially then (an explicit numerics.threads wins)
-    double load = 0;
-    if (getloadavg(&load, 1) == 1 && load > omp_get_num_procs() - 0.5) t = 1;
+    // Fine-grained OpenMP loses far more at every barrier than it gains when the cores are
+    // busy with other processes: take the cores nobody else is running on (an explicit
+    // numerics.threads wins). Counted now from /proc/stat, not from the load average, which
+    // still carries the previous run of a study for a minute and made every later run serial.
+    const int others = other_runnable_tasks();
+    if (others > 0) t = std::clamp(omp_get_num_procs() - others, 1, t);
   }
   omp_set_num_threads(t);
   return t;
