@@ -17,6 +17,7 @@
 #include "cli/plots.hpp"
 #include "cli/xdmf.hpp"
 #include "core/error.hpp"
+#include "core/error.hpp"
 #include "core/run_io.hpp"
 #include "corrections/analysis.hpp"
 #include "corrections/correction_table.hpp"
@@ -103,20 +104,29 @@ int cmd_demo(const Args& args) {
   const std::filesystem::path scene_path = scene.empty() ? default_scene() : std::filesystem::path(scene);
   const bool quiet = vm.count("quiet") > 0;
   std::vector<AnalysedRun> runs;
-  std::fprintf(stderr, "[1/4] faceted membrane (about 4 minutes on 2 cores): %s\n", scene_path.string().c_str());
+  std::string bonded_failure;
+  std::fprintf(stderr, "[1/4] faceted membrane (about 4-5 minutes on 2 cores): %s\n", scene_path.string().c_str());
   runs.push_back(simulate_and_analyse(scene_path, sets, dir / "faceted.h5", quiet));
   if (vm.count("with-bonded")) {
     std::fprintf(stderr, "[2/4] bonded-sphere membrane, same sample\n");
     std::vector<std::string> s2 = sets;
     s2.push_back("lateral.model=bonded");
     s2.push_back("name=" + runs.front().name + "_bonded");
-    runs.push_back(simulate_and_analyse(scene_path, s2, dir / "bonded.h5", quiet));
+    try {
+      runs.push_back(simulate_and_analyse(scene_path, s2, dir / "bonded.h5", quiet));
+    } catch (const InputError& e) {
+      // the faceted results stand on their own: report the bonded run's diagnosis and go on
+      bonded_failure = e.what();
+      std::fprintf(stderr, "bonded run stopped, figures show the faceted run only: %s\n", e.what());
+    }
   }
   std::fprintf(stderr, "[3/4] figures\n");
   const PlotResult figs = make_figures(runs, dir / "figures");
   std::fprintf(stderr, "[4/4] Eq. 7 fit and correction table\n");
   std::ostringstream summary;
-  summary << "# triaxkit demo\n\nScene: `" << scene_path.string() << "`\n\n"
+  summary << "# triaxkit demo\n\nScene: `" << scene_path.string() << "`\n\n";
+  if (!bonded_failure.empty()) summary << "The bonded-sphere run stopped: " << bonded_failure << "\n\n";
+  summary
           << "Closure residuals on the shear frames as static equilibrium (resultant terms taken as zero), "
           << "largest over the frames, as a fraction of p:\n\n| run | frames | Eq. 4 | Eq. 5 | Eq. 6 |\n|---|---|---|---|---|\n";
   for (const auto& r : runs) {

@@ -92,11 +92,14 @@ FacetedMembrane::FacetedMembrane(const MembraneSceneParams& params, const Membra
   internal_ = Matrix3X::Zero(3, 3 * nf);
   pressure_facet_ = Matrix3X::Zero(3, nf);
   oring_ = Matrix3X::Zero(3, static_cast<Eigen::Index>(attached_.size()));
-  // A grain modulus of 0 means a rigid grain: E* from the membrane alone.
+  // The contact takes the scene's grain-membrane material (materials.grain_membrane, by
+  // default the membrane's E_m and nu_m); 0 there means the membrane's own. A grain modulus
+  // of 0 means a rigid grain: E* from the membrane side alone.
+  const double ec = contact.youngs_modulus > 0 ? contact.youngs_modulus : params.youngs_modulus;
+  const double nuc = contact.youngs_modulus > 0 ? contact.poisson_ratio : params.poisson_ratio;
   effective_modulus_ = contact.grain_youngs_modulus > 0
-                           ? effective_modulus(params.youngs_modulus, params.poisson_ratio,
-                                               contact.grain_youngs_modulus, contact.grain_poisson_ratio)
-                           : params.youngs_modulus / (1 - params.poisson_ratio * params.poisson_ratio);
+                           ? effective_modulus(ec, nuc, contact.grain_youngs_modulus, contact.grain_poisson_ratio)
+                           : ec / (1 - nuc * nuc);
 }
 
 void FacetedMembrane::set_pressure(double pressure) {

@@ -324,6 +324,27 @@ TEST(FacetedMembrane, FaceContactIsHertzAndReactionKeepsForceAndMoment) {
   EXPECT_NEAR(m.node_resultant().col(fa(0, f)).norm(), want / 3, 1e-9 * want);
 }
 
+TEST(FacetedMembrane, ContactTakesTheGrainMembraneMaterialNotTheSheetModulus) {
+  // materials.grain_membrane (contact E, nu) may differ from the sheet's E_m: the Hertz
+  // force follows the contact material (it was silently the sheet's before)
+  BoundaryContactParams stiff = contact_params();
+  stiff.youngs_modulus = 20e6;
+  stiff.poisson_ratio = 0.25;
+  FacetedMembrane m(sand_params(), kSand, stiff);
+  const Eigen::Index f = 2 * 20 * 6;
+  const auto& fa = m.mesh().facets;
+  const Eigen::Vector3d a = m.node_position().col(fa(0, f)), b = m.node_position().col(fa(1, f)),
+                        c = m.node_position().col(fa(2, f));
+  const Eigen::Vector3d n_out = (b - a).cross(c - a).normalized();
+  OneGrain g;
+  const double overlap = 0.04e-3;
+  g.x.col(0) = (a + b + c) / 3 - (g.r[0] - overlap) * n_out;
+  m.compute_forces(g.ref(), PlatensRef{0, 0.076, 0, 0});
+  const double es = 1 / ((1 - 0.25 * 0.25) / 20e6 + 0.96 / 70e9);
+  const double want = 4.0 / 3.0 * es * std::sqrt(0.5e-3) * std::pow(overlap, 1.5);
+  EXPECT_NEAR(g.f.col(0).norm(), want, 1e-9 * want);
+}
+
 TEST(FacetedMembrane, VertexAndEdgeContactsOnAnInwardFoldComeFromEachTouchedFacet) {
   for (int case_ = 0; case_ < 2; ++case_) {
     FacetedMembrane m(sand_params(), kSand, contact_params());
