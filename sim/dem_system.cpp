@@ -605,6 +605,18 @@ double DemSystem::kinetic_energy() const {
   return e;
 }
 
+double DemSystem::entry_overlap(Eigen::Index i, std::int32_t k) const {
+  const std::int32_t j = nb_j_[k];
+  Eigen::Vector3d d = position.col(i) - position.col(j);
+  if (cfg_.periodic) {
+    const int c = nb_img_[k];
+    d[0] -= (c % 3 - 1) * box_len_[0];
+    d[1] -= ((c / 3) % 3 - 1) * box_len_[1];
+    d[2] -= (c / 9 - 1) * box_len_[2];
+  }
+  return radius[i] + radius[j] - d.norm();
+}
+
 double DemSystem::elastic_energy() const {
   double e = 0;
   const Eigen::Index n = position.cols();
@@ -612,14 +624,7 @@ double DemSystem::elastic_energy() const {
   for (Eigen::Index i = 0; i < n; ++i)
     for (std::int32_t k = start_[i]; k < start_[i + 1]; ++k) {
       const std::int32_t j = nb_j_[k];
-      Eigen::Vector3d d = position.col(i) - position.col(j);
-      if (cfg_.periodic) {
-        const int c = nb_img_[k];
-        d[0] -= (c % 3 - 1) * box_len_[0];
-        d[1] -= ((c / 3) % 3 - 1) * box_len_[1];
-        d[2] -= (c / 9 - 1) * box_len_[2];
-      }
-      const double delta = radius[i] + radius[j] - d.norm();
+      const double delta = entry_overlap(i, k);
       if (delta <= 0) continue;
       const double rstar = radius[i] * radius[j] / (radius[i] + radius[j]);
       e += 0.4 * hertz_normal_force(cfg_.grain_grain.e_star, rstar, delta) * delta;
@@ -709,15 +714,7 @@ double DemSystem::mean_contact_force() const {
 // --- restart -----------------------------------------------------------------------------
 
 double DemSystem::restored_kt(Eigen::Index i, std::int32_t k) const {
-  const std::int32_t j = nb_j_[k];
-  Eigen::Vector3d d = position.col(i) - position.col(j);
-  if (cfg_.periodic) {
-    const int c = nb_img_[k];
-    d[0] -= (c % 3 - 1) * box_len_[0];
-    d[1] -= ((c / 3) % 3 - 1) * box_len_[1];
-    d[2] -= (c / 9 - 1) * box_len_[2];
-  }
-  const double delta = radius[i] + radius[j] - d.norm();
+  const double delta = entry_overlap(i, k);
   return delta > 0 ? 8 * cfg_.grain_grain.g_star * std::sqrt(pair_const_[2 * k] * delta) : 0.0;
 }
 

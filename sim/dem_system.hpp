@@ -110,7 +110,8 @@ class DemSystem {
   void rebuild();
   void update_pair_constants(const std::vector<std::int32_t>& start, const std::vector<std::int32_t>& nbj);
   void ensure_buffers(int threads);
-  double restored_kt(Eigen::Index i, std::int32_t k) const;  ///< k_t of entry k at the current overlap
+  double entry_overlap(Eigen::Index i, std::int32_t k) const;  ///< overlap (m) of list entry k of grain i now
+  double restored_kt(Eigen::Index i, std::int32_t k) const;    ///< k_t of entry k at the current overlap
 
   Config cfg_;
   Eigen::VectorXd inv_mass_, inv_inertia_;
