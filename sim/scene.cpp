@@ -70,7 +70,8 @@ const std::vector<Key>& schema() {
       {"membrane.thickness", Kind::quantity, Dim::length, 0, kInf, true, false, "0.3mm", "membrane thickness t_m"},
       {"membrane.density", Kind::quantity, Dim::density, 0, kInf, true, false, "1100kg/m3", "membrane density"},
       {"membrane.mass_scaling", Kind::quantity, Dim::dimensionless, 0, 1e12, true, false, "1", "factor on membrane nodal masses"},
-      {"membrane.layers", Kind::integer, Dim::dimensionless, 0, 1e5, false, false, "12", "faceted: facet layers; bonded: sphere rings (0 = from radius)"},
+      {"membrane.layers", Kind::integer, Dim::dimensionless, 0, 1e5, false, false, "12", "faceted: facet layers (the bonded lattice uses membrane.rings)"},
+      {"membrane.rings", Kind::integer, Dim::dimensionless, 0, 1e5, false, false, "0", "bonded: sphere rings including the two attached ones (0 = as many as fit along the height without gaps)"},
       {"membrane.nodes_per_layer", Kind::integer, Dim::dimensionless, 0, 1e6, false, false, "0", "nodes/spheres per ring (0 = derived)"},
       {"membrane.sphere_radius", Kind::quantity, Dim::length, 0, kInf, true, false, "0.8mm", "bonded: lattice sphere radius"},
       {"membrane.arrangement", Kind::string, Dim::dimensionless, 0, 0, false, false, "hexagonal", "bonded: lattice", "hexagonal|square"},
@@ -359,9 +360,10 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::v
   s.membrane.density = num("membrane.density");
   s.membrane.mass_scaling = num("membrane.mass_scaling");
   s.membrane.layers = static_cast<int>(num("membrane.layers"));
-  // The default of 12 layers is the faceted sand mesh; a bonded lattice derives its rings from
-  // the sphere radius unless the scene sets them (12 rings would leave gaps wider than grains).
-  if (s.lateral_model == "bonded" && !raw.count("membrane.layers")) s.membrane.layers = 0;
+  // Faceted layers and bonded rings are separate keys: a scene with the faceted 12 layers
+  // switched to the bonded lattice by --set lateral.model=bonded got 12 rings, gaps wider than
+  // the grains, and lost grains as soon as the lattice was put on.
+  if (s.lateral_model == "bonded") s.membrane.layers = static_cast<int>(num("membrane.rings"));
   s.membrane.nodes_per_layer = static_cast<int>(num("membrane.nodes_per_layer"));
   s.membrane.sphere_radius = num("membrane.sphere_radius");
   s.membrane.arrangement = str("membrane.arrangement");

@@ -112,3 +112,18 @@ TEST(Scene, SchemaListsEveryKeyWithUnit) {
 }
 
 }  // namespace
+
+namespace {
+TEST(Scene, FacetedLayersDoNotSetTheBondedRings) {
+  // the bundled scene has the faceted membrane with 12 layers; switched to the bonded lattice
+  // it must derive its rings from the sphere radius (12 rings left gaps wider than grains)
+  const std::string path = std::string(TX_SOURCE_DIR) + "/sample_data/scenes/default_sand.toml";
+  const tx::sim::Scene faceted = tx::sim::load_scene(path);
+  EXPECT_EQ(faceted.membrane.layers, 12);
+  const tx::sim::Scene bonded = tx::sim::load_scene(path, {"lateral.model=bonded"});
+  EXPECT_EQ(bonded.membrane.layers, 0);
+  const tx::sim::Scene coarse = tx::sim::load_scene(path, {"lateral.model=bonded", "membrane.rings=9"});
+  EXPECT_EQ(coarse.membrane.layers, 9);
+  EXPECT_EQ(tx::sim::load_scene(path, {"membrane.rings=9"}).membrane.layers, 12);  // faceted ignores it
+}
+}  // namespace
