@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -333,9 +334,11 @@ TEST(RunIo, SigkilledWriterLeavesReadableFrames) {
   const fs::path dir = temp_dir("kill");
   // Kill times in units of the measured time per frame (this build may be slow: sanitizers).
   const auto t0 = std::chrono::steady_clock::now();
+  std::uintmax_t header_bytes = 0;  // the file once the header is flushed, before any frame
   {
     std::mt19937 rng(42);
     RunWriter w(dir / "timing.h5", testing::full_meta());
+    header_bytes = fs::file_size(dir / "timing.h5.partial");
     for (int k = 0; k < 3; ++k) w.append(testing::random_full_frame(rng, 2000, 200, k));
   }
   const double frame_ms =
@@ -366,11 +369,13 @@ TEST(RunIo, SigkilledWriterLeavesReadableFrames) {
         expect_frames_identical(testing::random_full_frame(rng, 2000, 200, static_cast<int>(k)), r.frame(k));
       total_frames += static_cast<int>(r.frame_count());
     } catch (const InputError& e) {
-      // Only acceptable if the kill hit before the first flush of the header.
-      EXPECT_LT(fs::file_size(partial), 4096u) << e.what();
+      // Only acceptable if the kill hit before the header was flushed: no frame had been
+      // written, so none is lost (the file is then at most the header's size).
+      EXPECT_LE(fs::file_size(partial), header_bytes) << e.what();
     }
   }
   EXPECT_GT(total_frames, 0) << "no trial got past the first frame; lengthen the delays";
+  std::printf("[sigkill] header %ju bytes, %d complete frames read over 6 kills\n", header_bytes, total_frames);
 }
 
 TEST(AnalysisTable, RoundTripsThroughRunFile) {
