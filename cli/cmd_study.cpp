@@ -13,6 +13,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #ifdef _OPENMP
@@ -91,6 +92,12 @@ std::filesystem::path run_path(const std::filesystem::path& dir, std::size_t ind
   return dir / ("run_" + std::to_string(index) + ".h5");
 }
 
+/// Whether the user chose the threads (the varied key or a --set); else the study does.
+bool threads_given(const StudyRun& r, const std::vector<std::string>& base_sets) {
+  if (r.key == "numerics.threads") return true;
+  return std::any_of(base_sets.begin(), base_sets.end(), [](const std::string& x) { return x.rfind("numerics.threads", 0) == 0; });
+}
+
 /// Simulates run `index` in this process (all the threads the driver chooses).
 void simulate_here(const std::filesystem::path& scene_path, const std::vector<std::string>& base_sets, StudyRun& r,
                    const std::filesystem::path& dir, std::size_t index) {
@@ -106,10 +113,8 @@ void simulate_here(const std::filesystem::path& scene_path, const std::vector<st
   sim::Scene sc = scene;
   // every run with the same threads: a driver choosing them by the machine's load would
   // time some runs serial and some parallel
-  bool threads_given = r.key == "numerics.threads";
-  for (const auto& x : base_sets) threads_given |= x.rfind("numerics.threads", 0) == 0;
 #ifdef _OPENMP
-  if (!threads_given) sc.threads = omp_get_num_procs();
+  if (!threads_given(r, base_sets)) sc.threads = omp_get_num_procs();
 #endif
   const auto t0 = std::chrono::steady_clock::now();
   try {
@@ -132,9 +137,7 @@ pid_t spawn_simulation(const std::filesystem::path& scene_path, const std::vecto
   std::vector<std::string> args = {"triaxkit", "simulate", scene_path.string(), "-o", out.string(), "-q", "--no-xdmf"};
   for (const auto& x : base_sets) args.insert(args.end(), {"--set", x});
   args.insert(args.end(), {"--set", r.key + "=" + r.value});
-  bool threads_given = r.key == "numerics.threads";
-  for (const auto& x : base_sets) threads_given |= x.rfind("numerics.threads", 0) == 0;
-  if (!threads_given) args.insert(args.end(), {"--set", "numerics.threads=1"});
+  if (!threads_given(r, base_sets)) args.insert(args.end(), {"--set", "numerics.threads=1"});
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

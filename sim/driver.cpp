@@ -611,8 +611,9 @@ RunSummary Simulation::run() {
       throw InputError(sc_.source, "resume: the scene differs from the one the run was started with");
     // --set overrides are not in the scene text: compare every resolved value
     const auto& prov = reader.meta().provenance;
-    if (auto it = prov.find("scene_canonical"); it != prov.end() && it->second != canonical_text(sc_)) {
-      std::istringstream a(it->second), b(canonical_text(sc_));
+    const std::string now = canonical_text(sc_);
+    if (auto it = prov.find("scene_canonical"); it != prov.end() && it->second != now) {
+      std::istringstream a(it->second), b(now);
       std::string la, lb;
       while (std::getline(a, la) && std::getline(b, lb) && la == lb) {}
       throw InputError(sc_.source, "resume: the run was started with " + la + ", now " + lb +
