@@ -108,12 +108,16 @@ void DemSystem::kick_drift(double dt) {
         double fk = f[3 * i + k], tk = t[3 * i + k];
         if (alpha > 0) {
           const double pf = fk * v[3 * i + k], pt = tk * w[3 * i + k];
-          ldiss += alpha * (std::abs(pf) + std::abs(pt)) * 0.5 * dt;
-          fk *= 1 - alpha * (pf > 0 ? 1 : (pf < 0 ? -1 : 0));
-          tk *= 1 - alpha * (pt > 0 ? 1 : (pt < 0 ? -1 : 0));
+          const double fd = alpha * (pf > 0 ? fk : (pf < 0 ? -fk : 0)), td = alpha * (pt > 0 ? tk : (pt < 0 ? -tk : 0));
+          const double v0 = v[3 * i + k], w0 = w[3 * i + k];
+          v[3 * i + k] += hm * (fk - fd);
+          w[3 * i + k] += hi * (tk - td);
+          // the damping's share of the kick's change of kinetic energy (mean velocity of the kick)
+          ldiss += (fd * (v0 + v[3 * i + k]) + td * (w0 + w[3 * i + k])) * 0.25 * dt;
+        } else {
+          v[3 * i + k] += hm * fk;
+          w[3 * i + k] += hi * tk;
         }
-        v[3 * i + k] += hm * fk;
-        w[3 * i + k] += hi * tk;
         x[3 * i + k] += dt * v[3 * i + k];
         v2 += v[3 * i + k] * v[3 * i + k];
         if (xr) {
@@ -161,12 +165,15 @@ void DemSystem::kick(double dt) {
       double fk = f[3 * i + k], tk = t[3 * i + k];
       if (alpha > 0) {
         const double pf = fk * v[3 * i + k], pt = tk * w[3 * i + k];
-        diss += alpha * (std::abs(pf) + std::abs(pt)) * 0.5 * dt;
-        fk *= 1 - alpha * (pf > 0 ? 1 : (pf < 0 ? -1 : 0));
-        tk *= 1 - alpha * (pt > 0 ? 1 : (pt < 0 ? -1 : 0));
+        const double fd = alpha * (pf > 0 ? fk : (pf < 0 ? -fk : 0)), td = alpha * (pt > 0 ? tk : (pt < 0 ? -tk : 0));
+        const double v0 = v[3 * i + k], w0 = w[3 * i + k];
+        v[3 * i + k] += hm * (fk - fd);
+        w[3 * i + k] += hi * (tk - td);
+        diss += (fd * (v0 + v[3 * i + k]) + td * (w0 + w[3 * i + k])) * 0.25 * dt;
+      } else {
+        v[3 * i + k] += hm * fk;
+        w[3 * i + k] += hi * tk;
       }
-      v[3 * i + k] += hm * fk;
-      w[3 * i + k] += hi * tk;
     }
   }
   dissipated_ += diss;

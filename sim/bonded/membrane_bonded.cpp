@@ -207,15 +207,19 @@ void BondedMembrane::half_kick(double dt) {
     for (int k = 0; k < 3; ++k) {
       // Cundall local damping: opposes the force component when it does work on the sphere.
       double f = force_(k, i), t = torque_(k, i);
+      double fd = 0, td = 0;
       if (alpha > 0) {
-        const double fd = alpha * std::abs(f) * (v_(k, i) > 0 ? 1.0 : (v_(k, i) < 0 ? -1.0 : 0.0));
-        const double td = alpha * std::abs(t) * (w_(k, i) > 0 ? 1.0 : (w_(k, i) < 0 ? -1.0 : 0.0));
-        dissipated += (fd * v_(k, i) + td * w_(k, i)) * 0.5 * dt;
+        fd = alpha * std::abs(f) * (v_(k, i) > 0 ? 1.0 : (v_(k, i) < 0 ? -1.0 : 0.0));
+        td = alpha * std::abs(t) * (w_(k, i) > 0 ? 1.0 : (w_(k, i) < 0 ? -1.0 : 0.0));
         f -= fd;
         t -= td;
       }
+      const double v0 = v_(k, i), w0 = w_(k, i);
       v_(k, i) += 0.5 * dt * f / mass_(i);
       w_(k, i) += 0.5 * dt * t / inertia_(i);
+      // booked against the kick's mean velocity: exactly the damping's share of the change of
+      // kinetic energy (the light spheres' velocity changes a lot within a half step)
+      dissipated += (fd * (v0 + v_(k, i)) + td * (w0 + w_(k, i))) * 0.25 * dt;
     }
   }
   dissipated_ += dissipated;

@@ -183,8 +183,8 @@ double FacetedMembrane::critical_timestep(double min_grain_mass, double min_grai
 
 void FacetedMembrane::advance_positions(double dt, const PlatensRef& platens) {
   last_dt_ = dt;
+  half_kick(dt);
   for (const auto a : free_) {
-    v_.col(a) += 0.5 * dt / mass_[a] * force_damped_.col(a);
     dx_.col(a) = dt * v_.col(a);
     x_.col(a) += dx_.col(a);
   }
@@ -250,18 +250,16 @@ void FacetedMembrane::compute_forces(GrainsRef grains, const PlatensRef& /*plate
     platen_force_[mesh_.node_ring[static_cast<std::size_t>(a)]] += force_(2, a);
     force_.col(a).setZero();
   }
-  // Cundall local damping on the free nodes: F_k (1 - alpha sgn(F_k v_k)).
+  // Cundall local damping on the free nodes: F_k (1 - alpha sgn(F_k v_k)); its work is booked
+  // in the kicks that apply it (half_kick).
   const double alpha = params_.local_damping;
-  double power = 0;
   force_damped_.setZero();
   for (const auto a : free_) {
     for (int k = 0; k < 3; ++k) {
       const double fk = force_(k, a), vk = v_(k, a);
       force_damped_(k, a) = fk * (1 - alpha * sign(fk * vk));
-      power += alpha * std::abs(fk * vk);
     }
   }
-  dissipated_energy_ += power * last_dt_;
   forces_valid_ = true;
 }
 
@@ -352,6 +350,8 @@ void FacetedMembrane::rebuild_candidates(const GrainsRef& grains) {
 
 void FacetedMembrane::contact_forces(GrainsRef& grains) {
   contacts_.clear();
+  contact_energy_ = 0;
+  double viscous = 0;
   max_contact_stiffness_ = 0;
   contact_k_.setZero(x_.cols());
   if (candidates_stale(grains)) rebuild_candidates(grains);
@@ -423,8 +423,10 @@ void FacetedMembrane::contact_forces(GrainsRef& grains) {
         if (inv_m > 0) {
           const double vn = (grains.velocity.col(g) - vq).dot(c->normal);
           fn = std::max(0.0, fe - 2 * zeta * std::sqrt(kn / inv_m) * vn);
+          viscous += (fe - fn) * vn;
         }
       }
+      contact_energy_ += 0.4 * fe * c->overlap;
       const Eigen::Vector3d fg = fn * c->normal;
       grains.force.col(g) += fg;
       for (int k = 0; k < 3; ++k) {
@@ -434,10 +436,22 @@ void FacetedMembrane::contact_forces(GrainsRef& grains) {
       contacts_.push_back({g, c->facet, fg, c->point});
     }
   }
+  dissipated_energy_ += viscous * last_dt_;
 }
 
-void FacetedMembrane::advance_velocities(double dt) {
-  for (const auto a : free_) v_.col(a) += 0.5 * dt / mass_[a] * force_damped_.col(a);
+void FacetedMembrane::advance_velocities(double dt) { half_kick(dt); }
+
+void FacetedMembrane::half_kick(double dt) {
+  // The nodes are light: their velocity changes a lot within a half step, so the damping force
+  // is booked against the mean velocity of the kick, which is exactly its share of the change
+  // of kinetic energy (booking it against the start velocity left the budget 3-27 % open).
+  double damping_work = 0;
+  for (const auto a : free_) {
+    const Eigen::Vector3d v0 = v_.col(a);
+    v_.col(a) += 0.5 * dt / mass_[a] * force_damped_.col(a);
+    damping_work += (force_damped_.col(a) - force_.col(a)).dot(v0 + v_.col(a));
+  }
+  dissipated_energy_ -= 0.25 * dt * damping_work;
 }
 
 double FacetedMembrane::platen_force_z(int platen) const {

@@ -46,7 +46,8 @@ class FacetedMembrane final : public LateralBoundary {
   void advance_velocities(double dt) override;
   double platen_force_z(int platen) const override;
   void record(Frame& frame) const override;
-  double elastic_energy() const override { return elastic_energy_; }
+  /// CST strain energy plus the Hertz energy of the grain-facet contacts.
+  double elastic_energy() const override { return elastic_energy_ + contact_energy_; }
   double fluid_work() const override { return fluid_work_; }
   double dissipated_energy() const override { return dissipated_energy_; }
   double kinetic_energy() const override;
@@ -83,6 +84,8 @@ class FacetedMembrane final : public LateralBoundary {
   void rebuild_candidates(const GrainsRef& grains);
   bool candidates_stale(const GrainsRef& grains) const;
   void contact_forces(GrainsRef& grains);
+  /// v += dt/2 F_damped / m on the free nodes; books the work of the damping part exactly.
+  void half_kick(double dt);
   double row_polygon_area(int row) const;
 
   MembraneSceneParams params_;
@@ -107,7 +110,7 @@ class FacetedMembrane final : public LateralBoundary {
   double pressure_ = 0;
   double max_pressure_ = 0;
   double platen_force_[2] = {0, 0};
-  double elastic_energy_ = 0, fluid_work_ = 0, dissipated_energy_ = 0;
+  double elastic_energy_ = 0, contact_energy_ = 0, fluid_work_ = 0, dissipated_energy_ = 0;
   double last_dt_ = 0;
   double effective_modulus_ = 0;
   double max_contact_stiffness_ = 0;

@@ -346,7 +346,10 @@ TEST(RunIo, SigkilledWriterLeavesReadableFrames) {
   std::mt19937 delays(11);
   std::uniform_real_distribution<double> frames_before_kill(0.3, 6.0);
   int total_frames = 0;
-  for (int trial = 0; trial < 6; ++trial) {
+  double stretch = 1;  // a loaded machine (ctest -j, CI) runs the child slower than the timing run
+  int trial = 0;
+  for (; trial < 6 || (total_frames == 0 && trial < 14); ++trial) {
+    if (trial >= 6) stretch *= 2;  // no frame yet: kill later, until one trial gets past a frame
     const fs::path p = dir / ("run" + std::to_string(trial) + ".h5");
     const pid_t child = ::fork();
     ASSERT_GE(child, 0);
@@ -355,7 +358,7 @@ TEST(RunIo, SigkilledWriterLeavesReadableFrames) {
       RunWriter w(p, testing::full_meta());
       for (int k = 0;; ++k) w.append(testing::random_full_frame(rng, 2000, 200, k));
     }
-    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(frame_ms * frames_before_kill(delays)));
+    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(stretch * frame_ms * frames_before_kill(delays)));
     ::kill(child, SIGKILL);
     int status = 0;
     ::waitpid(child, &status, 0);
@@ -375,7 +378,7 @@ TEST(RunIo, SigkilledWriterLeavesReadableFrames) {
     }
   }
   EXPECT_GT(total_frames, 0) << "no trial got past the first frame; lengthen the delays";
-  std::printf("[sigkill] header %ju bytes, %d complete frames read over 6 kills\n", header_bytes, total_frames);
+  std::printf("[sigkill] header %ju bytes, %d complete frames read over %d kills\n", header_bytes, total_frames, trial);
 }
 
 TEST(AnalysisTable, RoundTripsThroughRunFile) {

@@ -391,6 +391,56 @@ TEST(FacetedMembrane, VertexAndEdgeContactsOnAnInwardFoldComeFromEachTouchedFace
   }
 }
 
+// Energy budget of the membrane alone: a heavy grain driven along a prescribed path pushes a
+// locally and viscously damped membrane out and lets it spring back. The work of
+// the grain's driver must equal the change of CST + contact energy + kinetic
+// energy + the dissipation. (Local damping booked against the start velocity of a kick left
+// this budget 10-30 % open on light nodes; the contact energy and viscous work were missing.)
+TEST(FacetedMembrane, EnergyBudgetClosesWithDampingAndADrivenGrain) {
+  MembraneSceneParams par = sand_params();
+  par.local_damping = 0.1;
+  BoundaryContactParams contact = contact_params();
+  contact.damping_ratio = 0.3;
+  FacetedMembrane m(par, kSand, contact);
+  OneGrain g;
+  g.r[0] = 2e-3;
+  const double grain_mass = 2650 * 4.0 / 3.0 * std::numbers::pi * std::pow(g.r[0], 3);
+  const double dt = m.critical_timestep(grain_mass, g.r[0]);
+  const Eigen::Index f = 2 * 20 * 6;
+  const auto& fa = m.mesh().facets;
+  const Eigen::Vector3d a = m.node_position().col(fa(0, f)), b = m.node_position().col(fa(1, f)),
+                        c = m.node_position().col(fa(2, f));
+  const Eigen::Vector3d n_out = (b - a).cross(c - a).normalized();
+  g.x.col(0) = (a + b + c) / 3 - (g.r[0] + 0.1e-3) * n_out;  // 0.1 mm inside, not touching
+  const PlatensRef pl{0, 0.076, 0, 0};
+  NoGrains none;
+  m.compute_forces(g.ref(), pl);
+  const double w_fluid0 = m.fluid_work(), e0 = m.elastic_energy(), k0 = m.kinetic_energy(), d0 = m.dissipated_energy();
+  const int steps = 8000;
+  const double speed = 1.2e-3 / (0.5 * steps * dt);  // out 1.1 mm beyond first touch, then back
+  double w_grain = 0, peak_force = 0;
+  for (int step = 0; step < steps; ++step) {
+    g.v.col(0) = (step < steps / 2 ? speed : -speed) * n_out;
+    const Eigen::Vector3d f_old = g.f.col(0);
+    const Eigen::Vector3d dx = dt * g.v.col(0);
+    m.advance_positions(dt, pl);
+    g.x.col(0) += dx;
+    g.f.setZero();
+    m.compute_forces(g.ref(), pl);
+    m.advance_velocities(dt);
+    w_grain -= 0.5 * (f_old + g.f.col(0)).dot(dx);  // the driver holds the grain against the contact
+    peak_force = std::max(peak_force, g.f.col(0).norm());
+  }
+  const double w = (m.fluid_work() - w_fluid0) + w_grain;  // no pressure: the grain's work
+  const double de = m.elastic_energy() - e0, dk = m.kinetic_energy() - k0, dd = m.dissipated_energy() - d0;
+  std::printf("[energy] dt %.3g s, peak contact %.4g N: W %.6g J (grain %.6g), dE %.4g, dK %.3g, D %.6g; "
+              "error %.3g of W\n", dt, peak_force, w, w_grain, de, dk, dd, std::abs(w - de - dk - dd) / std::abs(w));
+  ASSERT_GT(peak_force, 1e-3);  // the grain did press the membrane
+  EXPECT_GT(dd, 0.2 * w);       // and the damping took a good share: the test sees its booking
+  EXPECT_LT(std::abs(w - de - dk - dd), 5e-3 * std::abs(w));
+  (void)none;
+}
+
 TEST(FacetedMembrane, RecordFillsGroupsAndRestartRoundTrips) {
   FacetedMembrane m(sand_params(), kSand, contact_params());
   tx::Frame empty;
