@@ -3,7 +3,8 @@
 // the wall-clock time and the error measures: Eq. 4/5/6 closure residuals on the
 // quasi-static frames, the energy-balance error, and the deviation of q(eps_a), eps_v(eps_a)
 // and the membrane radial stress from the reference run of that key (its first value, which
-// should be the finest setting).
+// should be the finest setting). With --seeds N the scene's own settings also run with other
+// seeds: the sample scatter, below which a deviation is not counted against a setting.
 //
 // Sample runs:
 //   triaxkit study sample_data/scenes/default_sand.toml -o study/
@@ -217,14 +218,18 @@ int cmd_study(const Args& args) {
   po::options_description opts("study options");
   std::string scene, out = "study";
   std::vector<std::string> vary, sets;
-  int jobs = 1;
+  int jobs = 1, seeds = 1;
   opts.add_options()("scene", po::value(&scene), "scene file")("out,o", po::value(&out)->default_value(out),
                                                                "output folder")(
       "vary", po::value(&vary)->composing(),
       "key=v1,v2,...: settings of one scene key (repeatable); the first value is the reference (finest)")(
       "set", po::value(&sets)->composing(), "override a scene key for every run")(
       "jobs,j", po::value(&jobs)->default_value(1),
-      "runs at a time; above 1 each run is a single-threaded child process (times are then single-core times)");
+      "runs at a time; above 1 each run is a single-threaded child process (times are then single-core times)")(
+      "seeds", po::value(&seeds)->default_value(1),
+      "N > 1: also run the scene's own settings with N-1 other seeds (same as --vary seed=s,s+1,...); their "
+      "deviations from the scene's seed are the sample scatter, and deviations below it count as zero in the "
+      "combined error of the Pareto front");
   po::positional_options_description pos;
   pos.add("scene", 1);
   po::variables_map vm;
@@ -233,6 +238,13 @@ int cmd_study(const Args& args) {
                      "    --vary numerics.timestep_safety=0.1,0.2,0.3,0.4\n"))
     return 0;
   if (scene.empty() || vary.empty()) throw InputError("", "triaxkit study: give a scene and at least one --vary");
+  if (seeds < 1) throw InputError("--seeds", std::to_string(seeds) + ": must be at least 1");
+  if (seeds > 1) {
+    const auto base_seed = sim::load_scene(scene, sets).seed;
+    std::string v = "seed=";
+    for (int k = 0; k < seeds; ++k) v += (k ? "," : "") + std::to_string(base_seed + static_cast<std::uint64_t>(k));
+    vary.push_back(v);
+  }
   const std::filesystem::path dir = out;
   std::filesystem::create_directories(dir);
   std::vector<StudyRun> runs;
@@ -309,6 +321,7 @@ int cmd_study(const Args& args) {
       runs[i].same_as = j;
     }
   // Deviations from each key's reference run.
+  auto is_seed = [](const StudyRun& r) { return r.key == "seed"; };
   for (auto& r : runs) {
     const StudyRun* ref = nullptr;
     for (const auto& c : runs)
@@ -319,9 +332,26 @@ int cmd_study(const Args& args) {
     r.q_dev = deviation(ref->eps_a, ref->q, r.eps_a, r.q, qmax);
     r.eps_v_dev = deviation(ref->eps_a, ref->eps_v, r.eps_a, r.eps_v, 1.0);
     r.mem_dev = deviation(ref->eps_a, ref->mem, r.eps_a, r.mem, ref->p);
+  }
+  // Sample scatter: how far other seeds of the same settings lie from the scene's seed. A
+  // packing is chaotic, so any change of the arithmetic gives another realisation, and a
+  // deviation of that size says nothing about the setting.
+  double q_floor = 0, eps_v_floor = 0, mem_floor = 0;
+  int replicas = 0;
+  for (const auto& r : runs)
+    if (is_seed(r) && !r.reference && r.status == "ok") {
+      ++replicas;
+      if (!std::isnan(r.q_dev)) q_floor = std::max(q_floor, r.q_dev);
+      if (!std::isnan(r.eps_v_dev)) eps_v_floor = std::max(eps_v_floor, r.eps_v_dev);
+      if (!std::isnan(r.mem_dev)) mem_floor = std::max(mem_floor, r.mem_dev);
+    }
+  auto excess = [](double dev, double floor) { return std::isnan(dev) ? dev : std::max(0.0, dev - floor); };
+  for (auto& r : runs) {
+    if (is_seed(r) || r.status != "ok") continue;  // a replica is another sample, not a setting
     // One number for the Pareto front: the largest of the relative measures.
     r.combined = 0;
-    for (double e : {r.q_dev, r.eps_v_dev * 10, r.mem_dev, r.eq4, r.eq5, r.eq6})
+    for (double e : {excess(r.q_dev, q_floor), 10 * excess(r.eps_v_dev, eps_v_floor), excess(r.mem_dev, mem_floor), r.eq4,
+                     r.eq5, r.eq6, r.energy_error})
       if (!std::isnan(e)) r.combined = std::max(r.combined, e);
   }
   std::vector<bool> pareto(runs.size(), false);
@@ -342,7 +372,7 @@ int cmd_study(const Args& args) {
          &pf = t.add("pareto", "1"), &mx = t.add("residual_max", "1"), &sa = t.add("same_as_run", "1");
   std::ostringstream markdown;
   markdown << "| # | key | value | wall [s] | dt [s] | Eq.4 res | Eq.5 res | Eq.6 res | energy err | q dev | eps_v dev | "
-              "membrane dev | max res | Pareto | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+              "membrane dev | max res | combined | Pareto | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   auto pct = [](double v) {
     char b[32];
     if (std::isnan(v)) return std::string("–");
@@ -372,9 +402,19 @@ int cmd_study(const Args& args) {
     markdown << "| " << i << " | `" << r.key << "` | " << r.value << (r.reference ? " (ref)" : "") << " | " << b << " | "
              << d << " | " << pct(r.eq4) << " | " << pct(r.eq5) << " | " << pct(r.eq6) << " | " << pct(r.energy_error)
              << " | " << pct(r.q_dev) << " | " << pct(r.eps_v_dev) << " | " << pct(r.mem_dev) << " | " << pct(r.eq_max)
-             << " | " << (pareto[i] ? "yes" : "") << " | " << r.status
+             << " | " << pct(r.combined) << " | " << (pareto[i] ? "yes" : "") << " | " << r.status
              << (r.same_as >= 0 ? " (run " + std::to_string(r.same_as) + ")" : "") << " |\n";
   }
+  markdown << "\n";
+  if (replicas > 0)
+    markdown << "Sample scatter (" << replicas << " other seed" << (replicas > 1 ? "s" : "")
+             << " at the scene's settings, largest deviation from its seed): q " << pct(q_floor) << ", eps_v "
+             << pct(eps_v_floor) << ", membrane " << pct(mem_floor)
+             << ". The combined error counts only the part of a deviation above it, with the closure residuals and the "
+                "energy error (eps_v x 10); the seed rows are samples, not settings, and stay off the front.\n";
+  else
+    markdown << "No sample scatter measured (--seeds 1): the deviations in the combined error include the chaotic "
+                "scatter between realisations of the sample; --seeds 3 measures it.\n";
   t.write_csv(dir / "study.csv");
   {
     std::ofstream o(dir / "study.md");

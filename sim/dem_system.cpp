@@ -460,21 +460,26 @@ void DemSystem::pair_forces(double dt) {
           h0 += vt0 * dt; h1 += vt1 * dt; h2 += vt2 * dt;
           ft0 = -kt * h0 - gt * vt0; ft1 = -kt * h1 - gt * vt1; ft2 = -kt * h2 - gt * vt2;
           const double ft2n = ft0 * ft0 + ft1 * ft1 + ft2 * ft2, cap = mu * fn;
+          double gv = gt;  // the dashpot's share of the force: none while sliding
           if (ft2n > cap * cap) {
             const double s = cap / std::sqrt(ft2n);
             ft0 *= s; ft1 *= s; ft2 *= s;
+            // sliding: the spring alone carries the capped force. (LIGGGHTS also stores the
+            // dashpot's part, -(F_t + gamma_t v_t) / k_t: on a grazing contact, k_t ~ a and
+            // gamma_t ~ sqrt(a), that spring stretches as 1/sqrt(a), tens of microns on a nm
+            // overlap, and its energy jumps a thousandfold when the overlap grows.)
             const double ikt = 1.0 / kt;
-            h0 = -(ft0 + gt * vt0) * ikt; h1 = -(ft1 + gt * vt1) * ikt; h2 = -(ft2 + gt * vt2) * ikt;
+            h0 = -ft0 * ikt; h1 = -ft1 * ikt; h2 = -ft2 * ikt;
+            gv = 0;
           }
-          // dissipated: viscous gamma_t |v_t|^2 dt (also while sliding, where the cap keeps the
-          // damping part in the spring reset), plus the spring's: the work of its force over
-          // this increment (trapezoid of k xi before and after, the work velocity-Verlet does)
-          // less the change of its stored energy 1/2 k_t |xi|^2. Zero while sticking at fixed
-          // k_t; mu F_n |v_t| dt while sliding; it also books 1/2 |xi|^2 dk_t, the energy the
-          // spring gains or loses as k_t = 8 G* a follows the overlap (Mindlin's law is not
-          // conservative: no force does that work).
+          // dissipated: viscous gamma_t |v_t|^2 dt while sticking, plus the spring's: the work of
+          // its force over this increment (trapezoid of k xi before and after, the work
+          // velocity-Verlet does) less the change of its stored energy 1/2 k_t |xi|^2. Zero while
+          // sticking at fixed k_t; mu F_n |v_t| dt while sliding; it also books 1/2 |xi|^2 dk_t,
+          // the energy the spring gains or loses as k_t = 8 G* a follows the overlap (Mindlin's
+          // law is not conservative: no force does that work).
           const double kx0 = kp * ho0 + kt * h0, kx1 = kp * ho1 + kt * h1, kx2 = kp * ho2 + kt * h2;
-          diss += gt * (vt0 * vt0 + vt1 * vt1 + vt2 * vt2) * dt + 0.5 * dt * (kx0 * vt0 + kx1 * vt1 + kx2 * vt2) -
+          diss += gv * (vt0 * vt0 + vt1 * vt1 + vt2 * vt2) * dt + 0.5 * dt * (kx0 * vt0 + kx1 * vt1 + kx2 * vt2) -
                   0.5 * (kt * (h0 * h0 + h1 * h1 + h2 * h2) - kp * (ho0 * ho0 + ho1 * ho1 + ho2 * ho2));
           h[0] = h0; h[1] = h1; h[2] = h2; h[3] = kt;
         }
@@ -564,12 +569,14 @@ void DemSystem::compute_forces(double dt, bool record) {
           h[0] += vr0 * dt; h[1] += vr1 * dt;
           ft0 = -kt * h[0] - gt * vr0; ft1 = -kt * h[1] - gt * vr1;
           const double f2 = ft0 * ft0 + ft1 * ft1, cap = pl.friction * fn;
-          if (f2 > cap * cap) {
+          double gv = gt;
+          if (f2 > cap * cap) {  // sliding: the spring alone carries the cap (as for grain pairs)
             const double s = cap / std::sqrt(f2);
             ft0 *= s; ft1 *= s;
-            h[0] = -(ft0 + gt * vr0) / kt; h[1] = -(ft1 + gt * vr1) / kt;
+            h[0] = -ft0 / kt; h[1] = -ft1 / kt;
+            gv = 0;
           }
-          ld += gt * (vr0 * vr0 + vr1 * vr1) * dt + 0.5 * dt * ((kp * ho0 + kt * h[0]) * vr0 + (kp * ho1 + kt * h[1]) * vr1) -
+          ld += gv * (vr0 * vr0 + vr1 * vr1) * dt + 0.5 * dt * ((kp * ho0 + kt * h[0]) * vr0 + (kp * ho1 + kt * h[1]) * vr1) -
                 0.5 * (kt * (h[0] * h[0] + h[1] * h[1]) - kp * (ho0 * ho0 + ho1 * ho1));
           h[2] = kt;
         }

@@ -30,7 +30,11 @@ void RigidServoCylinder::advance_positions(double dt, const PlatensRef& platens)
                             : (target > 0 ? -params_.max_velocity : 0.0);
   velocity_ = std::clamp(v, -params_.max_velocity, params_.max_velocity);
   radius_ += velocity_ * dt;
-  work_ += -radial_force_ * velocity_ * dt;  // wall does work on the grains when moving inwards
+  // Work on the grains (positive when moving inwards), trapezoidal in the force over the move:
+  // the servo makes the wall chatter, and the start-of-move force alone left an error growing
+  // with the number of steps (0.8 % of the shear work at timestep_safety 0.1).
+  pending_dr_ = velocity_ * dt;
+  work_ += -0.5 * radial_force_ * pending_dr_;
 }
 
 void RigidServoCylinder::compute_forces(GrainsRef g, const PlatensRef& platens) {
@@ -66,6 +70,8 @@ void RigidServoCylinder::compute_forces(GrainsRef g, const PlatensRef& platens) 
     pt.push_back(x + lc * ux); pt.push_back(y + lc * uy); pt.push_back(g.position(2, i));
   }
   radial_force_ = fsum;
+  work_ += -0.5 * radial_force_ * pending_dr_;
+  pending_dr_ = 0;
   stiffness_ = ksum;
   elastic_ = el;
 }

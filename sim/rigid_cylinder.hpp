@@ -45,6 +45,7 @@ class RigidServoCylinder final : public LateralBoundary {
   double radius_, velocity_ = 0, pressure_ = 0;
   double radial_force_ = 0, stiffness_ = 0, height_ = 0, dt_ = 0;
   double elastic_ = 0, work_ = 0, dissipated_ = 0;
+  double pending_dr_ = 0;  ///< wall displacement of the last move whose end force is not booked yet
   // last computed contacts (for record)
   std::vector<std::int64_t> body_;
   std::vector<double> fr_, pt_;  ///< 3 per contact: force on the grain, contact point

@@ -367,19 +367,28 @@ TEST(Cli, DemoOnATinySceneLeavesEveryFigure) {
 TEST(Cli, StudyTabulatesTimesAndErrorsAgainstTheReference) {
   const fs::path d = temp_dir("study");
   const Result r = run_cli("study " + (kSource / "sample_data/scenes/tiny_rigid.toml").string() +
-                               " -o st --vary numerics.timestep_safety=0.1,0.3", d);
+                               " -o st --vary numerics.timestep_safety=0.1,0.3 --seeds 2", d);
   ASSERT_EQ(r.code, 0) << r.err;
   const Table t = Table::read_csv(d / "st/study.csv");
-  ASSERT_EQ(t.rows(), 2u);
-  EXPECT_EQ(t.find("q_deviation")->values[0], 0.0);  // the reference against itself
-  EXPECT_GT(t.find("q_deviation")->values[1], 0.0);
-  EXPECT_GT(t.find("wall_time")->values[0], 0.0);
-  EXPECT_NEAR(t.find("timestep")->values[1] / t.find("timestep")->values[0], 3.0, 1e-9);
-  // Measured, not yet small: the shear-stage energy budget does not close (docs/accuracy.md).
-  EXPECT_TRUE(std::isfinite(t.find("energy_error")->values[0]));
-  EXPECT_GE(t.find("energy_error")->values[0], 0.0);
+  // 2 settings + the scene's seed (7) and the next
+  ASSERT_EQ(t.rows(), 4u);
+  auto at = [&](const char* c, std::size_t i) { return t.find(c)->values[i]; };
+  EXPECT_EQ(at("q_deviation", 0), 0.0);  // the reference against itself
+  EXPECT_GT(at("q_deviation", 1), 0.0);
+  EXPECT_GT(at("wall_time", 0), 0.0);
+  EXPECT_NEAR(at("timestep", 1) / at("timestep", 0), 3.0, 1e-9);
+  // The shear-stage energy budget of the rigid scene closes (docs/accuracy.md).
+  EXPECT_LT(at("energy_error", 0), 5e-3);
+  EXPECT_LT(at("energy_error", 1), 5e-3);
+  // The other seed is a sample, not a setting: its deviation is the scatter, it has no
+  // combined error and is off the front; a setting's combined error counts only the part of
+  // its deviation above that scatter, and never less than its energy error.
+  EXPECT_GT(at("q_deviation", 3), 0.0);
+  EXPECT_TRUE(std::isnan(at("combined_error", 3)));
+  EXPECT_EQ(at("pareto", 3), 0.0);
+  EXPECT_GE(at("combined_error", 1), std::max(at("q_deviation", 1) - at("q_deviation", 3), at("energy_error", 1)));
   EXPECT_TRUE(fs::exists(d / "st/study_error_vs_time.png"));
-  EXPECT_TRUE(fs::exists(d / "st/study.md"));
+  EXPECT_THAT(read_file(d / "st/study.md"), HasSubstr("Sample scatter (1 other seed at the scene's settings"));
   const Result bad = run_cli("study " + (kSource / "sample_data/scenes/tiny_rigid.toml").string() +
                                  " --vary numerics.nope=1,2", d);
   EXPECT_EQ(bad.code, 2);

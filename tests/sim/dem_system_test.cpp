@@ -108,6 +108,25 @@ TEST(DemSystem, TangentialSpringReachesCoulombLimitAndSlides) {
   EXPECT_NEAR(d.dissipated_energy() - before, mu * fn * vt * dt, 1e-9 * mu * fn * vt * dt);
 }
 
+TEST(DemSystem, SlidingGrazingContactStoresNoMoreThanTheCapInItsSpring) {
+  // A 1 nm overlap sliding at 0.1 m/s with tangential damping: the force is capped at mu F_n,
+  // and the spring left behind must carry no more than that cap. (The spring used to keep the
+  // dashpot's share as well, -(F_t + gamma_t v_t) / k_t: xi ~ 1 / sqrt(a), 20 um on a nm
+  // overlap, and the energy budget jumped by 1e-5 J when the overlap grew.)
+  const double mu = 0.2;
+  const PairLaw law = PairLaw::make(70e9, 0.2, 70e9, 0.2, mu, 0.5);
+  const double overlap = 1e-9, r = 0.85e-3, dt = 1e-8;
+  DemSystem d = pair_system(law, -overlap, 0.0);
+  d.velocity(1, 1) = 0.1;
+  d.compute_forces(dt);
+  const double rstar = r / 2, a = std::sqrt(rstar * overlap);
+  const double fn = 4.0 / 3.0 * law.e_star * a * overlap, kt = 8 * law.g_star * a;
+  EXPECT_NEAR(std::abs(d.force(1, 0)), mu * fn, 1e-9 * mu * fn);  // sliding from the first step
+  const double normal_energy = 0.4 * fn * overlap, cap_energy = 0.5 * (mu * fn) * (mu * fn) / kt;
+  EXPECT_LE(d.elastic_energy() - normal_energy, cap_energy * (1 + 1e-9));
+  EXPECT_GT(d.elastic_energy() - normal_energy, 0.99 * cap_energy);
+}
+
 TEST(DemSystem, StabilityGuardCatchesBlowUp) {
   // grains starting at 40 % overlap with a timestep 100x too large: the run explodes
   const PairLaw law = PairLaw::make(70e9, 0.2, 70e9, 0.2, 0.2, 1.0);
