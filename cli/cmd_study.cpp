@@ -93,6 +93,46 @@ std::filesystem::path run_path(const std::filesystem::path& dir, std::size_t ind
   return dir / ("run_" + std::to_string(index) + ".h5");
 }
 
+std::filesystem::path time_path(const std::filesystem::path& dir, std::size_t index) {
+  return dir / ("run_" + std::to_string(index) + ".time");
+}
+
+/// Records a finished run's wall time beside it (for --resume), replacing the file whole.
+void write_time(const std::filesystem::path& dir, std::size_t index, double seconds) {
+  const std::filesystem::path p = time_path(dir, index), tmp = p.string() + ".tmp";
+  {
+    std::ofstream o(tmp);
+    o.precision(17);
+    o << seconds << "\n";
+  }
+  std::filesystem::rename(tmp, p);
+}
+
+/// --resume: the wall time of an earlier, complete run of exactly this scene (every resolved
+/// value but the threads, which the study chooses), or NaN if it must run again.
+double reusable_time(const std::filesystem::path& dir, std::size_t index, const std::map<std::string, std::string>& want) {
+  const std::filesystem::path run = run_path(dir, index);
+  std::ifstream t(time_path(dir, index));
+  double seconds = NAN;
+  if (!std::filesystem::exists(run) || !(t >> seconds)) return NAN;
+  try {
+    RunReader reader(run);
+    const auto& prov = reader.meta().provenance;
+    const auto it = prov.find("scene_canonical");
+    if (it == prov.end()) return NAN;
+    std::map<std::string, std::string> got;
+    std::istringstream in(it->second);
+    for (std::string line; std::getline(in, line);)
+      if (const auto eq = line.find(" = "); eq != std::string::npos) got[line.substr(0, eq)] = line.substr(eq + 3);
+    auto a = want;
+    a.erase("numerics.threads");
+    got.erase("numerics.threads");
+    return a == got ? seconds : NAN;
+  } catch (const InputError&) {
+    return NAN;
+  }
+}
+
 /// Whether the user chose the threads (the varied key or a --set); else the study does.
 bool threads_given(const StudyRun& r, const std::vector<std::string>& base_sets) {
   if (r.key == "numerics.threads") return true;
@@ -108,6 +148,7 @@ void simulate_here(const std::filesystem::path& scene_path, const std::vector<st
   const std::filesystem::path out = run_path(dir, index);
   std::filesystem::remove(out);
   std::filesystem::remove(out.string() + ".partial");
+  std::filesystem::remove(time_path(dir, index));
   sim::SimulationOptions so;
   so.output = out;
   so.quiet = true;
@@ -135,6 +176,7 @@ pid_t spawn_simulation(const std::filesystem::path& scene_path, const std::vecto
   const std::filesystem::path out = run_path(dir, index);
   std::filesystem::remove(out);
   std::filesystem::remove(out.string() + ".partial");
+  std::filesystem::remove(time_path(dir, index));
   std::vector<std::string> args = {"triaxkit", "simulate", scene_path.string(), "-o", out.string(), "-q", "--no-xdmf"};
   for (const auto& x : base_sets) args.insert(args.end(), {"--set", x});
   args.insert(args.end(), {"--set", r.key + "=" + r.value});
@@ -219,6 +261,7 @@ int cmd_study(const Args& args) {
   std::string scene, out = "study";
   std::vector<std::string> vary, sets;
   int jobs = 1, seeds = 1;
+  bool resume = false;
   opts.add_options()("scene", po::value(&scene), "scene file")("out,o", po::value(&out)->default_value(out),
                                                                "output folder")(
       "vary", po::value(&vary)->composing(),
@@ -229,7 +272,10 @@ int cmd_study(const Args& args) {
       "seeds", po::value(&seeds)->default_value(1),
       "N > 1: also run the scene's own settings with N-1 other seeds (same as --vary seed=s,s+1,...); their "
       "deviations from the scene's seed are the sample scatter, and deviations below it count as zero in the "
-      "combined error of the Pareto front");
+      "combined error of the Pareto front")(
+      "resume", po::bool_switch(&resume),
+      "keep the runs an earlier (interrupted) study of the same scene and settings left complete in the folder; "
+      "run only the others");
   po::positional_options_description pos;
   pos.add("scene", 1);
   po::variables_map vm;
@@ -277,16 +323,30 @@ int cmd_study(const Args& args) {
       if (canon[j] == canon[i] && runs[j].same_as < 0) runs[i].same_as = static_cast<int>(j);
   const auto t_study = std::chrono::steady_clock::now();
   auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_study).count(); };
-  auto report = [&](std::size_t i) {
-    std::fprintf(stderr, "[%zu/%zu] %s = %s: %.1f s, %s (study so far %.0f s)\n", i + 1, runs.size(), runs[i].key.c_str(),
-                 runs[i].value.c_str(), runs[i].wall_seconds, runs[i].status.c_str(), since());
+  auto report = [&](std::size_t i, const char* note = "") {
+    std::fprintf(stderr, "[%zu/%zu] %s = %s: %.1f s, %s%s (study so far %.0f s)\n", i + 1, runs.size(), runs[i].key.c_str(),
+                 runs[i].value.c_str(), runs[i].wall_seconds, runs[i].status.c_str(), note, since());
   };
+  auto finished = [&](std::size_t i) {
+    evaluate(runs[i], dir, i);
+    if (runs[i].status == "ok") write_time(dir, i, runs[i].wall_seconds);
+    report(i);
+  };
+  std::vector<bool> reused(runs.size(), false);
+  if (resume)
+    for (std::size_t i = 0; i < runs.size(); ++i)
+      if (runs[i].same_as < 0)
+        if (const double t = reusable_time(dir, i, canon[i]); !std::isnan(t)) {
+          reused[i] = true;
+          runs[i].wall_seconds = t;
+          evaluate(runs[i], dir, i);
+          report(i, " (kept from the earlier study)");
+        }
   if (jobs <= 1) {
     for (std::size_t i = 0; i < runs.size(); ++i) {
-      if (runs[i].same_as >= 0) continue;
+      if (runs[i].same_as >= 0 || reused[i]) continue;
       simulate_here(scene, sets, runs[i], dir, i);
-      evaluate(runs[i], dir, i);
-      report(i);
+      finished(i);
     }
   } else {
     // a pool of `jobs` single-threaded child processes; runs are evaluated as they finish
@@ -295,7 +355,7 @@ int cmd_study(const Args& args) {
     while (next < runs.size() || !running.empty()) {
       while (running.size() < static_cast<std::size_t>(jobs) && next < runs.size()) {
         const std::size_t i = next++;
-        if (runs[i].same_as >= 0) continue;
+        if (runs[i].same_as >= 0 || reused[i]) continue;
         running[spawn_simulation(scene, sets, runs[i], dir, i)] = {i, std::chrono::steady_clock::now()};
       }
       if (running.empty()) break;
@@ -307,8 +367,7 @@ int cmd_study(const Args& args) {
       runs[i].wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second.second).count();
       running.erase(it);
       collect_simulation(runs[i], dir, i, st);
-      evaluate(runs[i], dir, i);
-      report(i);
+      finished(i);
     }
   }
   for (std::size_t i = 0; i < runs.size(); ++i)
@@ -348,20 +407,43 @@ int cmd_study(const Args& args) {
   auto excess = [](double dev, double floor) { return std::isnan(dev) ? dev : std::max(0.0, dev - floor); };
   for (auto& r : runs) {
     if (is_seed(r) || r.status != "ok") continue;  // a replica is another sample, not a setting
+    // a run with no quasi-static frame has no closure residual to show: it is not accurate,
+    // and must not reach the front on its curve deviations alone
+    if (std::isnan(r.eq4) && std::isnan(r.eq5) && std::isnan(r.eq6)) {
+      r.status += ", no quasi-static frame (I > 1e-3)";
+      continue;
+    }
     // One number for the Pareto front: the largest of the relative measures.
     r.combined = 0;
     for (double e : {excess(r.q_dev, q_floor), 10 * excess(r.eps_v_dev, eps_v_floor), excess(r.mem_dev, mem_floor), r.eq4,
                      r.eq5, r.eq6, r.energy_error})
       if (!std::isnan(e)) r.combined = std::max(r.combined, e);
   }
+  // Cost on the front: the wall time, but for the scene's own settings the median over its
+  // seeds (one run's time swings by +-15 % with the machine's load; the seeds measure it).
+  std::vector<double> cost(runs.size());
+  for (std::size_t i = 0; i < runs.size(); ++i) cost[i] = runs[i].wall_seconds;
+  int base = -1;  // the run of the scene's own settings
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    if (is_seed(runs[i]) && runs[i].reference) base = runs[i].same_as >= 0 ? runs[i].same_as : static_cast<int>(i);
+  if (base >= 0 && replicas > 0) {
+    Vec times{runs[static_cast<std::size_t>(base)].wall_seconds};
+    for (const auto& r : runs)
+      if (is_seed(r) && !r.reference && r.status == "ok") times.push_back(r.wall_seconds);
+    std::sort(times.begin(), times.end());
+    const double median = times.size() % 2 ? times[times.size() / 2] : 0.5 * (times[times.size() / 2 - 1] + times[times.size() / 2]);
+    for (std::size_t i = 0; i < runs.size(); ++i)
+      if (static_cast<int>(i) == base || runs[i].same_as == base) cost[i] = median;
+  }
+  // One front per varied key: each key's runs differ from the scene in that key alone, and
+  // their deviations are measured against that key's reference.
   std::vector<bool> pareto(runs.size(), false);
   for (std::size_t i = 0; i < runs.size(); ++i) {
     if (std::isnan(runs[i].combined)) continue;
     bool dominated = false;
     for (std::size_t j = 0; j < runs.size() && !dominated; ++j)
-      dominated = j != i && !std::isnan(runs[j].combined) && runs[j].wall_seconds <= runs[i].wall_seconds &&
-                  runs[j].combined <= runs[i].combined &&
-                  (runs[j].wall_seconds < runs[i].wall_seconds || runs[j].combined < runs[i].combined);
+      dominated = j != i && runs[j].key == runs[i].key && !std::isnan(runs[j].combined) && cost[j] <= cost[i] &&
+                  runs[j].combined <= runs[i].combined && (cost[j] < cost[i] || runs[j].combined < runs[i].combined);
     pareto[i] = !dominated;
   }
   Table t;
@@ -369,10 +451,12 @@ int cmd_study(const Args& args) {
          &e4 = t.add("eq4_residual_mean", "1"), &e5 = t.add("eq5_residual_mean", "1"),
          &e6 = t.add("eq6_residual_mean", "1"), &en = t.add("energy_error", "1"), &qd = t.add("q_deviation", "1"),
          &vd = t.add("eps_v_deviation", "1"), &md = t.add("membrane_deviation", "1"), &cb = t.add("combined_error", "1"),
-         &pf = t.add("pareto", "1"), &mx = t.add("residual_max", "1"), &sa = t.add("same_as_run", "1");
+         &pf = t.add("pareto", "1"), &mx = t.add("residual_max", "1"), &sa = t.add("same_as_run", "1"),
+         &ct = t.add("front_time", "s");
   std::ostringstream markdown;
-  markdown << "| # | key | value | wall [s] | dt [s] | Eq.4 res | Eq.5 res | Eq.6 res | energy err | q dev | eps_v dev | "
-              "membrane dev | max res | combined | Pareto | status |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  markdown << "| # | key | value | wall [s] | front time [s] | dt [s] | Eq.4 res | Eq.5 res | Eq.6 res | energy err | q dev | "
+              "eps_v dev | membrane dev | max res | combined | Pareto | status |\n"
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   auto pct = [](double v) {
     char b[32];
     if (std::isnan(v)) return std::string("–");
@@ -395,12 +479,15 @@ int cmd_study(const Args& args) {
     pf.values.push_back(pareto[i] ? 1 : 0);
     mx.values.push_back(r.eq_max);
     sa.values.push_back(r.same_as >= 0 ? r.same_as : NAN);
+    ct.values.push_back(cost[i]);
     char b[64];
     std::snprintf(b, sizeof b, "%.1f", r.wall_seconds);
     char d[32];
     std::snprintf(d, sizeof d, "%.3g", r.timestep);
+    char c[32];
+    std::snprintf(c, sizeof c, "%.1f", cost[i]);
     markdown << "| " << i << " | `" << r.key << "` | " << r.value << (r.reference ? " (ref)" : "") << " | " << b << " | "
-             << d << " | " << pct(r.eq4) << " | " << pct(r.eq5) << " | " << pct(r.eq6) << " | " << pct(r.energy_error)
+             << (is_seed(r) ? "–" : c) << " | " << d << " | " << pct(r.eq4) << " | " << pct(r.eq5) << " | " << pct(r.eq6) << " | " << pct(r.energy_error)
              << " | " << pct(r.q_dev) << " | " << pct(r.eps_v_dev) << " | " << pct(r.mem_dev) << " | " << pct(r.eq_max)
              << " | " << pct(r.combined) << " | " << (pareto[i] ? "yes" : "") << " | " << r.status
              << (r.same_as >= 0 ? " (run " + std::to_string(r.same_as) + ")" : "") << " |\n";
@@ -411,36 +498,40 @@ int cmd_study(const Args& args) {
              << " at the scene's settings, largest deviation from its seed): q " << pct(q_floor) << ", eps_v "
              << pct(eps_v_floor) << ", membrane " << pct(mem_floor)
              << ". The combined error counts only the part of a deviation above it, with the closure residuals and the "
-                "energy error (eps_v x 10); the seed rows are samples, not settings, and stay off the front.\n";
+                "energy error (eps_v x 10); the seed rows are samples, not settings, and stay off the front. The front "
+                "time of the scene's own settings is the median over its seeds.\n";
   else
     markdown << "No sample scatter measured (--seeds 1): the deviations in the combined error include the chaotic "
                 "scatter between realisations of the sample; --seeds 3 measures it.\n";
+  markdown << "Pareto: not dominated in (front time, combined error) among the runs of the same key.\n";
   t.write_csv(dir / "study.csv");
   {
     std::ofstream o(dir / "study.md");
     o << markdown.str();
   }
   Figure fig{"study_error_vs_time", "Error against run time - " + std::filesystem::path(scene).stem().string(),
-             "wall-clock run time [s]", "combined error (largest relative measure) [%]", "", {}};
+             "wall-clock run time [s] (scene settings: median over seeds)", "combined error (largest relative measure) [%]", "", {}};
   std::map<std::string, Series> by_key;
-  Series front{"Pareto front", {}, {}, false, "lines dashtype 2"};
-  std::vector<std::pair<double, double>> fp;
+  std::map<std::string, std::vector<std::pair<double, double>>> fronts;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     if (std::isnan(runs[i].combined)) continue;
     Series& s = by_key[runs[i].key];
     s.label = runs[i].key;
     s.style = "points pointsize 2";
-    s.x.push_back(runs[i].wall_seconds);
+    s.x.push_back(cost[i]);
     s.y.push_back(100 * runs[i].combined);
-    if (pareto[i]) fp.emplace_back(runs[i].wall_seconds, 100 * runs[i].combined);
-  }
-  std::sort(fp.begin(), fp.end());
-  for (const auto& [x, y] : fp) {
-    front.x.push_back(x);
-    front.y.push_back(y);
+    if (pareto[i]) fronts[runs[i].key].emplace_back(cost[i], 100 * runs[i].combined);
   }
   for (auto& [k, s] : by_key) fig.series.push_back(s);
-  if (!front.x.empty()) fig.series.push_back(front);
+  for (auto& [k, fp] : fronts) {
+    std::sort(fp.begin(), fp.end());
+    Series front{"Pareto front: " + k, {}, {}, false, "lines dashtype 2"};
+    for (const auto& [x, y] : fp) {
+      front.x.push_back(x);
+      front.y.push_back(y);
+    }
+    fig.series.push_back(front);
+  }
   if (!fig.series.empty()) render(fig, dir);
   std::cout << markdown.str() << "\n" << (dir / "study.csv").string() << "\n";
   return 0;

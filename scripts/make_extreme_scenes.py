@@ -12,10 +12,14 @@ OUT = pathlib.Path("sample_data/extreme")
 CASES = {
     "stiff_210GPa": ("grains and platens at 210 GPa",
                      {"materials.grain_grain.youngs_modulus": "210 GPa", "materials.grain_platen.youngs_modulus": "210 GPa"}),
-    "small_grains": ("grains 3.4x smaller at the same sample size (d50 0.5 mm, 2500 grains; 10x smaller would need about 150,000 grains)",
+    "small_grains": ("grains 3.4x smaller at the same sample size (d50 0.5 mm, about 5,800 grains; 10x smaller would need about 150,000 grains)",
                      # a bounded number of relaxation steps: the case ends with the driver's
                      # "no equilibrium" diagnosis in about a minute, not after 2e6 steps
-                     {"grains.d50": "0.5 mm", "grains.count": 2500, "loading.max_consolidation_steps": 300000}),
+                     # e0 0.6: the base scene's 0.7 is looser than random loose packing away from
+                     # the walls, so 2500 grains never jam and the relaxation never ends
+                     # (count 0: as many as d50 and e0 fill; a fixed count rescales the PSD)
+                     {"grains.d50": "0.5 mm", "grains.count": 0, "grains.void_ratio": 0.6,
+                      "loading.max_consolidation_steps": 300000}),
     "p_10kPa": ("confining pressure 10 kPa", {"loading.confining_pressure": "10 kPa", "loading.shear_velocity": "0.02 m/s"}),
     "p_1MPa_stiff_membrane": ("confining pressure 1 MPa (membrane 100 MPa)",
                               {"loading.confining_pressure": "1 MPa", "membrane.youngs_modulus": "100 MPa",

@@ -464,10 +464,11 @@ void DemSystem::pair_forces(double dt) {
           if (ft2n > cap * cap) {
             const double s = cap / std::sqrt(ft2n);
             ft0 *= s; ft1 *= s; ft2 *= s;
-            // sliding: the spring alone carries the capped force. (LIGGGHTS also stores the
-            // dashpot's part, -(F_t + gamma_t v_t) / k_t: on a grazing contact, k_t ~ a and
-            // gamma_t ~ sqrt(a), that spring stretches as 1/sqrt(a), tens of microns on a nm
-            // overlap, and its energy jumps a thousandfold when the overlap grows.)
+            // sliding: the spring alone carries the capped force and the dashpot drops out, as
+            // in LIGGGHTS. (LAMMPS keeps the dashpot's part, xi = -(F_t + gamma_t v_t) / k_t: on
+            // a grazing contact, k_t ~ a and gamma_t ~ sqrt(a), that spring stretches as
+            // 1/sqrt(a), tens of microns on a nm overlap, and its energy jumps a thousandfold
+            // when the overlap grows.)
             const double ikt = 1.0 / kt;
             h0 = -ft0 * ikt; h1 = -ft1 * ikt; h2 = -ft2 * ikt;
             gv = 0;

@@ -21,6 +21,7 @@
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace tx::cli {
 namespace {
@@ -389,6 +390,27 @@ TEST(Cli, StudyTabulatesTimesAndErrorsAgainstTheReference) {
   EXPECT_GE(at("combined_error", 1), std::max(at("q_deviation", 1) - at("q_deviation", 3), at("energy_error", 1)));
   EXPECT_TRUE(fs::exists(d / "st/study_error_vs_time.png"));
   EXPECT_THAT(read_file(d / "st/study.md"), HasSubstr("Sample scatter (1 other seed at the scene's settings"));
+  // The front time of the scene's own settings is the median over its seeds (here the mean
+  // of two); every key has a front of its own.
+  EXPECT_NEAR(at("front_time", 2), 0.5 * (at("wall_time", 2) + at("wall_time", 3)), 1e-9 * at("wall_time", 2));
+  EXPECT_EQ(at("front_time", 0), at("wall_time", 0));
+  EXPECT_GE(at("pareto", 0) + at("pareto", 1), 1.0);
+  // --resume keeps the complete runs of the same scene and settings, with their times ...
+  const Result again = run_cli("study " + (kSource / "sample_data/scenes/tiny_rigid.toml").string() +
+                                   " -o st --vary numerics.timestep_safety=0.1,0.3 --seeds 2 --resume", d);
+  ASSERT_EQ(again.code, 0) << again.err;
+  const Table u = Table::read_csv(d / "st/study.csv");
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_EQ(u.find("wall_time")->values[i], at("wall_time", i)) << i;
+    EXPECT_EQ(u.find("q_deviation")->values[i], at("q_deviation", i)) << i;
+  }
+  EXPECT_THAT(again.err, HasSubstr("[4/4] seed = 8: "));
+  EXPECT_THAT(again.err, HasSubstr("kept from the earlier study"));
+  // ... and runs again what another --set changed
+  const Result other = run_cli("study " + (kSource / "sample_data/scenes/tiny_rigid.toml").string() +
+                                   " -o st --vary numerics.timestep_safety=0.3 --set damping.local=0.2 --resume", d);
+  ASSERT_EQ(other.code, 0) << other.err;
+  EXPECT_THAT(other.err, Not(HasSubstr("kept from the earlier study")));
   const Result bad = run_cli("study " + (kSource / "sample_data/scenes/tiny_rigid.toml").string() +
                                  " --vary numerics.nope=1,2", d);
   EXPECT_EQ(bad.code, 2);
