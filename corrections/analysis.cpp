@@ -70,6 +70,7 @@ AnalysisReport analyze_run_report(FrameSource& source, const AnalysisOptions& op
   };
   std::vector<double> heights, volumes;
   std::vector<Stage> stages;
+  std::optional<std::string> first_fold;
   std::size_t k = 0;
   while (std::optional<Frame> frame = source.next()) {
     const std::string where = (options.source_name.empty() ? std::string() : options.source_name + ": ") + "frame " +
@@ -78,7 +79,15 @@ AnalysisReport analyze_run_report(FrameSource& source, const AnalysisOptions& op
     const int every = options.self_intersection_every;
     gopt.check_self_intersection =
         gopt.check_self_intersection && (k == 0 || (every > 0 && k % static_cast<std::size_t>(every) == 0));
+    // a fold is a state of a membrane without self-contact, not bad input: noted, analysed
+    gopt.self_intersection_is_error = false;
     const FrameGeometry geo = frame_geometry(*frame, meta, gopt, where);
+    if (geo.self_intersects) {
+      if (!first_fold) first_fold = where;
+      note("membrane surface self-intersects (a fold; the membrane has no self-contact): the volume counts the "
+           "folded part with its sign; first in " + *first_fold + "; checked on the first and every " +
+           std::to_string(every) + "th frame");
+    }
     const FrameDecomposition d = decompose_frame(*frame, meta, geo, options.decomposition);
     note("volume: " + geo.volume_method + ", height: " + geo.height_method);
     for (const std::string& s : d.notes) note(s);

@@ -139,7 +139,7 @@ double volume_divergence(const Matrix3X& v, const TriangleIndex& tri) {
 }
 
 double volume_cgal(const Matrix3X& v, const TriangleIndex& tri, const std::string& location,
-                   bool check_self_intersection) {
+                   bool check_self_intersection, bool* self_intersects) {
   check_indices(tri, v.cols(), location);
   Mesh mesh;
   std::vector<Mesh::Vertex_index> vid(static_cast<std::size_t>(v.cols()));
@@ -157,8 +157,12 @@ double volume_cgal(const Matrix3X& v, const TriangleIndex& tri, const std::strin
       if (mesh.is_border(h)) ++border;
     throw InputError(location, "membrane surface is not closed: " + std::to_string(border) + " border edges");
   }
-  if (check_self_intersection && PMP::does_self_intersect(mesh))
-    throw InputError(location, "membrane surface self-intersects (interpenetrating facets)");
+  if (check_self_intersection && PMP::does_self_intersect(mesh)) {
+    if (!self_intersects)
+      throw InputError(location, "membrane surface self-intersects (interpenetrating facets: a broken mesh, or a "
+                                 "fold; triaxkit analyze --no-self-intersection-check takes the volume as is)");
+    *self_intersects = true;
+  }
   const double vol = CGAL::to_double(PMP::volume(mesh));
   if (!(vol > 0))
     throw InputError(location, "membrane surface encloses volume " + std::to_string(vol) +
@@ -284,7 +288,8 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
     if (lateral.cols() > 0) {
       closed = close_lateral_surface(m.node_position, lateral, location + ": " + method);
       g.volume = volume_cgal(closed->vertices, closed->triangles, location + ": " + method,
-                             options.check_self_intersection);
+                             options.check_self_intersection,
+                             options.self_intersection_is_error ? nullptr : &g.self_intersects);
       g.lateral_area = 0;
       for (Eigen::Index t = 0; t < lateral.cols(); ++t) {
         const Eigen::Vector3d a = m.node_position.col(lateral(0, t)), b = m.node_position.col(lateral(1, t)),

@@ -53,9 +53,11 @@ double volume_divergence(const Matrix3X& vertices, const TriangleIndex& triangle
 
 /// CGAL volume of a closed triangle mesh [m3]. Throws InputError(location, ...) when a face
 /// cannot be added (non-manifold), the mesh is not closed (border edges), it self-intersects
-/// (only if check_self_intersection) or its volume is not positive (inward normals).
+/// (only if check_self_intersection, and only when `self_intersects` is null: else the flag is
+/// set and the volume, the divergence-theorem integral, returned) or its volume is not
+/// positive (inward normals).
 double volume_cgal(const Matrix3X& vertices, const TriangleIndex& triangles, const std::string& location,
-                   bool check_self_intersection = true);
+                   bool check_self_intersection = true, bool* self_intersects = nullptr);
 
 /// Triangles of a bonded lattice: the 3-cycles of the bond graph, oriented so the normal
 /// points away from the z axis through the mean node position. May be empty.
@@ -72,6 +74,10 @@ double section_area(const Matrix3X& nodes, const TriangleIndex& lateral, double 
 struct GeometryOptions {
   /// Check the closed membrane surface for self-intersections (CGAL, O(n log n)).
   bool check_self_intersection = true;
+  /// A self-intersecting surface is an InputError (a broken mesh); when false it is flagged in
+  /// FrameGeometry::self_intersects instead (a membrane without self-contact folding into
+  /// itself at large strain: the volume then counts the folded part with its sign).
+  bool self_intersection_is_error = true;
   /// Bonded lattice: subtract node_radius * lateral area from the centre-surface volume.
   bool subtract_node_radius = false;
 };
@@ -88,6 +94,7 @@ struct FrameGeometry {
   double radius_mid = NAN;        ///< m, sqrt(A_section/pi) at mid height (NaN without membrane surface)
   double lateral_area = NAN;      ///< m2, membrane surface area (NaN without membrane surface)
   double bottom_z = NAN, top_z = NAN;  ///< m, the ends used for H
+  bool self_intersects = false;   ///< the membrane surface was checked and self-intersects
   /// Volume-equivalent radius sqrt(V / (pi H)) [m] (physics notes, eps_r).
   double radius_equivalent() const;
 };

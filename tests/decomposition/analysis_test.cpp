@@ -2,6 +2,7 @@
 // the analysis group in the HDF5 run.
 #include "corrections/analysis.hpp"
 
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -178,22 +179,26 @@ TEST(AnalyzeRun, MembraneColumnsAndSampledSelfIntersectionCheck) {
   EXPECT_NEAR(t.find("eps_v")->values[2], 1 - std::pow(1 - t.find("eps_r")->values[2], 2), 1e-14);
   EXPECT_GT(t.find("sigma_g5_ax")->values[2], t.find("sigma_g5_ax")->values[0]);
   EXPECT_GT(t.find("radius_mid")->values[2], t.find("radius_mid")->values[0]);
-  // A fold in frame 1: found when every frame is checked, not with the default sampling.
+  // A fold in frame 1: found when every frame is checked, not with the default sampling. A
+  // fold is a state of a membrane without self-contact: noted with its first frame, and the
+  // run is analysed (the volume counts the folded part with its sign).
   {
     VectorSource folded(meta, tube_frames(3, true));
     AnalysisOptions every;
     every.self_intersection_every = 1;
     every.source_name = "fold.h5";
-    try {
-      analyze_run(folded, every);
-      FAIL() << "expected InputError";
-    } catch (const InputError& e) {
-      EXPECT_NE(std::string(e.what()).find("fold.h5: frame 1 (step 1)"), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("self-intersects"), std::string::npos) << e.what();
-    }
+    const AnalysisReport rep = analyze_run_report(folded, every);
+    EXPECT_EQ(rep.table.rows(), 3u);
+    const auto fold = std::find_if(rep.notes.begin(), rep.notes.end(),
+                                   [](const std::string& n) { return n.find("self-intersects") != std::string::npos; });
+    ASSERT_NE(fold, rep.notes.end());
+    EXPECT_NE(fold->find("first in fold.h5: frame 1 (step 1)"), std::string::npos) << *fold;
+    EXPECT_NE(fold->find("(1 of 3 frames)"), std::string::npos) << *fold;
   }
   VectorSource folded(meta, tube_frames(3, true));
-  EXPECT_EQ(analyze_run(folded, AnalysisOptions{}).rows(), 3u);
+  const AnalysisReport sampled = analyze_run_report(folded, AnalysisOptions{});
+  EXPECT_EQ(sampled.table.rows(), 3u);
+  for (const auto& n : sampled.notes) EXPECT_EQ(n.find("self-intersects"), std::string::npos) << n;
 }
 
 TEST(AnalyzeRun, BadFramesAreInputErrorsWithTheirLocation) {
