@@ -128,7 +128,7 @@ double reusable_time(const std::filesystem::path& dir, std::size_t index, const 
     a.erase("numerics.threads");
     got.erase("numerics.threads");
     return a == got ? seconds : NAN;
-  } catch (const InputError&) {
+  } catch (const std::exception&) {  // unreadable or foreign file: run it again
     return NAN;
   }
 }
