@@ -83,6 +83,25 @@ void DemSystem::ensure_buffers(int threads) {
   std::fill(tdiss_.begin(), tdiss_.end(), 0.0);
 }
 
+namespace {
+/// One component of a half kick (hm = dt / 2m, hi = dt / 2I) with Cundall local damping
+/// F (1 - alpha sgn(F v)). Returns the energy the damping took: its force against the mean
+/// velocity of the kick, exactly its share of the kick's change of kinetic energy.
+inline double half_kick(double& v, double& w, double f, double t, double hm, double hi, double alpha, double dt) {
+  if (!(alpha > 0)) {
+    v += hm * f;
+    w += hi * t;
+    return 0;
+  }
+  const double pf = f * v, pt = t * w;
+  const double fd = alpha * (pf > 0 ? f : (pf < 0 ? -f : 0)), td = alpha * (pt > 0 ? t : (pt < 0 ? -t : 0));
+  const double v0 = v, w0 = w;
+  v += hm * (f - fd);
+  w += hi * (t - td);
+  return (fd * (v0 + v) + td * (w0 + w)) * 0.25 * dt;
+}
+}  // namespace
+
 void DemSystem::kick_drift(double dt) {
   const Eigen::Index n = position.cols();
   const double alpha = cfg_.local_damping;
@@ -105,19 +124,7 @@ void DemSystem::kick_drift(double dt) {
       const double hm = 0.5 * dt * inv_mass_[i], hi = 0.5 * dt * inv_inertia_[i];
       double v2 = 0, d2 = 0;
       for (int k = 0; k < 3; ++k) {
-        double fk = f[3 * i + k], tk = t[3 * i + k];
-        if (alpha > 0) {
-          const double pf = fk * v[3 * i + k], pt = tk * w[3 * i + k];
-          const double fd = alpha * (pf > 0 ? fk : (pf < 0 ? -fk : 0)), td = alpha * (pt > 0 ? tk : (pt < 0 ? -tk : 0));
-          const double v0 = v[3 * i + k], w0 = w[3 * i + k];
-          v[3 * i + k] += hm * (fk - fd);
-          w[3 * i + k] += hi * (tk - td);
-          // the damping's share of the kick's change of kinetic energy (mean velocity of the kick)
-          ldiss += (fd * (v0 + v[3 * i + k]) + td * (w0 + w[3 * i + k])) * 0.25 * dt;
-        } else {
-          v[3 * i + k] += hm * fk;
-          w[3 * i + k] += hi * tk;
-        }
+        ldiss += half_kick(v[3 * i + k], w[3 * i + k], f[3 * i + k], t[3 * i + k], hm, hi, alpha, dt);
         x[3 * i + k] += dt * v[3 * i + k];
         v2 += v[3 * i + k] * v[3 * i + k];
         if (xr) {
@@ -162,18 +169,7 @@ void DemSystem::kick(double dt) {
   for (Eigen::Index i = 0; i < n; ++i) {
     const double hm = 0.5 * dt * inv_mass_[i], hi = 0.5 * dt * inv_inertia_[i];
     for (int k = 0; k < 3; ++k) {
-      double fk = f[3 * i + k], tk = t[3 * i + k];
-      if (alpha > 0) {
-        const double pf = fk * v[3 * i + k], pt = tk * w[3 * i + k];
-        const double fd = alpha * (pf > 0 ? fk : (pf < 0 ? -fk : 0)), td = alpha * (pt > 0 ? tk : (pt < 0 ? -tk : 0));
-        const double v0 = v[3 * i + k], w0 = w[3 * i + k];
-        v[3 * i + k] += hm * (fk - fd);
-        w[3 * i + k] += hi * (tk - td);
-        diss += (fd * (v0 + v[3 * i + k]) + td * (w0 + w[3 * i + k])) * 0.25 * dt;
-      } else {
-        v[3 * i + k] += hm * fk;
-        w[3 * i + k] += hi * tk;
-      }
+      diss += half_kick(v[3 * i + k], w[3 * i + k], f[3 * i + k], t[3 * i + k], hm, hi, alpha, dt);
     }
   }
   dissipated_ += diss;
