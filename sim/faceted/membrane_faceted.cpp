@@ -237,7 +237,8 @@ void FacetedMembrane::compute_forces(GrainsRef grains, const PlatensRef& /*plate
   }
   force_ += pressure_node_;
   // Cumulative fluid work, trapezoidal in the force over the last drift.
-  if (forces_valid_) fluid_work_ += 0.5 * ((pressure_node_old_ + pressure_node_).cwiseProduct(dx_)).sum();
+  if (pressure_valid_) fluid_work_ += 0.5 * ((pressure_node_old_ + pressure_node_).cwiseProduct(dx_)).sum();
+  pressure_valid_ = true;
   dx_.setZero();
 
   contact_forces(grains);
@@ -581,6 +582,8 @@ void FacetedMembrane::save_restart(std::map<std::string, Eigen::MatrixXd>& out) 
   out["faceted_position"] = x_;
   out["faceted_velocity"] = v_;
   out["faceted_force"] = force_damped_;
+  out["faceted_force_undamped"] = force_;   // the damping share of the next kick
+  out["faceted_pressure_force"] = pressure_node_;  // the fluid work of the next drift (trapezoid)
   Eigen::MatrixXd s(1, 4);
   s << pressure_, max_pressure_, fluid_work_, dissipated_energy_;
   out["faceted_scalars"] = s;
@@ -605,6 +608,11 @@ void FacetedMembrane::load_restart(const std::map<std::string, Eigen::MatrixXd>&
   x_ = x;
   v_ = v;
   force_damped_ = f;
+  // Restarts written before these two keys: the first kick books no damping share and the
+  // first drift no fluid work (a one-step gap in the energy budget).
+  force_ = in.count("faceted_force_undamped") ? get("faceted_force_undamped", 3, nn) : f;
+  pressure_valid_ = in.count("faceted_pressure_force") > 0;
+  if (pressure_valid_) pressure_node_ = get("faceted_pressure_force", 3, nn);
   pressure_ = s(0, 0), max_pressure_ = s(0, 1), fluid_work_ = s(0, 2), dissipated_energy_ = s(0, 3);
   candidates_valid_ = false;
   forces_valid_ = false;

@@ -120,6 +120,7 @@ class FacetedMembrane final : public LateralBoundary {
   double max_strain_ = 0, min_strain_ = 0;
   int wrinkled_ = 0, slack_ = 0;
   bool forces_valid_ = false;
+  bool pressure_valid_ = false;  ///< pressure_node_ holds the last evaluation's forces
 
   // Broad phase: candidate (grain, facet) pairs within r + skin at the last build.
   std::vector<std::pair<std::int64_t, std::int64_t>> candidates_;

@@ -485,6 +485,18 @@ TEST(FacetedMembrane, RecordFillsGroupsAndRestartRoundTrips) {
   r.load_restart(state);
   EXPECT_EQ((r.node_position() - m.node_position()).norm(), 0);
   EXPECT_EQ(r.fluid_work(), m.fluid_work());
+  // The restored membrane continues exactly as the original, its energy books included (the
+  // damping share of the first kick needs the undamped force, the fluid work the last pressure
+  // forces: both were lost on a resume before).
+  for (int k = 0; k < 20; ++k)
+    for (FacetedMembrane* x : {&m, &r}) {
+      x->advance_positions(dt, pl);
+      x->compute_forces(none.ref(), pl);
+      x->advance_velocities(dt);
+    }
+  EXPECT_EQ((r.node_position() - m.node_position()).norm(), 0);
+  EXPECT_EQ(r.dissipated_energy(), m.dissipated_energy());
+  EXPECT_EQ(r.fluid_work(), m.fluid_work());
   state["faceted_velocity"].resize(3, 5);
   try {
     r.load_restart(state);
