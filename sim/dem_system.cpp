@@ -616,16 +616,19 @@ double DemSystem::kinetic_energy() const {
   return e;
 }
 
-double DemSystem::entry_overlap(Eigen::Index i, std::int32_t k) const {
-  const std::int32_t j = nb_j_[k];
-  Eigen::Vector3d d = position.col(i) - position.col(j);
+Eigen::Vector3d DemSystem::entry_branch(Eigen::Index i, std::int32_t k) const {
+  Eigen::Vector3d d = position.col(i) - position.col(nb_j_[k]);
   if (cfg_.periodic) {
     const int c = nb_img_[k];
     d[0] -= (c % 3 - 1) * box_len_[0];
     d[1] -= ((c / 3) % 3 - 1) * box_len_[1];
     d[2] -= (c / 9 - 1) * box_len_[2];
   }
-  return radius[i] + radius[j] - d.norm();
+  return d;
+}
+
+double DemSystem::entry_overlap(Eigen::Index i, std::int32_t k) const {
+  return radius[i] + radius[nb_j_[k]] - entry_branch(i, k).norm();
 }
 
 double DemSystem::elastic_energy() const {
@@ -669,13 +672,7 @@ void DemSystem::grain_grain_forces(ForceSet& out) const {
     for (std::int32_t k = start_[i]; k < start_[i + 1]; ++k) {
       if (!touching_[k]) continue;
       const std::int32_t j = nb_j_[k];
-      Eigen::Vector3d d = position.col(i) - position.col(j);
-      if (cfg_.periodic) {
-        const int code = nb_img_[k];
-        d[0] -= (code % 3 - 1) * box_len_[0];
-        d[1] -= ((code / 3) % 3 - 1) * box_len_[1];
-        d[2] -= (code / 9 - 1) * box_len_[2];
-      }
+      const Eigen::Vector3d d = entry_branch(i, k);
       const double dist = d.norm(), delta = radius[i] + radius[j] - dist;
       const Eigen::Vector3d nrm = d / dist;
       out.force.col(c) = Eigen::Vector3d(rec_force_[3 * k], rec_force_[3 * k + 1], rec_force_[3 * k + 2]);

@@ -110,6 +110,7 @@ class DemSystem {
   void rebuild();
   void update_pair_constants(const std::vector<std::int32_t>& start, const std::vector<std::int32_t>& nbj);
   void ensure_buffers(int threads);
+  Eigen::Vector3d entry_branch(Eigen::Index i, std::int32_t k) const;  ///< x_i - x_j (m) of list entry k, image applied
   double entry_overlap(Eigen::Index i, std::int32_t k) const;  ///< overlap (m) of list entry k of grain i now
   double restored_kt(Eigen::Index i, std::int32_t k) const;    ///< k_t of entry k at the current overlap
 
