@@ -16,6 +16,7 @@
 
 #include "core/error.hpp"
 #include "core/run_io.hpp"
+#include "sim/generation_control.hpp"
 #include "sim/membrane_factory.hpp"
 #include "sim/rigid_cylinder.hpp"
 
@@ -166,6 +167,8 @@ class Simulation {
 
  private:
   void generate();
+  void keep_grown_sizes(double factor);
+  void warn(const std::string& w);
   void setup_dem();
   std::unique_ptr<LateralBoundary> make_container(bool servo = false) const;
   std::unique_ptr<LateralBoundary> make_boundary() const;
@@ -188,13 +191,14 @@ class Simulation {
   SimulationOptions opt_;
   DemSystem dem_;
   std::unique_ptr<LateralBoundary> boundary_;
+  std::unique_ptr<GenerationControl> gen_;  // while generating
   std::unique_ptr<RunWriter> writer_;
   Eigen::VectorXd final_radius_;
   DriverState st_;
   double dt_ = 0, rmin_ = 0, mmin_ = 0, speed_limit_ = 0;
   TimestepLimit limit_;
   RunSummary sum_;
-  std::chrono::steady_clock::time_point t0_, last_draw_;
+  std::chrono::steady_clock::time_point t0_, last_draw_, last_line_;
   bool draw_ = false;
   std::int64_t steps_call_ = 0;
 };
@@ -318,6 +322,27 @@ void Simulation::generate() {
   dem_.set_radii(final_radius_ * f);
   dem_.bottom_z = 0;
   dem_.top_z = H;
+}
+
+void Simulation::keep_grown_sizes(double factor) {
+  // e0 not reached (jammed): keep the sizes reached, masses follow the density; smaller
+  // grains have a shorter critical timestep
+  final_radius_ *= factor;
+  Eigen::VectorXd m(final_radius_.size());
+  const double rho = sc_.density * sc_.mass_scaling;
+  for (Eigen::Index i = 0; i < m.size(); ++i) m[i] = rho * 4.0 / 3.0 * M_PI * std::pow(final_radius_[i], 3);
+  dem_.set_masses(m);
+  st_.growth_done = 1;
+  rmin_ = final_radius_.minCoeff();
+  mmin_ = m.minCoeff();
+  limit_ = critical_timestep(sc_, rmin_, mmin_, nullptr);
+  if (sc_.timestep == 0) dt_ = st_.dt = sc_.timestep_safety * limit_.critical;
+  speed_limit_ = 0.05 * rmin_ / dt_;
+}
+
+void Simulation::warn(const std::string& w) {
+  sum_.warnings.push_back(w);
+  if (!opt_.quiet) std::cerr << (draw_ ? "\n" : "") << "warning: " << w << "\n";
 }
 
 void Simulation::setup_dem() {
@@ -517,6 +542,7 @@ Frame Simulation::make_frame() {
   boundary_->save_restart(b);
   for (auto& [k, v] : b) f.restart["boundary_" + k] = v;
   f.restart["final_radius"] = final_radius_.transpose();
+  if (gen_ && f.stage == Stage::generation) f.restart["generation_control"] = gen_->pack();
   st_.frames += 1;
   f.restart["driver_state"] = st_.pack();
   return f;
@@ -555,6 +581,11 @@ void Simulation::restore(const Frame& f) {
     if (k.rfind("boundary_", 0) == 0) b[k.substr(9)] = v;
   boundary_ = st_.boundary_kind == 0 ? make_container() : st_.boundary_kind == 2 ? make_container(true) : make_boundary();
   boundary_->load_restart(b);
+  if (st_.stage == static_cast<double>(Stage::generation)) {
+    gen_ = std::make_unique<GenerationControl>(GenerationSettings::from_scene(sc_));
+    if (auto it = f.restart.find("generation_control"); it != f.restart.end()) gen_->unpack(it->second);
+    else gen_->restore_legacy(f.grains.radius[0] / final_radius_[0], st_.growth_done != 0);
+  }
 }
 
 void Simulation::progress(double fraction, double eps) {
@@ -578,6 +609,13 @@ void Simulation::progress(double fraction, double eps) {
                  100 * p.fraction, static_cast<long long>(p.step), 100 * eps,
                  p.eta_seconds >= 0 ? ("ETA " + std::to_string(static_cast<long long>(p.eta_seconds)) + " s").c_str() : "");
     std::fflush(stderr);
+  } else if (!opt_.quiet && now - last_line_ >= std::chrono::seconds(30)) {
+    // a log file gets a line every 30 s (issue 22 will extend it)
+    last_line_ = now;
+    std::fprintf(stderr, "progress: %s step %lld void ratio %.4f mean stress %.3g Pa eps_a %.3f %% elapsed %.0f s\n",
+                 std::string(stage_name(p.stage)).c_str(), static_cast<long long>(p.step), container_void_ratio(dem_, *boundary_),
+                 container_mean_stress(dem_, *boundary_, pressure_now()), 100 * eps, el);
+    std::fflush(stderr);
   }
 }
 
@@ -600,7 +638,7 @@ int Simulation::choose_threads() const {
 }
 
 RunSummary Simulation::run() {
-  t0_ = std::chrono::steady_clock::now();
+  t0_ = last_line_ = std::chrono::steady_clock::now();
   draw_ = !opt_.quiet && isatty(2);
   const std::filesystem::path partial = opt_.output.string() + ".partial";
   if (opt_.resume) {
@@ -636,6 +674,8 @@ RunSummary Simulation::run() {
     dem_.top_z = sc_.height;
     (void)make_boundary();
     generate();
+    gen_ = std::make_unique<GenerationControl>(GenerationSettings::from_scene(sc_));
+    if (const std::string w = densest_packing_warning(sc_); !w.empty()) warn(w);
     boundary_ = make_container();
     limit_ = critical_timestep(sc_, rmin_, mmin_, nullptr);
     if (sc_.timestep > 0) {
@@ -685,7 +725,8 @@ RunSummary Simulation::run() {
   auto periodic_output = [&] { return static_cast<std::int64_t>(st_.stage_step + 1) % sc_.output_every_steps == 0; };
   auto check_step = [&] { return static_cast<std::int64_t>(st_.stage_step + 1) % sc_.check_every == 0; };
 
-  // 1. generation: growth, then relaxation (frictionless grains, extra local damping)
+  // 1. generation: growth servo-controlled on the mean stress, then settling (frictionless
+  //    grains, extra local damping); the control is in sim/generation_control.hpp
   if (st_.stage == static_cast<double>(Stage::generation)) {
     DemSystem::Config c = dem_.config();
     const double mu = c.grain_grain.friction, alpha = c.local_damping;
@@ -693,55 +734,35 @@ RunSummary Simulation::run() {
     c.local_damping = std::max(alpha, 0.3);
     dem_.set_config(c);
     double grown_since = 0, last_factor = -1;
-    while (!limit_hit()) {
-      double fac = std::min(1.0, f0 + (1 - f0) * (st_.stage_step + 1) / static_cast<double>(sc_.growth_steps));
-      if (st_.growth_done != 0) fac = 1;  // growth stopped (jammed): final_radius_ holds the sizes reached
+    while (!limit_hit() && gen_->phase() != GenerationControl::Phase::done) {
+      const double fac = gen_->radius_factor();
       if (fac != last_factor) {
-        if (last_factor > 0) grown_since += (fac - last_factor) * final_radius_.maxCoeff();
+        if (last_factor > 0) grown_since += std::abs(fac - last_factor) * final_radius_.maxCoeff();
         dem_.set_radii(final_radius_ * fac);
         last_factor = fac;
         if (grown_since > 0.25 * sc_.skin) { dem_.request_rebuild(); grown_since = 0; }
       }
-      const bool jam_check = st_.growth_done == 0 && fac < 1 && check_step() && st_.stage_step > 0;
-      if (jam_check && 2.0 * static_cast<double>(dem_.contact_count()) / static_cast<double>(dem_.size()) >= 4) {
-        // jammed before e0: the packing carries more than p already, growing further only
-        // builds overlaps. Stop here, keep the sizes reached (masses follow the density).
-        std::map<std::string, double> diag;
-        boundary_->diagnostics(diag);
-        const double r = boundary_->mean_radius(), a = M_PI * r * r;
-        const double sig = (2 * diag["wall_pressure"] + (dem_.top_force.z() - dem_.bottom_force.z()) / (2 * a)) / 3;
-        if (sig > sc_.confining_pressure) {
-          final_radius_ *= fac;
-          Eigen::VectorXd m(final_radius_.size());
-          const double rho = sc_.density * sc_.mass_scaling;
-          for (Eigen::Index i = 0; i < m.size(); ++i) m[i] = rho * 4.0 / 3.0 * M_PI * std::pow(final_radius_[i], 3);
-          dem_.set_masses(m);
-          st_.growth_done = 1;
-          rmin_ = final_radius_.minCoeff();
-          mmin_ = m.minCoeff();
-          limit_ = critical_timestep(sc_, rmin_, mmin_, nullptr);
-          if (sc_.timestep == 0) dt_ = st_.dt = sc_.timestep_safety * limit_.critical;
-          speed_limit_ = 0.05 * rmin_ / dt_;
-          const double vs = (4.0 / 3.0 * M_PI * final_radius_.array().cube()).sum();
-          const std::string w = "generation: jammed at mean stress " + fmt(sig) + " Pa > p before e0 = " + fmt(sc_.void_ratio) +
-                                "; growth stopped at void ratio " + fmt(M_PI * sc_.diameter * sc_.diameter / 4 * sc_.height / vs - 1) +
-                                " (radius factor " + fmt(fac) + ")";
-          sum_.warnings.push_back(w);
-          if (!opt_.quiet) std::cerr << "\nwarning: " << w << "\n";
-          continue;
+      const bool check = check_step(), out = periodic_output();
+      step(out || check);  // recorded on check steps: the controller reads the contacts
+      const auto ev = gen_->update(sample_packing(dem_, *boundary_, out || check), out || check ? unbalanced_ratio() : -1);
+      if (ev == GenerationControl::Event::jammed && !opt_.quiet && !draw_) std::cerr << gen_->jam_note() << "\n";
+      if (ev == GenerationControl::Event::done) {
+        if (!opt_.quiet && !draw_) std::cerr << gen_->end_note() << "\n";
+        if (const std::string w = gen_->outcome_warning(sc_); !w.empty()) warn(w);
+        if (fac < 1) {
+          keep_grown_sizes(fac);
+          gen_->sizes_kept();
         }
       }
-      const bool grown = st_.growth_done != 0 || st_.stage_step + 1 >= static_cast<double>(sc_.growth_steps);
-      // record on every check step: the jam test needs the contact count
-      const bool check = grown && check_step(), out = periodic_output();
-      step(out || check_step());
-      if (check && unbalanced_ratio() < sc_.equilibrium_tolerance) break;
+      if (out) {
+        write_frame();
+        grown_since = 0;  // the frame rebuilt the list
+      }
       if (st_.stage_step > static_cast<double>(sc_.growth_steps + sc_.max_consolidation_steps))
         throw SimulationError(static_cast<std::int64_t>(st_.step), -1,
                               "generation: no equilibrium after " + fmt(st_.stage_step, 12) + " steps (unbalanced ratio " +
                                   fmt(unbalanced_ratio()) + "); raise loading.max_consolidation_steps or the void ratio");
-      if (out) write_frame();
-      progress(std::min(1.0, st_.stage_step / static_cast<double>(sc_.growth_steps)), 0);
+      progress((fac - f0) / (1 - f0), 0);
     }
     c.grain_grain.friction = mu;
     c.local_damping = alpha;
@@ -752,15 +773,10 @@ RunSummary Simulation::run() {
       st_.stage_time = 0;
       const bool membrane = sc_.lateral_model != "rigid_servo_cylinder";
       st_.boundary_kind = membrane ? 2 : 1;
-      {
-        // the ramp starts at the stress the packing already carries (capped at p), so that a
-        // membrane is not asked to hold a pre-stressed packing at zero pressure
-        std::map<std::string, double> diag;
-        boundary_->diagnostics(diag);
-        const double r = boundary_->mean_radius(), a = M_PI * r * r;
-        const double sig = (2 * diag["wall_pressure"] + (dem_.top_force.z() - dem_.bottom_force.z()) / (2 * a)) / 3;
-        st_.ramp_from = std::clamp(sig, 0.0, sc_.confining_pressure);
-      }
+      // the ramp starts at the stress the packing already carries (capped at p), so that a
+      // membrane is not asked to hold a pre-stressed packing at zero pressure
+      st_.ramp_from = std::clamp(container_mean_stress(dem_, *boundary_), 0.0, sc_.confining_pressure);
+      gen_.reset();
       // the energy budget starts here: the growth did work on the grains that is not tracked
       st_.platen_work = 0;
       dem_.set_dissipated_energy(0);

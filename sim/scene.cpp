@@ -48,7 +48,9 @@ const std::vector<Key>& schema() {
       {"grains.mass_scaling", Kind::quantity, Dim::dimensionless, 1, 1e12, false, false, "1",
        "factor on grain masses and inertias (density scaling: dt x sqrt(f); I is reported with the scaled density)"},
       {"grains.placement_scale", Kind::quantity, Dim::dimensionless, 0.2, 1, false, true, "0.7", "radius factor at random placement, before growth"},
-      {"grains.growth_steps", Kind::integer, Dim::dimensionless, 1, 1e9, false, false, "20000", "steps of radius growth to the target void ratio"},
+      {"grains.growth_steps", Kind::integer, Dim::dimensionless, 1, 1e9, false, false, "20000", "steps of radius growth to the target void ratio at the full rate (while the grains are apart; the growth slows as the packing carries stress)"},
+      {"grains.compaction_stress", Kind::quantity, Dim::pressure, 0, kInf, true, false, "6MPa", "growth servo: the growth slows as the packing carries stress and holds this mean stress (at least the confining pressure) until the packing jams or reaches void_ratio; frictionless, then unloaded to handover_stress_ratio x p. Higher is denser (the jammed packing rearranges under it) and faster; the overlaps grow as stress^(2/3)"},
+      {"grains.handover_stress_ratio", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.1", "a jammed packing is unloaded (frictionless) to this mean stress, x the confining pressure, before the consolidation"},
       {"materials.grain_grain.youngs_modulus", Kind::quantity, Dim::pressure, 0, kInf, true, false, kRequired, "grain Young's modulus E (paper 70 GPa)"},
       {"materials.grain_grain.poisson_ratio", Kind::quantity, Dim::dimensionless, -0.99, 0.5, false, true, "0.2", "grain Poisson ratio"},
       {"materials.grain_grain.friction", Kind::quantity, Dim::dimensionless, 0, 10, false, false, kRequired, "grain-grain friction coefficient (paper 0.2)"},
@@ -338,6 +340,8 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::v
   s.mass_scaling = num("grains.mass_scaling");
   s.placement_scale = num("grains.placement_scale");
   s.growth_steps = i64("grains.growth_steps");
+  s.compaction_stress = num("grains.compaction_stress");
+  s.handover_stress_ratio = num("grains.handover_stress_ratio");
   auto mat = [&](const std::string& p) {
     ContactMaterial m;
     m.youngs_modulus = v.at(p + ".youngs_modulus").number;

@@ -39,7 +39,9 @@ struct Scene {
   double density = 0;               ///< kg/m3 (true density; used for I)
   double mass_scaling = 1;          ///< factor on grain masses and inertias (dt grows as sqrt)
   double placement_scale = 0.7;     ///< radius factor at placement before growth
-  std::int64_t growth_steps = 0;    ///< steps of the radius growth
+  std::int64_t growth_steps = 0;    ///< steps of the radius growth at its full rate (grains apart)
+  double compaction_stress = 6e6;      ///< Pa, growth servo: mean stress the growth compacts to (at least p)
+  double handover_stress_ratio = 0.1;   ///< a jammed packing is unloaded to this, x p, before the consolidation
   // [materials.*]
   ContactMaterial grain_grain, grain_platen, grain_membrane;
   // [damping]
