@@ -609,7 +609,7 @@ void Simulation::progress(double fraction, double eps) {
                  100 * p.fraction, static_cast<long long>(p.step), 100 * eps,
                  p.eta_seconds >= 0 ? ("ETA " + std::to_string(static_cast<long long>(p.eta_seconds)) + " s").c_str() : "");
     std::fflush(stderr);
-  } else if (!opt_.quiet && now - last_line_ >= std::chrono::seconds(30)) {
+  } else if (!opt_.quiet && now - last_line_ >= std::chrono::duration<double>(opt_.progress_line_seconds)) {
     // a log file gets a line every 30 s (issue 22 will extend it)
     last_line_ = now;
     std::fprintf(stderr, "progress: %s step %lld void ratio %.4f mean stress %.3g Pa eps_a %.3f %% elapsed %.0f s\n",
@@ -747,7 +747,11 @@ RunSummary Simulation::run() {
       const auto ev = gen_->update(sample_packing(dem_, *boundary_, out || check), out || check ? unbalanced_ratio() : -1);
       if (ev == GenerationControl::Event::jammed && !opt_.quiet && !draw_) std::cerr << gen_->jam_note() << "\n";
       if (ev == GenerationControl::Event::done) {
-        if (!opt_.quiet && !draw_) std::cerr << gen_->end_note() << "\n";
+        sum_.generation_steps = static_cast<std::int64_t>(st_.stage_step);
+        sum_.generation_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+        sum_.generated_void_ratio = gen_->final_void_ratio();
+        if (!opt_.quiet && !draw_)
+          std::cerr << gen_->end_note() << " (" << sum_.generation_steps << " steps, " << fmt(sum_.generation_seconds, 3) << " s)\n";
         if (const std::string w = gen_->outcome_warning(sc_); !w.empty()) warn(w);
         if (fac < 1) {
           keep_grown_sizes(fac);

@@ -48,6 +48,7 @@ struct SimulationOptions {
   std::function<void(const Progress&)> progress;       ///< optional
   std::function<void(std::size_t frames)> on_frame;    ///< after each appended frame (tests)
   std::int64_t max_steps = -1;        ///< stop (without finishing the file) after this step; -1 = no limit
+  double progress_line_seconds = 30;  ///< stderr not a terminal (and not quiet): a progress line this often
 };
 
 struct RunSummary {
@@ -63,6 +64,10 @@ struct RunSummary {
   double consolidated_pressure_error = 0;      ///< relative, at the end of consolidation
   double consolidated_top_stress_error = 0;    ///< relative
   double final_axial_strain = 0;
+  /// Generation (this call; 0 if it resumed past it): steps, wall time, void ratio at its end
+  std::int64_t generation_steps = 0;
+  double generation_seconds = 0;
+  double generated_void_ratio = 0;
   double max_inertial_number = 0;
   /// Membrane scenes: Hertz overlap / radius of a grain pressed into the membrane by p over
   /// its cross-section, (3 pi p / (4 E*))^(2/3); a warning above 0.5 (0 without a membrane)

@@ -39,7 +39,7 @@ constexpr double kUnloadRate = 0.05;
 // a final void ratio within this of e0 counts as reached
 constexpr double kReachedTolerance = 0.005;
 constexpr std::int64_t kUnloadSteps = 10;  // longest unloading, x settle_steps
-constexpr Eigen::Index kStateSize = 19;  // doubles in pack()
+constexpr Eigen::Index kStateSize = 20;  // doubles in pack()
 }  // namespace
 
 double container_mean_stress(const DemSystem& dem, const LateralBoundary& boundary, double lateral_pressure) {
@@ -192,13 +192,9 @@ GenerationControl::Event GenerationControl::update(const PackingSample& s, doubl
   switch (phase_) {
     case Phase::growing:
       grow();
-      if (factor_ >= 1) {
-        // e0 reached; under more than sigma_h it is unloaded like a jammed packing
-        phase_ = fast_stress_ > set_.handover_stress ? Phase::decompressing : Phase::settling;
+      if (factor_ >= 1) {  // e0 reached (settle() unloads it if it is jammed under stress)
+        phase_ = Phase::settling;
         phase_start_ = step_;
-        jam_e_ = s.void_ratio;
-        jam_stress_ = fast_stress_;
-        jam_zm_ = last_zm_;
         return Event::reached_void_ratio;
       }
       if (step_ - window_start_ >= set_.window_steps) end_window(s);
@@ -242,19 +238,32 @@ void GenerationControl::decompress(const PackingSample& s) {
   if (s.mean_stress <= target || step_ - phase_start_ >= kUnloadSteps * set_.settle_steps) {
     phase_ = Phase::settling;
     phase_start_ = step_;
+    unloaded_ = true;
   }
 }
 
 void GenerationControl::settle(const PackingSample& s, double unbalanced_ratio) {
   const std::int64_t settled = step_ - phase_start_;
-  const double scale = jammed_ ? set_.handover_stress : set_.compaction_stress;
+  const double scale = jammed_ || unloaded_ ? set_.handover_stress : set_.compaction_stress;
   final_e_ = s.void_ratio;
+  if (!unloaded_ && settled >= set_.probe_steps && fast_stress_ > 2 * set_.handover_stress &&
+      last_zm_ >= kIsostatic - kIsostaticTolerance) {
+    // e0 reached, and the packing is jammed under more than sigma_h (a stress of the growth
+    // rate would have relaxed by now): unloaded like a jammed packing
+    phase_ = Phase::decompressing;
+    phase_start_ = step_;
+    jam_e_ = s.void_ratio;
+    jam_stress_ = fast_stress_;
+    jam_zm_ = last_zm_;
+    return;
+  }
+  const bool stressed = !unloaded_ && fast_stress_ > 2 * set_.handover_stress;  // may still need unloading
   if (fast_stress_ < 0.01 * scale) {
     // no contact network to equilibrate; the consolidation compresses it to p
-    end_note_ = "generation: e = " + fmt(s.void_ratio) + (jammed_ ? "" : " (e0)") + " on a packing that carries no stress (" +
+    end_note_ = "generation: e = " + fmt(s.void_ratio) + (factor_ >= 1 ? " (e0)" : "") + " on a packing that carries no stress (" +
                 fmt(fast_stress_) + " Pa); handed to the consolidation";
     phase_ = Phase::done;
-  } else if (unbalanced_ratio >= 0 && unbalanced_ratio < set_.equilibrium_tolerance) {
+  } else if (unbalanced_ratio >= 0 && unbalanced_ratio < set_.equilibrium_tolerance && !(stressed && settled < set_.probe_steps)) {
     end_note_ = "generation: e = " + fmt(s.void_ratio) + ", equilibrium at mean stress " + fmt(fast_stress_) +
                 " Pa (unbalanced ratio " + fmt(unbalanced_ratio) + ") after " + std::to_string(settled) + " steps of settling";
     phase_ = Phase::done;
@@ -330,7 +339,7 @@ std::string GenerationControl::outcome_warning(const Scene& s) const {
   if (phase_ != Phase::done || final_e_ <= s.void_ratio + kReachedTolerance) return {};
   const DensestPackingEstimate est = densest_random_packing(s.d50, s.cu, s.diameter, s.height);
   const std::string how = jammed_ ? "the packing jammed at e = " + fmt(jam_e_) + " under " + fmt(jam_stress_) + " Pa"
-                                  : "e0 was reached only under " + fmt(jam_stress_) + " Pa";
+                                  : "e0 was reached only jammed under " + fmt(jam_stress_) + " Pa";
   return "generation: void ratio " + fmt(final_e_) + " instead of e0 = " + fmt(s.void_ratio) + " (" + how +
          ", frictionless, and was unloaded to " + fmt(set_.handover_stress) + " Pa; mechanical coordination " + fmt(jam_zm_, 3) +
          "): the sample keeps e = " + fmt(final_e_) + ". " + what_to_change(est);
@@ -340,7 +349,8 @@ Eigen::MatrixXd GenerationControl::pack() const {
   const std::vector<double> v = {static_cast<double>(phase_), jammed_ ? 1.0 : 0.0, factor_, fast_stress_,
                                  static_cast<double>(step_), static_cast<double>(window_start_),
                                  static_cast<double>(phase_start_), window_e0_, sum_stress_, sum_kinetic_, samples_,
-                                 probe_stress_, probe_samples_, last_z_, last_zm_, jam_e_, jam_stress_, jam_zm_, final_e_};
+                                 probe_stress_, probe_samples_, last_z_, last_zm_, jam_e_, jam_stress_, jam_zm_, final_e_,
+                                 unloaded_ ? 1.0 : 0.0};
   return Eigen::Map<const Eigen::MatrixXd>(v.data(), 1, static_cast<Eigen::Index>(v.size()));
 }
 
@@ -366,6 +376,7 @@ void GenerationControl::unpack(const Eigen::MatrixXd& m) {
   jam_stress_ = m(16);
   jam_zm_ = m(17);
   final_e_ = m(18);
+  unloaded_ = m(19) != 0;
 }
 
 void GenerationControl::restore_legacy(double factor, bool growth_stopped) {

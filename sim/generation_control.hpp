@@ -132,7 +132,7 @@ class GenerationControl {
   GenerationSettings set_;
   double rate_max_ = 0;  ///< radius factor per step at the full rate
   Phase phase_ = Phase::growing;
-  bool jammed_ = false;
+  bool jammed_ = false, unloaded_ = false;
   double factor_ = 0;
   double fast_stress_ = 0;  ///< exponential average of the mean stress over ~50 steps (control)
   std::int64_t step_ = 0, window_start_ = 0, phase_start_ = 0;

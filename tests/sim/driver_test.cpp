@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <unistd.h>
 
 #include "core/error.hpp"
 #include "core/run_io.hpp"
@@ -184,4 +185,97 @@ TEST(Driver, ResumeWithOtherOverridesIsRefusedNamingTheKey) {
   EXPECT_NO_THROW(tx::sim::run_simulation(tx::sim::load_scene(kTiny), o));
   fs::remove(o.output.string() + ".partial");
 }
+
+// Issue 24: a growth that jams before e0 (150 grains cannot reach e0 = 0.5 in this narrow
+// container) is unloaded and handed to the consolidation, which reaches p: no endless
+// relaxation of a packing that carries nothing.
+TEST(Driver, GrowthThatJamsHandsOverToConsolidationAndReachesP) {
+  const tx::sim::Scene s = tx::sim::load_scene(kTiny, {"grains.void_ratio=0.5", "loading.target_axial_strain=0.002"});
+  tx::sim::SimulationOptions o;
+  o.output = temp_run("jam");
+  o.quiet = true;
+  const tx::sim::RunSummary r = tx::sim::run_simulation(s, o);
+  ASSERT_TRUE(r.finished);
+  bool jam_warned = false;
+  for (const auto& w : r.warnings)
+    jam_warned |= w.find("instead of e0 = 0.5 (the packing jammed") != std::string::npos && w.find("grains.void_ratio") != std::string::npos;
+  EXPECT_TRUE(jam_warned);
+  EXPECT_GT(r.generation_steps, 0);
+  EXPECT_LT(r.generation_steps, 40000);  // measured 13,426
+  EXPECT_GT(r.generated_void_ratio, 0.6);
+  EXPECT_LT(r.consolidated_pressure_error, 0.01);
+  EXPECT_LT(r.consolidated_top_stress_error, 0.01);
+  // the consolidation takes the jammed packing at about its void ratio
+  tx::RunReader reader(o.output);
+  double e_shear = 0;
+  for (std::size_t k = 0; k < reader.frame_count() && e_shear == 0; ++k) {
+    const tx::Frame f = reader.frame(k);
+    if (f.stage == tx::Stage::shear) e_shear = f.scalars.at("void_ratio");
+  }
+  EXPECT_NEAR(e_shear, r.generated_void_ratio, 0.03);
+  fs::remove(o.output);
+}
+
+// A loose target (e0 = 0.9, looser than the jam): e0 is reached with the grains apart, and
+// generation ends as soon as the stress of the growth rate has gone (nothing to equilibrate);
+// the consolidation compresses it to p.
+TEST(Driver, LooseE0IsReachedAndTheConsolidationCompressesItToP) {
+  const tx::sim::Scene s = tx::sim::load_scene(kTiny, {"grains.void_ratio=0.9", "loading.target_axial_strain=0.002"});
+  tx::sim::SimulationOptions o;
+  o.output = temp_run("loose");
+  o.quiet = true;
+  const tx::sim::RunSummary r = tx::sim::run_simulation(s, o);
+  ASSERT_TRUE(r.finished);
+  for (const auto& w : r.warnings) EXPECT_EQ(w.find("generation"), std::string::npos) << w;
+  EXPECT_NEAR(r.generated_void_ratio, 0.9, 1e-9);
+  EXPECT_LE(r.generation_steps, s.growth_steps + 5000);  // the full growth rate, a settling window at most
+  EXPECT_LT(r.consolidated_pressure_error, 0.01);
+  tx::RunReader reader(o.output);
+  const tx::Frame last = reader.frame(reader.frame_count() - 1);
+  EXPECT_LT(last.scalars.at("void_ratio"), 0.88);  // compacted under p (friction on)
+  fs::remove(o.output);
+}
+
+// Interrupted during the growth servo and resumed: the same arithmetic as one run.
+TEST(Driver, ResumeDuringGenerationContinuesTheSameGrowth) {
+  const tx::sim::Scene s = tx::sim::load_scene(kTiny, {"grains.void_ratio=0.5", "output.every_steps=1000"});
+  tx::sim::SimulationOptions o;
+  o.quiet = true;
+  o.max_steps = 9000;  // past the jam probe, into the unloading (jam at 7,500 steps)
+  o.output = temp_run("gen_whole");
+  (void)tx::sim::run_simulation(s, o);
+  tx::sim::SimulationOptions a = o;
+  a.output = temp_run("gen_parts");
+  a.max_steps = 6500;  // during the probe: resumes from the frame of step 6000
+  (void)tx::sim::run_simulation(s, a);
+  a.resume = true;
+  a.max_steps = 9000;
+  (void)tx::sim::run_simulation(s, a);
+  tx::RunReader whole(o.output.string() + ".partial"), parts(a.output.string() + ".partial");
+  const tx::Frame fw = whole.frame(whole.frame_count() - 1), fp = parts.frame(parts.frame_count() - 1);
+  ASSERT_EQ(fw.step, fp.step);
+  EXPECT_EQ(fw.stage, tx::Stage::generation);
+  EXPECT_EQ((fw.grains.position - fp.grains.position).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((fw.grains.radius - fp.grains.radius).cwiseAbs().maxCoeff(), 0.0);
+  fs::remove(o.output.string() + ".partial");
+  fs::remove(a.output.string() + ".partial");
+}
+
+// A log file gets progress lines (stage, step, void ratio, mean stress).
+TEST(Driver, ProgressLinesWhenStderrIsNotATerminal) {
+  tx::sim::SimulationOptions o;
+  o.output = temp_run("lines");
+  o.max_steps = 3000;
+  o.progress_line_seconds = 0;  // every progress call (throttled to 2 per second) instead of every 30 s
+  ::testing::internal::CaptureStderr();
+  (void)tx::sim::run_simulation(tx::sim::load_scene(kTiny), o);
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  if (!isatty(2)) {
+    EXPECT_THAT(err, HasSubstr("progress: generation step "));
+    EXPECT_THAT(err, HasSubstr(" void ratio "));
+    EXPECT_THAT(err, HasSubstr(" mean stress "));
+  }
+  fs::remove(o.output.string() + ".partial");
+}
+
 }  // namespace

@@ -41,7 +41,8 @@ int main(int argc, char** argv) {
               << " critical " << r.critical_timestep << " (" << r.critical_pair << ")"
               << " wall_s " << r.wall_seconds << " particle_steps_per_s " << r.particle_steps_per_second
               << " p_err " << r.consolidated_pressure_error << " top_err " << r.consolidated_top_stress_error
-              << " eps_a " << r.final_axial_strain << " I_max " << r.max_inertial_number << "\n";
+              << " eps_a " << r.final_axial_strain << " I_max " << r.max_inertial_number << " generation_steps " << r.generation_steps
+              << " generation_s " << r.generation_seconds << " generated_e " << r.generated_void_ratio << "\n";
     for (const std::string& w : r.warnings) std::cout << "warning: " << w << "\n";
     return r.finished ? 0 : 3;
   } catch (const tx::InputError& e) {
