@@ -1,8 +1,6 @@
 #include "sim/generation_control.hpp"
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -284,10 +282,6 @@ void GenerationControl::end_window(const PackingSample& s) {
   const double stress = samples_ > 0 ? sum_stress_ / samples_ : 0;
   const double kinetic = samples_ > 0 ? sum_kinetic_ / samples_ : 0;
   const double densified = window_e0_ - s.void_ratio;
-  if (std::getenv("TX_GEN_TRACE"))  // TEMP tuning trace
-    std::fprintf(stderr, "trace: step %lld f %.6f e %.5f de %.3g sig_w %.4g sig_fast %.4g kin_w %.3g Z %.3f Zm %.3f phase %d\n",
-                 static_cast<long long>(step_), factor_, s.void_ratio, densified, stress, fast_stress_, kinetic, last_z_, last_zm_,
-                 static_cast<int>(phase_));
   start_window(s);
   if (step_ >= set_.max_growth_steps) {
     // still densifying slowly under sigma_c: the densest state this budget reaches
@@ -309,9 +303,6 @@ void GenerationControl::end_probe(const PackingSample& s) {
   // network; one whose stress came from the growth rate relaxes and loses contacts
   const double held = probe_samples_ > 0 ? probe_stress_ / probe_samples_ : 0;
   const double kinetic = samples_ > 0 ? sum_kinetic_ / samples_ : 0;
-  if (std::getenv("TX_GEN_TRACE"))  // TEMP tuning trace
-    std::fprintf(stderr, "trace: probe end step %lld e %.5f held %.4g kin %.3g Z %.3f Zm %.3f\n", static_cast<long long>(step_),
-                 s.void_ratio, held, kinetic, last_z_, last_zm_);
   start_window(s);
   if (held >= kHeldFraction * set_.compaction_stress && last_zm_ >= kIsostatic - kIsostaticTolerance && kinetic < 0.1 * held)
     declare_jam(s, held);
