@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <sstream>
+#include <cstdio>
 #include <vector>
 
 #include "core/error.hpp"
@@ -16,11 +16,10 @@
 namespace tx::sim {
 
 namespace {
-std::string fmt(double v, int prec = 4) {
-  std::ostringstream o;
-  o.precision(prec);
-  o << v;
-  return o.str();
+std::string fmt(double v, int prec = 4) {  // as the driver's messages
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*g", prec, v);
+  return b;
 }
 // Stress averaging of the growth servo, in steps: long enough to smooth single collisions on
 // the wall, short against the response of the packing.
@@ -56,31 +55,45 @@ double container_void_ratio(const DemSystem& dem, const LateralBoundary& boundar
   return M_PI * r * r * (dem.top_z - dem.bottom_z) / vs - 1;
 }
 
+namespace {
+// E[d], E[d^2], E[d^3] of the PSD's number distribution, pdf c d^-3 on [d_min, d_max]
+struct PsdMoments {
+  double m1, m2, m3;
+};
+PsdMoments psd_moments(double d50, double cu) {
+  const auto [a, b] = psd_bounds(d50, cu);
+  if (!(b > a)) return {a, a * a, a * a * a};
+  const double c = 2 / (1 / (a * a) - 1 / (b * b));
+  return {c * (1 / a - 1 / b), c * std::log(b / a), c * (b - a)};
+}
+}  // namespace
+
 DensestPackingEstimate densest_random_packing(double d50, double cu, double diameter, double height) {
   // Bulk: random close packing of frictionless polydisperse spheres, phi = 0.634 + 0.0658 delta
   // (delta = std / mean of the diameters by number; Desmond & Weeks, PRE 90, 022204, 2014).
-  const auto [a, b] = psd_bounds(d50, cu);
-  double mean = a, var = 0;
-  if (b > a) {
-    // number pdf ~ d^-3 on [a, b]: moments in closed form
-    const double c = 2 / (1 / (a * a) - 1 / (b * b));  // normalisation: pdf = c d^-3
-    mean = c * (1 / a - 1 / b);
-    const double m2 = c * std::log(b / a);
-    var = std::max(0.0, m2 - mean * mean);
-  }
-  const double phi_bulk = 0.634 + 0.0658 * std::sqrt(var) / mean;
+  const PsdMoments m = psd_moments(d50, cu);
+  const double phi_bulk = 0.634 + 0.0658 * std::sqrt(std::max(0.0, m.m2 - m.m1 * m.m1)) / m.m1;
   // Walls: a layer of about half a grain at every wall is looser than the bulk. The deficit
   // is (wall area) x kWallLayer x mean diameter; kWallLayer fitted to this driver's jams
   // (docs/scene-format.md, "Generation").
-  constexpr double kWallLayer = 0.10;
+  constexpr double kWallLayer = 0.13;
   const double r = diameter / 2;
   const double surface_per_volume = 2 / r + 2 / height;
-  const double phi = phi_bulk * std::max(0.5, 1 - kWallLayer * mean * surface_per_volume);
+  const double phi = phi_bulk * std::max(0.5, 1 - kWallLayer * m.m1 * surface_per_volume);
   DensestPackingEstimate e;
   e.bulk_void_ratio = 1 / phi_bulk - 1;
   e.void_ratio = 1 / phi - 1;
   e.diameter_ratio = diameter / d50;
   return e;
+}
+
+DensestPackingEstimate densest_random_packing(const Scene& s) {
+  double d50 = s.d50;
+  if (s.count > 0) {  // the PSD is scaled so that `count` grains fill V / (1 + e0)
+    const double solid = M_PI * s.diameter * s.diameter / 4 * s.height / (1 + s.void_ratio);
+    d50 *= std::cbrt(solid / (static_cast<double>(s.count) * M_PI / 6 * psd_moments(s.d50, s.cu).m3));
+  }
+  return densest_random_packing(d50, s.cu, s.diameter, s.height);
 }
 
 namespace {
@@ -94,7 +107,7 @@ std::string what_to_change(const DensestPackingEstimate& est) {
 }  // namespace
 
 std::string densest_packing_warning(const Scene& s) {
-  const DensestPackingEstimate est = densest_random_packing(s.d50, s.cu, s.diameter, s.height);
+  const DensestPackingEstimate est = densest_random_packing(s);
   if (s.void_ratio >= est.void_ratio - 0.005) return {};
   return "generation: grains.void_ratio = " + fmt(s.void_ratio) + " is denser than a random packing of frictionless spheres of this "
          "grading reaches in this container (estimate e = " + fmt(est.void_ratio, 3) + " +- 0.01); the growth will stop at the jam. " +
@@ -280,7 +293,6 @@ void GenerationControl::start_window(const PackingSample& s) {
 
 void GenerationControl::end_window(const PackingSample& s) {
   const double stress = samples_ > 0 ? sum_stress_ / samples_ : 0;
-  const double kinetic = samples_ > 0 ? sum_kinetic_ / samples_ : 0;
   const double densified = window_e0_ - s.void_ratio;
   start_window(s);
   if (step_ >= set_.max_growth_steps) {
@@ -328,7 +340,7 @@ std::string GenerationControl::jam_note() const {
 
 std::string GenerationControl::outcome_warning(const Scene& s) const {
   if (phase_ != Phase::done || final_e_ <= s.void_ratio + kReachedTolerance) return {};
-  const DensestPackingEstimate est = densest_random_packing(s.d50, s.cu, s.diameter, s.height);
+  const DensestPackingEstimate est = densest_random_packing(s);
   const std::string how = jammed_ ? "the packing jammed at e = " + fmt(jam_e_) + " under " + fmt(jam_stress_) + " Pa"
                                   : "e0 was reached only jammed under " + fmt(jam_stress_) + " Pa";
   return "generation: void ratio " + fmt(final_e_) + " instead of e0 = " + fmt(s.void_ratio) + " (" + how +

@@ -48,6 +48,8 @@ struct DensestPackingEstimate {
   double diameter_ratio = 0;   ///< d / d50
 };
 DensestPackingEstimate densest_random_packing(double d50, double cu, double diameter, double height);
+/// The same for a scene's grains (d50 as scaled by grains.count, if given).
+DensestPackingEstimate densest_random_packing(const Scene& scene);
 /// Before the run: a warning when e0 is denser than densest_random_packing() (empty if not).
 std::string densest_packing_warning(const Scene& scene);
 

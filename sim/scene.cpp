@@ -41,7 +41,7 @@ const std::vector<Key>& schema() {
       {"sample.diameter", Kind::quantity, Dim::length, 0, kInf, true, false, kRequired, "sample diameter d (paper: 38 mm)"},
       {"grains.count", Kind::integer, Dim::dimensionless, 0, 1e8, false, false, "0",
        "number of grains; 0 = derived from void_ratio, d50 and the sample volume. If given, the PSD is scaled so that count grains reach void_ratio"},
-      {"grains.void_ratio", Kind::quantity, Dim::dimensionless, 0.3, 5, false, false, kRequired, "target void ratio e0 reached by growth"},
+      {"grains.void_ratio", Kind::quantity, Dim::dimensionless, 0.3, 5, false, false, kRequired, "target void ratio e0 of the growth (denser than the grains can pack in the sample: the growth stops at the jam, with a warning naming the e kept)"},
       {"grains.d50", Kind::quantity, Dim::length, 0, kInf, true, false, kRequired, "median grain diameter (mass-based; paper 1.7 mm)"},
       {"grains.cu", Kind::quantity, Dim::dimensionless, 1, 5.9, false, false, "1.34", "uniformity coefficient d60/d10 (linear mass-passing PSD)"},
       {"grains.density", Kind::quantity, Dim::density, 0, kInf, true, false, kRequired, "grain density (used for I)"},
