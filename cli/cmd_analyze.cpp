@@ -4,6 +4,7 @@
 // Sample runs:
 //   triaxkit analyze run.h5                          (-> run_analysis.csv and /analysis in run.h5)
 //   triaxkit analyze atoms.lammpstrj --pairs contacts.local -o pack_analysis.csv
+//   triaxkit analyze atoms.liggghts --pairs pairs.local --walls walls.local --radius 5.5mm --confining-pressure 60kPa
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -20,25 +21,34 @@ namespace tx::cli {
 int cmd_analyze(const Args& args) {
   po::options_description opts("analyze options");
   std::vector<std::string> inputs;
-  std::string out, reference = "first_shear";
-  readers::ReaderOptions ro;
+  std::string out, reference = "first_shear", transfer = "auto";
+  RunSourceOptions so;
+  readers::ReaderOptions& ro = so.reader;
   opts.add_options()("input", po::value(&inputs)->multitoken(), "run file (.h5), or dump file(s) / export folder")(
       "out,o", po::value(&out), "CSV output (default: <input stem>_analysis.csv)")(
       "no-store", "do not write the table into the HDF5 run (/analysis/decomposition)")(
       "reference", po::value(&reference)->default_value("first_shear"),
       "strain reference: first_shear (first shear frame), first (first frame), meta (H0, D0 of the run)")(
+      "transfer-point", po::value(&transfer)->default_value("auto"),
+      "membrane-side point of the group (2) transfer term: auto (bonded: the membrane sphere's centre; faceted: the "
+      "contact point projected onto the facet's node plane) or contact (the contact point as given)")(
       "contact-points", "left sides of Eqs. 4-5 at contact points (paper's literal form) instead of grain centres")(
       "no-self-intersection-check", "skip the CGAL self-intersection check of the membrane surface");
-  add_reader_options(opts, ro);
+  add_run_source_options(opts, so);
   po::positional_options_description pos;
   pos.add("input", -1);
   po::variables_map vm;
   if (!parse_options("analyze", args, opts, pos, vm, "<run.h5 | dumps...> [-o table.csv]",
                      "  triaxkit analyze run.h5\n"
-                     "  triaxkit analyze atoms.lammpstrj --pairs contacts.local -o pack_analysis.csv\n"))
+                     "  triaxkit analyze atoms.lammpstrj --pairs contacts.local -o pack_analysis.csv\n"
+                     "  triaxkit analyze atoms.liggghts --pairs pairs.local --walls walls.local --radius 5.5mm \\\n"
+                     "                   --confining-pressure 60kPa -o cell_analysis.csv\n"
+                     "  triaxkit analyze ../shared/reference/yade/data/membrane_linear_N1000   (geometry and p from the export)\n"
+                     "(the sample volume is never guessed: a source without its own geometry needs --radius, --diameter,\n"
+                     " --volume, --mesh or --volume-from hull; see docs/reanalysis.md)\n"))
     return 0;
   if (inputs.empty()) throw InputError("", "triaxkit analyze: no input given (see --help)");
-  corrections::AnalysisOptions ao;
+  corrections::AnalysisOptions ao = analysis_options(so, inputs.front());
   if (reference == "first_shear")
     ao.strain_reference = corrections::StrainReference::first_shear_frame;
   else if (reference == "first")
@@ -48,9 +58,12 @@ int cmd_analyze(const Args& args) {
   else
     throw InputError("--reference", "'" + reference + "': expected first_shear, first or meta");
   ao.decomposition.boundary_at_contact_points = vm.count("contact-points") > 0;
+  if (transfer == "contact")
+    ao.decomposition.transfer_reference = corrections::TransferReference::contact_point;
+  else if (transfer != "auto")
+    throw InputError("--transfer-point", "'" + transfer + "': expected auto or contact");
   ao.geometry.check_self_intersection = vm.count("no-self-intersection-check") == 0;
-  ao.source_name = inputs.front();
-  auto src = open_source(inputs, ro);
+  auto src = open_source(inputs, so);
   const corrections::AnalysisReport rep = corrections::analyze_run_report(*src, ao);
   src.reset();  // HDF5 will not reopen the run for writing while it is open for reading
   if (out.empty()) {
@@ -61,6 +74,7 @@ int cmd_analyze(const Args& args) {
   corrections::write_analysis(rep.table, out, store ? std::filesystem::path(inputs.front()) : std::filesystem::path());
   std::cerr << out << ": " << rep.table.rows() << " frames, " << rep.table.columns().size() << " columns"
             << (store ? " (also stored in " + inputs.front() + ":/analysis/decomposition)" : "") << "\n";
+  for (const std::string& l : source_summary(rep)) std::cerr << l << "\n";
   for (const auto& n : rep.notes) std::cerr << "note: " << n << "\n";
   // Closure residuals: the first measure of a run's error.
   // eqN_static: static equilibrium (resultants taken as zero); eqN: with the measured

@@ -59,7 +59,10 @@ int cmd_fit(const Args& args) {
   std::vector<std::string> inputs;
   std::string out;
   double eps_min = -1, eps_max = 1;
-  opts.add_options()("input", po::value(&inputs)->multitoken(), "analysed runs (.h5) or analysis CSVs")(
+  RunSourceOptions so;
+  add_run_source_options(opts, so);
+  opts.add_options()("input", po::value(&inputs)->multitoken(),
+                     "runs: .h5 files, analysis CSVs or foreign runs (dumps with --pairs/--walls, a YADE folder)")(
       "eps-min", po::value(&eps_min)->default_value(-1), "smallest eps_a of the frames used")(
       "eps-max", po::value(&eps_max)->default_value(1), "largest eps_a of the frames used")(
       "out,o", po::value(&out), "CSV with one row per run (and the pooled fit)");
@@ -67,12 +70,13 @@ int cmd_fit(const Args& args) {
   pos.add("input", -1);
   po::variables_map vm;
   if (!parse_options("fit", args, opts, pos, vm, "<run.h5>... [--eps-min e] [--eps-max e] [-o fit.csv]",
-                     "  triaxkit fit run60.h5 run300.h5 --eps-max 0.1 -o eq7_fit.csv\n"))
+                     "  triaxkit fit run60.h5 run300.h5 --eps-max 0.1 -o eq7_fit.csv\n"
+                     "  triaxkit fit ../shared/reference/yade/data/membrane_linear_N1000\n"))
     return 0;
   if (inputs.empty()) throw InputError("", "triaxkit fit: no input given (see --help)");
   corrections::StrainRange range{eps_min, eps_max};
   std::vector<corrections::Eq7Data> data;
-  for (const auto& i : inputs) data.push_back(eq7_data(load_analysed_run(i)));
+  for (const auto& i : inputs) data.push_back(eq7_data(load_analysed_run(i, so)));
   Table t;
   Column &name_idx = t.add("run_index", "1"), &p = t.add("confining_pressure", "Pa"), &k = t.add("k", "1"),
          &kse = t.add("k_stderr", "1"), &r2 = t.add("r2", "1"), &n = t.add("frames", "1"),
@@ -259,11 +263,15 @@ int cmd_compare(const Args& args) {
   LabArgs lab;
   std::vector<std::string> runs;
   std::string out = "comparison.csv", dem_stress = "meas";
-  opts.add_options()("run", po::value(&runs)->multitoken(), "analysed DEM runs (.h5) or analysis CSVs")(
+  RunSourceOptions so;
+  opts.add_options()("run", po::value(&runs)->multitoken(),
+                     "DEM runs: .h5 files, analysis CSVs or foreign runs (their sample: --confining-pressure, --radius, "
+                     "--run-diameter, --run-height, --run-volume, --mesh)")(
       "dem-stress", po::value(&dem_stress)->default_value(dem_stress),
       "DEM stresses to compare: meas (as a lab would measure: platens, A = V/H) or int (Love-Weber)")(
       "out,o", po::value(&out)->default_value(out), "CSV with one row per DEM run");
   add_lab_options(opts, lab);
+  add_run_source_options(opts, so, true);
   po::positional_options_description pos;
   pos.add("run", -1);
   po::variables_map vm;
@@ -277,7 +285,7 @@ int cmd_compare(const Args& args) {
   const corrections::TestCurves ref = corrections::curves_from_lab(t);
   std::vector<corrections::TestComparison> rows;
   for (const auto& r : runs) {
-    const AnalysedRun a = load_analysed_run(r);
+    const AnalysedRun a = load_analysed_run(r, so);
     corrections::StressPath sp = corrections::stress_path_from_table(a.table, dem_stress, r);
     // Shear part only, monotonic in eps_a.
     corrections::StressPath m;

@@ -50,8 +50,14 @@ bool add_vs_eps_a(Figure& fig, const AnalysedRun& r, const std::string& y, doubl
 
 std::string title_of(const std::vector<AnalysedRun>& runs, const std::string& what) {
   std::string names;
-  for (const auto& r : runs) names += (names.empty() ? "" : " vs ") + r.name;
-  return what + " - " + names;
+  bool hull = false;
+  for (const auto& r : runs) {
+    names += (names.empty() ? "" : " vs ") + r.name;
+    const Column* vs = r.table.find("volume_source");
+    hull = hull || (vs && vs->unit.find("grain_convex_hull") != std::string::npos);
+  }
+  // --volume-from hull: a lower bound of V, every stress too high; said on every figure.
+  return what + " - " + names + (hull ? " [V = convex hull of the grain centres: a lower bound]" : "");
 }
 
 }  // namespace
@@ -104,7 +110,16 @@ corrections::Eq7Data eq7_data(const AnalysedRun& r) {
   for (double v : g5) any = any || !std::isnan(v);
   if (!any) throw InputError(r.name, "group (5) fluid_membrane is absent: Eq. 7 needs a run with a membrane");
   d.sigma_zz_app_lat = g5;
-  d.p.assign(d.eps_a.size(), r.meta.confining_pressure);
+  // p of the analysis (its column states the source); runs analysed before issue 15: the meta.
+  if (const Vec* pc = maybe("confining_pressure")) {
+    d.p = *pc;
+  } else {
+    d.p.assign(d.eps_a.size(), r.meta.confining_pressure > 0 ? r.meta.confining_pressure : NAN);
+  }
+  bool any_p = false;
+  for (double v : d.p) any_p = any_p || v > 0;
+  if (!any_p)
+    throw InputError(r.name, "confining pressure unknown: Eq. 7 needs p (analyse the run with --confining-pressure)");
   if (const Vec* t = maybe("sigma_int_zz")) d.sigma_zz_total = *t;
   if (const Vec* h = maybe("height")) d.height = *h;
   if (const Vec* a = maybe("a_end")) d.end_area = *a;
@@ -112,23 +127,35 @@ corrections::Eq7Data eq7_data(const AnalysedRun& r) {
   return d;
 }
 
-AnalysedRun load_analysed_run(const std::filesystem::path& path) {
+AnalysedRun load_analysed_run(const std::filesystem::path& path, const RunSourceOptions& options) {
   AnalysedRun r;
   r.name = path.stem().string();
-  if (is_run_file(path)) {
+  const bool fresh = options.sample_given();
+  if (options.reader.format.empty() && is_analysis_csv(path)) {
+    if (fresh)
+      throw InputError(path.string(), "an analysis table cannot take --confining-pressure or sample geometry options: "
+                                      "give the run itself (or analyse it again with them)");
+    r.table = Table::read_csv(path);
+    return r;
+  }
+  if (options.reader.format.empty() && is_run_file(path)) {
     RunReader reader(path);
     r.meta = reader.meta();
     if (!r.meta.name.empty()) r.name = r.meta.name;
-    try {
-      r.table = read_analysis_table(path, "decomposition");
-    } catch (const InputError&) {
-      corrections::AnalysisOptions ao;
-      ao.source_name = path.string();
-      r.table = corrections::analyze_run(reader, ao);
+    if (!fresh) {
+      try {
+        r.table = read_analysis_table(path, "decomposition");
+        return r;
+      } catch (const InputError&) {
+        // not analysed yet: analysed below
+      }
     }
-  } else {
-    r.table = Table::read_csv(path);
   }
+  // A foreign run (dumps, a YADE export), or a run analysed now with the given options.
+  auto src = open_source({path.string()}, options);
+  r.meta = src->meta();
+  if (!r.meta.name.empty() && !is_run_file(path)) r.name = r.meta.name;
+  r.table = corrections::analyze_run(*src, analysis_options(options, path.string()));
   return r;
 }
 
@@ -214,14 +241,20 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs_in, const std::file
       const Vec *g5 = col(r, "sigma_g5_ax"), *er = col(r, "eps_r"), *ea = col(r, "eps_a"),
                 *cf = col(r, "app_zz_closed");
       if (!g5 || !er || !ea) continue;
-      const corrections::Eq7Data d = eq7_data(r);
+      corrections::Eq7Data d;
+      try {
+        d = eq7_data(r);
+      } catch (const InputError& e) {
+        res.skipped.push_back("fig15_eq7_fit: " + r.name + ": " + e.message());
+        continue;
+      }
       const Vec mer = scaled(*er, -100);
       f.series.push_back(Series{label(r, "measured, group (5)"), mer, scaled(*g5, 1e-3), false, "points"});
       try {
         const corrections::Eq7Fit fit = corrections::fit_eq7(d);
         Vec y(er->size());
         for (std::size_t k = 0; k < y.size(); ++k)
-          y[k] = corrections::eq7_sigma_zz(fit.k, r.meta.confining_pressure, (*er)[k]) * 1e-3;
+          y[k] = corrections::eq7_sigma_zz(fit.k, d.p[k], (*er)[k]) * 1e-3;
         char buf[96];
         std::snprintf(buf, sizeof buf, "Eq. 7 fit k = %.3f +- %.3f", fit.k, fit.k_stderr);
         f.series.push_back(Series{label(r, buf), mer, y, false, "lines"});

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/source.hpp"
 #include "core/run.hpp"
 #include "core/table.hpp"
 #include "corrections/eq7_fit.hpp"
@@ -36,8 +37,10 @@ corrections::Eq7Data eq7_data(const AnalysedRun& run);
 /// With several runs, the comparison figures overlay them (e.g. faceted vs bonded membrane).
 PlotResult make_figures(const std::vector<AnalysedRun>& runs, const std::filesystem::path& dir);
 
-/// Loads a run's analysis: `/analysis/decomposition` of an HDF5 run (analysing it first if
-/// absent), or an analysis CSV written by `triaxkit analyze`.
-AnalysedRun load_analysed_run(const std::filesystem::path& path);
+/// Loads a run's analysis: an analysis CSV written by `triaxkit analyze`; `/analysis/decomposition`
+/// of an HDF5 run (analysing it first if absent, or again when `options` say something about
+/// the sample: options.sample_given()); or any other run source (dumps, a YADE export) opened
+/// and analysed with `options`.
+AnalysedRun load_analysed_run(const std::filesystem::path& path, const RunSourceOptions& options = {});
 
 }  // namespace tx::cli

@@ -1,6 +1,8 @@
 #include "corrections/analysis.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -59,6 +61,16 @@ class RowWriter {
 
 }  // namespace
 
+std::string csv_safe(std::string s) {
+  for (char& c : s) {
+    if (c == ',') c = ';';
+    else if (c == '[') c = '(';
+    else if (c == ']') c = ')';
+    else if (c == '\n' || c == '\r') c = ' ';
+  }
+  return s;
+}
+
 AnalysisReport analyze_run_report(FrameSource& source, const AnalysisOptions& options) {
   AnalysisReport report;
   RowWriter w(report.table);
@@ -70,6 +82,20 @@ AnalysisReport analyze_run_report(FrameSource& source, const AnalysisOptions& op
   };
   std::vector<double> heights, volumes;
   std::vector<Stage> stages;
+  // Where V and H come from, per frame (codes into the legends of the *_source columns).
+  std::vector<std::string> volume_legend, height_legend;
+  auto code_of = [](std::vector<std::string>& legend, const std::string& text) {
+    auto it = std::find(legend.begin(), legend.end(), text);
+    if (it == legend.end()) {
+      legend.push_back(text);
+      return static_cast<double>(legend.size());
+    }
+    return static_cast<double>(it - legend.begin() + 1);
+  };
+  const double p_run = meta.confining_pressure;
+  std::string p_source = "run metadata";
+  if (auto it = meta.provenance.find("confining_pressure_source"); it != meta.provenance.end()) p_source = it->second;
+  bool overridden_noted = false;
   std::optional<std::string> first_fold;
   std::size_t k = 0;
   while (std::optional<Frame> frame = source.next()) {
@@ -89,7 +115,15 @@ AnalysisReport analyze_run_report(FrameSource& source, const AnalysisOptions& op
            std::to_string(every) + "th frame");
     }
     const FrameDecomposition d = decompose_frame(*frame, meta, geo, options.decomposition);
-    note("volume: " + geo.volume_method + ", height: " + geo.height_method);
+    note("volume: " + geo.volume_method + " (" + geo.volume_source + "); height: " + geo.height_method + " (" +
+         geo.height_source + ")");
+    if (std::isfinite(geo.source_volume) && geo.source_volume_method != geo.volume_method && !overridden_noted) {
+      overridden_noted = true;
+      char b[64];
+      std::snprintf(b, sizeof b, "%+.3g %%", 100.0 * (geo.volume / geo.source_volume - 1.0));
+      note("volume: the given sample geometry overrides the source's own volume (" + geo.source_volume_method + "): " + b +
+           " in the first frame where both exist");
+    }
     for (const std::string& s : d.notes) note(s);
     if (!d.transfer_reference.empty()) note("transfer term l(2) from the " + d.transfer_reference);
     heights.push_back(geo.height);
@@ -107,6 +141,9 @@ AnalysisReport analyze_run_report(FrameSource& source, const AnalysisOptions& op
     w.put("radius_mid", "m", geo.radius_mid);
     w.put("radius_eq", "m", geo.radius_equivalent());
     w.put("lateral_area", "m2", geo.lateral_area);
+    w.put("volume_source", "", code_of(volume_legend, geo.volume_method + ": " + geo.volume_source));
+    w.put("height_source", "", code_of(height_legend, geo.height_method + ": " + geo.height_source));
+    w.put("confining_pressure", "Pa", p_run > 0 ? p_run : NAN);
     w.put("eps_a", "1", NAN);  // filled once the reference frame is known
     w.put("eps_v", "1", NAN);
     w.put("eps_r", "1", NAN);
@@ -141,6 +178,9 @@ AnalysisReport analyze_run_report(FrameSource& source, const AnalysisOptions& op
       w.put(std::string("sigma_int_") + comp[c], "Pa",
             d.sigma_internal ? 0.5 * ((*d.sigma_internal)(ij[c][0], ij[c][1]) + (*d.sigma_internal)(ij[c][1], ij[c][0]))
                              : NAN);
+    static const char* const comp9[9] = {"xx", "xy", "xz", "yx", "yy", "yz", "zx", "zy", "zz"};
+    for (int c = 0; c < 9; ++c)
+      w.put(std::string("sigma_lw_") + comp9[c], "Pa", d.sigma_lw ? (*d.sigma_lw)(c / 3, c % 3) : NAN);
     w.put_invariants("_int", d.internal_inv);
     w.put_invariants("_meas", d.measured_inv);
     w.put("delta_q", "Pa", d.delta_q);
@@ -181,6 +221,22 @@ AnalysisReport analyze_run_report(FrameSource& source, const AnalysisOptions& op
   }
   for (const std::string& s : note_order)
     report.notes.push_back(s + " (" + std::to_string(note_count[s]) + " of " + std::to_string(k) + " frames)");
+  // The sources, in the header of their columns ("1 = ...; 2 = ..."), so the CSV alone says.
+  auto legend = [](const std::vector<std::string>& l) {
+    std::string u;
+    for (std::size_t i = 0; i < l.size(); ++i) u += (i ? "; " : "") + std::to_string(i + 1) + " = " + l[i];
+    return csv_safe(u);
+  };
+  if (Column* c = report.table.find("volume_source")) c->unit = legend(volume_legend);
+  if (Column* c = report.table.find("height_source")) c->unit = legend(height_legend);
+  for (const std::string& v : volume_legend) report.volume_sources.push_back(v);
+  for (const std::string& h : height_legend) report.height_sources.push_back(h);
+  char pb[96];
+  std::snprintf(pb, sizeof pb, "%.6g kPa", p_run / 1e3);
+  report.pressure_source = p_run > 0 ? std::string(pb) + " (" + p_source + ")"
+                                     : "unknown (the source does not carry it and --confining-pressure was not given): "
+                                       "the columns that need it are empty";
+  if (Column* c = report.table.find("confining_pressure")) c->unit = csv_safe("Pa; " + report.pressure_source);
   return report;
 }
 

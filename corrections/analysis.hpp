@@ -5,7 +5,11 @@
 /// Columns (compression-positive stresses in Pa; a tensor T gives T_ax = T_zz and
 /// T_rad = (T_xx + T_yy)/2):
 ///   step [1], time [s], stage [1], height [m], volume [m3], a_end [m2], radius_mid [m],
-///   radius_eq [m] (sqrt(V/(pi H))), lateral_area [m2], eps_a, eps_v, eps_r [1];
+///   radius_eq [m] (sqrt(V/(pi H))), lateral_area [m2];
+///   volume_source, height_source: a code per frame whose meaning is the column's "unit", e.g.
+///   "volume_source [1 = user_radius: pi R^2 H with R = 5.5 mm (--radius 5.5mm)]" (issue 15:
+///   the CSV alone says where V and H came from); confining_pressure [Pa; <its source>] (empty
+///   when the run's p is unknown); eps_a, eps_v, eps_r [1];
 ///   sigma_g1, sigma_g2, sigma_g4, sigma_g5 (Eq. 2 at application points), sigma_g1_rterm,
 ///   sigma_g2_rterm (Eq. 2 second term), sigma_g3, sigma_g6 (Eq. 3 pair terms),
 ///   sigma_res_p, sigma_res_m (resultant terms): _ax, _rad;
@@ -14,8 +18,10 @@
 ///   eqN_static_res_frac [1]: the same residuals with the resultant terms taken as zero (static
 ///   equilibrium), the closure residual to quote for quasi-static frames; mem_oring, mem_internal, mem_transfer, mem_unbalanced:
 ///   _ax, _rad (Eq. 6 breakdown of eq6_left = membrane stress);
-///   app_zz_closed [Pa] = p (1 - H A_end / V), app_rad_over_p [1];
-///   sigma_int_xx .. _yz [Pa] (Eq. 3 of the grains);
+///   app_zz_closed [Pa] = p (V_p - H A_end) / V (V_p = V unless the membrane nodes have a radius,
+///   see decomp_frame.hpp), app_rad_over_p [1] (= V_p / V);
+///   sigma_int_xx .. _yz [Pa] (Eq. 3 of the grains); sigma_lw_xx, _xy, ... _zz [Pa] (the nine
+///   components of the particle-centred Love-Weber stress over all contacts, not symmetrised);
 ///   sigma_ax, sigma_rad, q, p [Pa], q_over_p [1], phi [deg] with suffix _int and _meas;
 ///   delta_q, delta_p [Pa] (internal minus measured).
 /// A quantity whose inputs a frame lacks is NaN (an empty CSV field), never zero.
@@ -54,7 +60,14 @@ struct AnalysisReport {
   /// What was absent and why, with the number of frames concerned, e.g.
   /// "group (5) fluid_membrane absent: ... (12 of 12 frames)"; also the volume definition.
   std::vector<std::string> notes;
+  /// "<method>: <in words>" of every volume / height definition used (in frame order), and the
+  /// confining pressure with its source, or why it is unknown: the summary lines.
+  std::vector<std::string> volume_sources, height_sources;
+  std::string pressure_source;
 };
+
+/// `s` with the characters a CSV header field of write_csv cannot hold (, [ ] newline) replaced.
+std::string csv_safe(std::string s);
 
 /// Analyses every frame of `source` (streaming; one frame in memory at a time).
 /// Throws InputError for bad frames (location: source_name + frame number and step).

@@ -1,5 +1,7 @@
 #include "corrections/decomp_frame.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -32,6 +34,11 @@ Closure make_closure(const std::optional<Eigen::Matrix3d>& left, const std::opti
 
 Invariants invariants_from(double sigma_ax, double sigma_rad) {
   Invariants v;
+  if (std::isnan(sigma_ax) || std::isnan(sigma_rad)) {  // e.g. sigma_rad = p of a run without p
+    v.sigma_ax = sigma_ax;
+    v.sigma_rad = sigma_rad;
+    return v;
+  }
   v.sigma_ax = sigma_ax;
   v.sigma_rad = sigma_rad;
   v.q = sigma_ax - sigma_rad;
@@ -126,17 +133,19 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
 
   auto has = [&](ForceGroup g) { return frame.has(g); };
   using G = ForceGroup;
-  // Transfer term L_2 (see the header): contact point, or the bonded sphere's centre.
+  // Transfer term L_2 (see the header): contact point, the bonded sphere's centre, or the
+  // contact point projected onto the plane of the facet's nodes.
   Eigen::Matrix3d L2 = Eigen::Matrix3d::Zero();
   if (const ForceSet* g2 = frame.group(G::membrane_grain)) {
     L2 = grain_side.at(G::membrane_grain).r_term;
     d.transfer_reference = "contact_point";
-    if (options.transfer_reference == TransferReference::automatic && frame.membrane &&
-        frame.membrane->kind == MembraneKind::bonded) {
+    const bool automatic = options.transfer_reference == TransferReference::automatic && frame.membrane;
+    if (automatic && frame.membrane->kind == MembraneKind::bonded) {
       const Eigen::Index nn = frame.membrane->node_position.cols();
       if (!std::all_of(g2->other.begin(), g2->other.end(), [&](std::int64_t o) { return o >= 0 && o < nn; }))
         throw InputError(where, group_label(G::membrane_grain) +
-                                    ": other must be the membrane sphere index for a bonded membrane");
+                                    ": other must be the membrane sphere index for a bonded membrane (a faceted "
+                                    "membrane's facet index: set the membrane kind to faceted)");
       L2.setZero();
       for (std::size_t k = 0; k < g2->size(); ++k) {
         const auto c = static_cast<Eigen::Index>(k);
@@ -144,6 +153,26 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
         L2.noalias() += g2->force.col(c) * l.transpose();
       }
       d.transfer_reference = "membrane_sphere_centre";
+    } else if (automatic && frame.membrane->kind == MembraneKind::faceted && frame.membrane->facets.cols() > 0) {
+      // The facet hands the reaction to its nodes in the plane through them (YADE's PFacet
+      // contact points sit ~ a node radius off it; triaxkit's lie in it already).
+      const MembraneState& m = *frame.membrane;
+      const Eigen::Index nf = m.facets.cols();
+      if (!std::all_of(g2->other.begin(), g2->other.end(), [&](std::int64_t o) { return o >= 0 && o < nf; }))
+        throw InputError(where, group_label(G::membrane_grain) + ": other must be the facet index (0.." +
+                                    std::to_string(nf - 1) + ") for a faceted membrane");
+      L2.setZero();
+      for (std::size_t k = 0; k < g2->size(); ++k) {
+        const auto c = static_cast<Eigen::Index>(k);
+        const auto t = static_cast<Eigen::Index>(g2->other[k]);
+        const Eigen::Vector3d a = m.node_position.col(m.facets(0, t)), b = m.node_position.col(m.facets(1, t)),
+                              cc = m.node_position.col(m.facets(2, t));
+        const Eigen::Vector3d n = (b - a).cross(cc - a).normalized();
+        const Eigen::Vector3d x = g2->point.col(c);
+        const Eigen::Vector3d l = x - n.dot(x - a) * n - frame.grains.position.col(g2->body[k]);
+        L2.noalias() += g2->force.col(c) * l.transpose();
+      }
+      d.transfer_reference = "facet_plane";
     }
   }
   auto X = [&](G g) -> Eigen::Matrix3d {
@@ -194,7 +223,12 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
   }
 
   // Item 5: applied lateral pressure vs the closed form (physics notes).
-  if (std::isfinite(geometry.a_end)) d.applied_zz_closed_form = p * (1.0 - geometry.height * geometry.a_end / V);
+  // The identity holds on the surface the fluid acts on (volume V_p; = V unless the membrane's
+  // nodes have a radius): sum f (x) x = -p V_p delta over it, its caps carry p A_end H in zz.
+  if (std::isfinite(geometry.a_end) && p > 0) {
+    const double Vp = std::isfinite(geometry.pressure_volume) ? geometry.pressure_volume : V;
+    d.applied_zz_closed_form = p * (Vp - geometry.height * geometry.a_end) / V;
+  }
   if (has(G::fluid_membrane) && p > 0) {
     const Eigen::Matrix3d& s5 = d.boundary.at(G::fluid_membrane);
     d.applied_rad_over_p = 0.5 * (s5(0, 0) + s5(1, 1)) / p;
@@ -207,6 +241,17 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
     d.sigma_internal = to_stress(raw, V);
     d.internal_inv = invariants_from(*d.sigma_internal);
   }
+  // Particle-centred Love-Weber stress of the grains over all their contacts (grain-grain
+  // branch vectors plus the contact-point minus centre arms of the boundary contacts).
+  if (has(G::grain_grain)) {
+    Eigen::Matrix3d raw = raw_i.at(G::grain_grain);
+    for (const auto& [g, s] : grain_side) raw += s.r_term;
+    d.sigma_lw = to_stress(raw, V);
+  }
+  if (!(p > 0))
+    notes.push_back("confining pressure unknown (the source does not carry it and none was given): sigma_rad_meas, "
+                    "q_meas, p_meas, q_over_p_meas, phi_meas, delta_q, delta_p, app_zz_closed, app_rad_over_p and the "
+                    "closure fractions eqN_res_frac are left empty; give --confining-pressure");
   double f_top = NAN, f_bot = NAN;
   if (const ForceSet* g1 = frame.group(G::platen_grain)) {
     const bool by_platen = std::all_of(g1->other.begin(), g1->other.end(), [](std::int64_t o) { return o == 0 || o == 1; });
@@ -229,8 +274,9 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
   }
   if (std::isfinite(f_top)) {
     const double area = V / geometry.height;
-    d.measured_inv = invariants_from(0.5 * (f_top + f_bot) / area, p);
-    if (d.sigma_internal) {
+    // sigma_rad as measured is the cell pressure: unknown p leaves it (and q, p, phi) empty.
+    d.measured_inv = invariants_from(0.5 * (f_top + f_bot) / area, p > 0 ? p : NAN);
+    if (d.sigma_internal && p > 0) {
       d.delta_q = d.internal_inv.q - d.measured_inv.q;
       d.delta_p = d.internal_inv.p - d.measured_inv.p;
     }

@@ -16,8 +16,11 @@
 /// faceted membrane that is the contact point on the facet (L_2 = r_2, physics notes); for a
 /// bonded-spheres membrane the reaction acts at the membrane sphere's centre, so by default
 /// (TransferReference::automatic) l^(2) = x_sphere(other) - x^G. Eqs. 5-6 close exactly only
-/// with the reference the producer really used (checked on YADE's PFacet membrane: contact
-/// points off the node plane leave 11 % of p in the Eq. 6 residual).
+/// with the reference the producer really used: for a faceted membrane the automatic reference
+/// is the contact point projected onto the plane through the facet's three nodes (where the
+/// facet hands the reaction to its nodes). Checked on YADE's PFacet membrane: its contact points
+/// lie about a node radius off that plane, and taken as they are they leave 11 % of p in the
+/// Eq. 6 residual; projected, 1e-4 p.
 ///
 /// With these definitions the paper's equations are exact identities of a frame whose
 /// resultants are the true sums of the forces (paper's x^(1), x^(2) read as grain centres):
@@ -67,11 +70,12 @@ Invariants invariants_from(const Eigen::Matrix3d& sigma);
 struct Closure {
   OptTensor left, right, residual;
   double residual_norm = NAN;      ///< Pa, max |component| of residual
-  double residual_fraction = NAN;  ///< residual_norm / confining pressure p (NaN if p = 0)
+  double residual_fraction = NAN;  ///< residual_norm / confining pressure p (NaN if p is unknown, p = 0)
 };
 
 enum class TransferReference {
-  automatic,      ///< bonded membrane: sphere centre of `other`; otherwise the contact point
+  automatic,      ///< bonded: sphere centre of `other`; faceted: contact point projected onto the plane
+                  ///< of facet `other`; no membrane: the contact point
   contact_point,  ///< always the contact point (group 2 `point`)
 };
 
@@ -101,19 +105,23 @@ struct FrameDecomposition {
   /// Eq. 6 membrane stress and its breakdown (see the file comment).
   OptTensor membrane_stress, mem_oring, mem_internal, mem_transfer, mem_unbalanced;
   /// Item 5: applied lateral pressure tensor (= boundary[5]); closed form of its zz component
-  /// p (1 - H A_end / V) and its radial component over p.
+  /// p (V_p - H A_end) / V (= p (1 - H A_end / V) when the fluid acts on the sample's own surface;
+  /// V_p = FrameGeometry::pressure_volume) and its radial component over p (= V_p / V exactly).
   double applied_zz_closed_form = NAN;  ///< Pa
   double applied_rad_over_p = NAN;      ///< 1
   /// Eq. 3 stress of the grains: -(I_3 + R_p)/V (I_3 alone if the resultants are absent).
   OptTensor sigma_internal;
+  /// Particle-centred Love-Weber stress over all contacts of the grains: -(I_3 + r_1 + r_2)/V
+  /// (the r-terms of the boundary groups present); what YADE's bodyStressTensors sum to.
+  OptTensor sigma_lw;
   Invariants internal_inv;   ///< from sigma_internal
   /// "As measured in experiments": sigma_ax = (F_top + F_bot)/(2A), A = V/H, from the platen
   /// contact forces on grains (group 1, by platen) or, without group 1, the platen forces;
-  /// sigma_rad = p.
+  /// sigma_rad = p (NaN with q, p, phi when the run's p is unknown: RunMeta::confining_pressure 0).
   Invariants measured_inv;
   double delta_q = NAN;  ///< q_int - q_meas, Pa
   double delta_p = NAN;  ///< p_int - p_meas, Pa
-  /// Membrane-side reference used for l^(2): "contact_point" or "membrane_sphere_centre".
+  /// Membrane-side reference used for l^(2): "contact_point", "facet_plane" or "membrane_sphere_centre".
   std::string transfer_reference;
   std::vector<std::string> notes;  ///< what was absent and why (one line each)
 };

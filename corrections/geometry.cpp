@@ -1,4 +1,5 @@
-// The only translation unit of triaxkit that includes CGAL (each one costs ~10 s to compile).
+// One of the two translation units of triaxkit that include CGAL (mesh_volume.cpp is the other;
+// each costs ~10 s or more to compile).
 #include "corrections/geometry.hpp"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -11,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <set>
 #include <string>
@@ -18,6 +20,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "corrections/mesh_volume.hpp"
 
 namespace tx::corrections {
 namespace {
@@ -252,17 +255,45 @@ double section_area(const Matrix3X& nodes, const TriangleIndex& lateral, double 
   return 0.5 * twice_area;
 }
 
+namespace {
+
+std::string short_number(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+std::string provenance_or(const RunMeta& meta, const std::string& key, const std::string& fallback) {
+  auto it = meta.provenance.find(key);
+  return it == meta.provenance.end() || it->second.empty() ? fallback : it->second;
+}
+
+}  // namespace
+
+std::string missing_volume_message() {
+  return "no sample volume: the source carries no sample geometry; give --radius R or --diameter D (V = pi R^2 H with "
+         "the platen height), --volume V, --mesh FILE (the lateral wall or membrane mesh, STL or VTK, closed by the "
+         "platens) or --volume-from hull (convex hull of the grain centres, a lower bound)";
+}
+
 FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const GeometryOptions& options,
                              const std::string& location) {
   FrameGeometry g;
+  const SampleGeometry& user = options.sample;
+  if ((user.convex_hull ? 1 : 0) + (user.volume ? 1 : 0) + (user.radius ? 1 : 0) + (user.mesh ? 1 : 0) > 1)
+    throw InputError(location, "sample volume: give only one of --radius/--diameter, --volume, --mesh, --volume-from hull");
+
+  // 1. The membrane's surface: its volume, end areas and mid radius.
   std::optional<ClosedSurface> closed;
+  TriangleIndex lateral;
+  double membrane_volume = NAN;
+  std::string membrane_method, membrane_source;
   if (frame.membrane) {
     const MembraneState& m = *frame.membrane;
-    TriangleIndex lateral;
-    std::string method;
     if (m.facets.cols() > 0) {
       lateral = m.facets;
-      method = "membrane_facets";
+      membrane_method = "membrane_facets";
+      membrane_source = "membrane facets through the node positions closed by the end rows";
       // Facets whose three nodes are all attached lie beyond the platen faces (a faceted
       // membrane's end layers wrap the platen sides): not part of the sample's surface.
       if (m.node_ring.size() == m.node_count()) {
@@ -275,75 +306,115 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
         if (!keep.empty() && static_cast<Eigen::Index>(keep.size()) < m.facets.cols()) {
           lateral.resize(3, static_cast<Eigen::Index>(keep.size()));
           for (std::size_t k = 0; k < keep.size(); ++k) lateral.col(static_cast<Eigen::Index>(k)) = m.facets.col(keep[k]);
-          method = "membrane_facets_free_height";
+          membrane_method = "membrane_facets_free_height";
+          membrane_source += " (the facets beyond the platen faces left out)";
         }
       }
     } else if (m.kind == MembraneKind::bonded && m.bonds.cols() > 0) {
       lateral = lattice_triangles_from_bonds(m);
-      method = "bonded_lattice";
+      membrane_method = "bonded_lattice";
+      membrane_source = "surface through the bonded-sphere centres (3-cycles of the bonds) closed by the end rows";
       if (lateral.cols() == 0)
         throw InputError(location, "membrane bonds: the bonded lattice has no triangles (square arrangement?): "
                                    "the frame must give membrane facets for the volume");
     }
     if (lateral.cols() > 0) {
-      closed = close_lateral_surface(m.node_position, lateral, location + ": " + method);
-      g.volume = volume_cgal(closed->vertices, closed->triangles, location + ": " + method,
-                             options.check_self_intersection,
-                             options.self_intersection_is_error ? nullptr : &g.self_intersects);
+      closed = close_lateral_surface(m.node_position, lateral, location + ": " + membrane_method);
+      membrane_volume = volume_cgal(closed->vertices, closed->triangles, location + ": " + membrane_method,
+                                    options.check_self_intersection,
+                                    options.self_intersection_is_error ? nullptr : &g.self_intersects);
+      g.pressure_volume = membrane_volume;
       g.lateral_area = 0;
+      double radius_area = 0;  // sum_t r_t A_t (nodes with a radius)
+      const bool radii = m.node_radius.size() == static_cast<Eigen::Index>(m.node_count());
       for (Eigen::Index t = 0; t < lateral.cols(); ++t) {
         const Eigen::Vector3d a = m.node_position.col(lateral(0, t)), b = m.node_position.col(lateral(1, t)),
                               c = m.node_position.col(lateral(2, t));
-        g.lateral_area += 0.5 * (b - a).cross(c - a).norm();
+        const double area = 0.5 * (b - a).cross(c - a).norm();
+        g.lateral_area += area;
+        if (radii) radius_area += area * (m.node_radius(lateral(0, t)) + m.node_radius(lateral(1, t)) + m.node_radius(lateral(2, t))) / 3.0;
       }
-      if (method == "bonded_lattice" && options.subtract_node_radius && m.node_radius.size() > 0) {
-        g.volume -= m.node_radius.mean() * g.lateral_area;
-        method += "_minus_node_radius";
+      if (membrane_method == "bonded_lattice" && options.subtract_node_radius && m.node_radius.size() > 0) {
+        membrane_volume -= m.node_radius.mean() * g.lateral_area;
+        membrane_method += "_minus_node_radius";
+        membrane_source += " minus node radius x lateral area";
+      } else if (m.kind == MembraneKind::faceted && m.facets.cols() > 0 && radii && radius_area > 0) {
+        // Facets through the centres of nodes with a radius (YADE GridNode/PFacet): the grains
+        // touch the surface offset inwards by the node radius.
+        membrane_volume -= radius_area;
+        membrane_method = "membrane_inner_surface";
+        membrane_source = "membrane inner surface: facets through the node centres closed by the end rows minus "
+                          "node radius x facet area (the grains' side of a membrane of nodes with a radius)";
       }
-      g.volume_method = method;
       g.a_end_bottom = closed->a_end_bottom;
       g.a_end_top = closed->a_end_top;
       g.a_end = 0.5 * (closed->a_end_bottom + closed->a_end_top);
     }
   }
+
+  // 2. Height.
+  std::optional<std::pair<double, double>> mesh_planes;
+  Matrix3X mesh_triangles;
+  if (user.mesh) {
+    mesh_triangles = user.mesh(frame.step);
+    mesh_planes = mesh_platen_planes(mesh_triangles);
+  }
   if (frame.platens) {
     g.bottom_z = frame.platens->bottom_z;
     g.top_z = frame.platens->top_z;
+  } else if (mesh_planes) {
+    g.bottom_z = mesh_planes->first;
+    g.top_z = mesh_planes->second;
+  }
+  if (user.height) {
+    g.height = *user.height;
+    g.height_method = "user_height";
+    g.height_source = "H = " + short_number(*user.height * 1e3) + " mm (" + user.height_label + ")";
+    if (!std::isfinite(g.bottom_z)) g.bottom_z = 0;
+    g.top_z = g.bottom_z + g.height;
+  } else if (frame.platens) {
     g.height_method = "platens";
+    g.height_source = "platen faces (top_z - bottom_z): " + provenance_or(meta, "platen_positions", "positions of the run");
+  } else if (auto it = frame.scalars.find("sample_height"); it != frame.scalars.end()) {
+    g.bottom_z = 0;
+    g.top_z = it->second;
+    g.height_method = "frame_scalar";
+    g.height_source = provenance_or(meta, "sample_height_source", "the run's frame scalar sample_height");
   } else if (closed) {
     g.bottom_z = closed->z_end_bottom;
     g.top_z = closed->z_end_top;
     g.height_method = "membrane_end_rows";
-  } else if (frame.grains.size() > 0) {
-    const Eigen::ArrayXd z = frame.grains.position.row(2).transpose().array();
-    Eigen::ArrayXd r = Eigen::ArrayXd::Zero(z.size());
-    if (frame.grains.radius.size() == z.size()) r = frame.grains.radius.array();
-    g.bottom_z = (z - r).minCoeff();
-    g.top_z = (z + r).maxCoeff();
-    g.height_method = "grain_extent";
+    g.height_source = "mean z of the membrane's end rows";
+  } else if (mesh_planes) {
+    g.height_method = "mesh_platens";
+    g.height_source = "the horizontal (platen) facets of the mesh (" + user.mesh_label + ")";
   } else {
-    throw InputError(location, "frame has neither platens, membrane nor grains: no sample height");
+    throw InputError(location, "no sample height: the frame has no platen positions, no membrane and no periodic cell; "
+                               "give --height H (or the platen positions: --platens FILE)");
   }
-  g.height = g.top_z - g.bottom_z;
+  if (g.height_method != "user_height") g.height = g.top_z - g.bottom_z;
   if (!(g.height > 0)) throw InputError(location, "sample height " + std::to_string(g.height) + " m: must be > 0");
+
+  // 3. Volume: the user's, else the run's / source's own; never guessed.
+  double source_volume = NAN;
+  std::string source_method, source_text;
   if (closed) {
-    const double zmid = 0.5 * (closed->z_end_bottom + closed->z_end_top);
-    g.radius_mid = std::sqrt(std::abs(section_area(frame.membrane->node_position, frame.membrane->facets.cols() > 0
-                                                                                      ? frame.membrane->facets
-                                                                                      : lattice_triangles_from_bonds(*frame.membrane),
-                                                   zmid)) /
-                             std::numbers::pi);
-    return g;
-  }
-  if (auto it = frame.scalars.find("sample_volume"); it != frame.scalars.end()) {
-    g.volume = it->second;
-    g.volume_method = "frame_scalar";
+    source_volume = membrane_volume;
+    source_method = membrane_method;
+    source_text = membrane_source;
+  } else if (auto it = frame.scalars.find("sample_volume"); it != frame.scalars.end()) {
+    source_volume = it->second;
+    source_method = "frame_scalar";
+    source_text = provenance_or(meta, "sample_volume_source", "the run's frame scalar sample_volume");
   } else if (meta.lateral_boundary == "rigid_servo_cylinder") {
     double radius = 0.5 * meta.initial_diameter;
     if (auto r = frame.scalars.find("cylinder_radius"); r != frame.scalars.end()) radius = r->second;
-    g.volume = std::numbers::pi * radius * radius * g.height;
-    g.volume_method = "rigid_cylinder";
-  } else if (frame.grains.size() >= 4) {
+    source_volume = std::numbers::pi * radius * radius * g.height;
+    source_method = "rigid_cylinder";
+    source_text = "rigid cylinder of the run: pi R^2 H with R = " + short_number(radius * 1e3) + " mm";
+  }
+  if (user.convex_hull) {
+    if (frame.grains.size() < 4) throw InputError(location, "--volume-from hull: fewer than 4 grains");
     std::vector<Point> pts;
     pts.reserve(frame.grains.size());
     for (Eigen::Index i = 0; i < frame.grains.position.cols(); ++i)
@@ -352,11 +423,49 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
     CGAL::convex_hull_3(pts.begin(), pts.end(), hull);
     g.volume = CGAL::is_closed(hull) && hull.number_of_faces() > 0 ? CGAL::to_double(PMP::volume(hull)) : 0.0;
     g.volume_method = "grain_convex_hull";
+    g.volume_source = "CONVEX HULL of the grain centres (--volume-from hull): a lower bound of the sample volume";
+  } else if (user.volume) {
+    g.volume = *user.volume;
+    g.volume_method = "user_volume";
+    g.volume_source = "V = " + short_number(*user.volume * 1e6) + " cm3 (" + user.volume_label + ")";
+  } else if (user.radius) {
+    g.volume = std::numbers::pi * *user.radius * *user.radius * g.height;
+    g.volume_method = "user_radius";
+    g.volume_source = "pi R^2 H with R = " + short_number(*user.radius * 1e3) + " mm (" + user.radius_label + ")";
+  } else if (user.mesh) {
+    if (!std::isfinite(g.bottom_z) || !std::isfinite(g.top_z))
+      throw InputError(location, "--mesh: no platen positions to close the mesh (the frame has no platens and the mesh "
+                                 "no platen facets): give --platens FILE");
+    const MeshSample ms = mesh_sample(mesh_triangles, g.bottom_z, g.top_z, location + ": " + user.mesh_label);
+    g.volume = ms.volume;
+    g.volume_method = "mesh";
+    g.volume_source = "lateral mesh (" + user.mesh_label + ") closed by the platen planes";
+    if (!closed) {
+      g.lateral_area = ms.lateral_area;
+      g.a_end_bottom = ms.a_end_bottom;
+      g.a_end_top = ms.a_end_top;
+      g.a_end = 0.5 * (ms.a_end_bottom + ms.a_end_top);
+      g.radius_mid = ms.radius_mid;
+    }
+  } else if (!source_method.empty()) {
+    g.volume = source_volume;
+    g.volume_method = source_method;
+    g.volume_source = source_text;
+  } else {
+    throw InputError(location, missing_volume_message());
   }
+  g.source_volume = source_volume;
+  g.source_volume_method = source_method;
   if (!(g.volume > 0))
-    throw InputError(location, "sample volume " + std::to_string(g.volume) + " m3 (" +
-                                   (g.volume_method.empty() ? std::string("no definition applies") : g.volume_method) +
-                                   "): must be > 0");
+    throw InputError(location, "sample volume " + std::to_string(g.volume) + " m3 (" + g.volume_method + "): must be > 0");
+  if (closed) {
+    const double zmid = 0.5 * (closed->z_end_bottom + closed->z_end_top);
+    g.radius_mid = std::sqrt(std::abs(section_area(frame.membrane->node_position, frame.membrane->facets.cols() > 0
+                                                                                      ? frame.membrane->facets
+                                                                                      : lattice_triangles_from_bonds(*frame.membrane),
+                                                   zmid)) /
+                             std::numbers::pi);
+  }
   return g;
 }
 

@@ -7,6 +7,7 @@ add_library(tx_readers
   lammps_dump_reader.cpp
   yade_csv_reader.cpp
   generic_csv_reader.cpp
+  mesh_file.cpp
   registry.cpp)
 add_library(tx::readers ALIAS tx_readers)
 target_include_directories(tx_readers PUBLIC ${PROJECT_SOURCE_DIR})

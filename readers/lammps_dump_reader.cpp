@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 
 #include "core/error.hpp"
 #include "readers/axis.hpp"
+#include "readers/line_reader.hpp"
 #include "readers/unit_system.hpp"
 
 namespace tx::readers {
@@ -123,6 +125,59 @@ bool vector_columns(const DumpFrame& d, const char* a, const char* b, const char
     throw InputError(d.header_location(), std::string("ITEM: ATOMS: has some of '") + a + "', '" + b + "', '" + c +
                                               "' but not all three");
   return true;
+}
+
+/// Platen positions and forces per step from a `fix print` table (ReaderOptions::platen_file).
+struct PlatenRow {
+  double zbot = NAN, ztop = NAN;
+  Eigen::Vector3d fbot = Eigen::Vector3d::Constant(NAN), ftop = Eigen::Vector3d::Constant(NAN);
+};
+
+std::map<std::int64_t, PlatenRow> read_platen_table(const std::filesystem::path& path, const std::string& spec_in,
+                                                    std::string& spec_used) {
+  spec_used = spec_in.empty() ? kPlatenColumns : spec_in;
+  std::vector<std::string_view> roles;
+  split_blanks(spec_used, roles);
+  static const char* const known[] = {"-", "step", "zbot", "ztop", "fbx", "fby", "fbz", "ftx", "fty", "ftz"};
+  std::map<std::string, int> col;
+  for (std::size_t k = 0; k < roles.size(); ++k) {
+    const std::string r(roles[k]);
+    if (std::find(std::begin(known), std::end(known), r) == std::end(known))
+      throw InputError("--platen-columns", "unknown role '" + r + "' (known: step zbot ztop fbx fby fbz ftx fty ftz -)");
+    if (r == "-") continue;
+    if (!col.emplace(r, static_cast<int>(k)).second) throw InputError("--platen-columns", "role '" + r + "' given twice");
+  }
+  if (!col.count("step")) throw InputError("--platen-columns", "the role step is required");
+  if (!col.count("zbot") && !col.count("ztop")) throw InputError("--platen-columns", "needs zbot or ztop");
+  LineReader lr(path);
+  std::map<std::int64_t, PlatenRow> rows;
+  std::string_view line;
+  std::vector<std::string_view> f;
+  auto get = [&](const char* role, double& out) {
+    auto it = col.find(role);
+    if (it != col.end()) out = parse_double(f[static_cast<std::size_t>(it->second)], role, lr.location());
+  };
+  while (lr.next(line)) {
+    const std::string_view t = trim(line);
+    if (t.empty() || t.front() == '#') continue;
+    split_blanks(t, f);
+    if (f.size() != roles.size())
+      throw InputError(lr.location(), "expected " + std::to_string(roles.size()) + " columns (--platen-columns '" +
+                                          spec_used + "'), got " + std::to_string(f.size()));
+    PlatenRow r;
+    const std::int64_t step = parse_int(f[static_cast<std::size_t>(col.at("step"))], "step", lr.location());
+    get("zbot", r.zbot);
+    get("ztop", r.ztop);
+    const char* fb[3] = {"fbx", "fby", "fbz"};
+    const char* ft[3] = {"ftx", "fty", "ftz"};
+    for (int a = 0; a < 3; ++a) {
+      get(fb[a], r.fbot(a));
+      get(ft[a], r.ftop(a));
+    }
+    if (!rows.emplace(step, r).second) throw InputError(lr.location(), "step " + std::to_string(step) + " given twice");
+  }
+  if (rows.empty()) throw InputError(path.string(), "no rows (platen table)");
+  return rows;
 }
 
 double min_image(double dx, double len, bool periodic) {
@@ -254,6 +309,13 @@ struct LammpsDumpSource::Impl {
   std::vector<std::string> wall_roles;
   AxisPermutation axis;
   IdIndex index;
+  std::map<std::int64_t, PlatenRow> platen_table;
+  std::string platen_file;
+  /// Per frame: sum, min, max of the wall points' axial coordinate of each platen (0 bottom, 1 top).
+  struct PlaneStats {
+    double sum = 0, lo = INFINITY, hi = -INFINITY;
+    std::size_t n = 0;
+  } plane[2];
 
   static std::unique_ptr<DumpReader> series(std::vector<std::filesystem::path> p) {
     if (p.empty()) return nullptr;
@@ -324,6 +386,31 @@ struct LammpsDumpSource::Impl {
     pv["atom_columns"] = cols;
     pv["axial_axis"] = std::string(1, axis.axis_name());
     pv["timestep_s"] = opts.timestep > 0 ? format_number(opts.timestep) : "unknown";
+    if (all_periodic) {
+      pv["sample_volume_source"] = "the periodic box of the dump (lx ly lz)";
+      pv["sample_height_source"] = "the periodic box length along the axis";
+    }
+    if (!opts.platen_file.empty()) {
+      std::string used;
+      platen_table = read_platen_table(opts.platen_file, opts.platen_columns, used);
+      platen_file = opts.platen_file.string();
+      pv["platen_file"] = platen_file;
+      pv["platen_columns"] = used;
+    }
+    const bool planes = walls.reader && Layout_has_wall_point();
+    if (!platen_table.empty())
+      pv["platen_positions"] = "the platen table " + platen_file + (planes ? " (positions it lacks: the plane of the platen wall points)" : "");
+    else if (planes)
+      pv["platen_positions"] = "the plane of the wall points (closest points on the facets; 6 digits as LIGGGHTS prints them) "
+                               "of each platen's contacts in the wall dump";
+  }
+
+  bool Layout_has_wall_point() const {
+    std::vector<std::string_view> roles;
+    split_blanks(walls.layout_spec, roles);
+    int n = 0;
+    for (std::string_view r : roles) n += r == "wx" || r == "wy" || r == "wz";
+    return n == 3;
   }
 
   void add_pairs(const DumpFrame& p, Frame& f) {
@@ -465,6 +552,15 @@ struct LammpsDumpSource::Impl {
         if (!has_w) throw InputError(w.row_location(r), "contact point not filled and no wall point (wx wy wz) in wall_columns");
         for (int a = 0; a < 3; ++a) row.point(a) = w.at(r, static_cast<std::size_t>(L[std::string("w") + kAx[a]])) * u.length;
       }
+      if (has_w && (role == "bottom" || role == "top")) {
+        // The wall point is on the platen's facet: its axial coordinate is the platen plane.
+        const double z = w.at(r, static_cast<std::size_t>(L[std::string("w") + kAx[axis.src(2)]])) * u.length;
+        PlaneStats& ps = plane[role == "bottom" ? 0 : 1];
+        ps.sum += z;
+        ps.lo = std::min(ps.lo, z);
+        ps.hi = std::max(ps.hi, z);
+        ++ps.n;
+      }
       if (role == "lateral") {
         double fv = L.has("facet") ? w.at(r, static_cast<std::size_t>(L["facet"])) : -1.0;
         row.other = static_cast<std::int64_t>(fv);
@@ -492,6 +588,49 @@ struct LammpsDumpSource::Impl {
     };
     if (any_platen) f.groups[ForceGroup::platen_grain] = to_set(platen);
     if (any_lateral) f.groups[ForceGroup::membrane_grain] = to_set(lateral);
+  }
+
+  /// Platen positions from the wall points and the platen table; forces from the table or
+  /// from group (1) (the force of the grains on a platen = minus the platen's force on them).
+  void set_platens(Frame& f) const {
+    std::optional<PlatenState> ps;
+    const double extent = plane[1].n && plane[0].n ? std::abs(plane[1].hi - plane[0].lo) : 0;
+    auto planar = [&](const PlaneStats& p) { return p.n > 0 && p.hi - p.lo <= 1e-6 * extent; };
+    if (extent > 0 && planar(plane[0]) && planar(plane[1])) {
+      ps.emplace();
+      ps->bottom_z = plane[0].sum / static_cast<double>(plane[0].n);
+      ps->top_z = plane[1].sum / static_cast<double>(plane[1].n);
+    }
+    bool forces_from_table = false;
+    if (!platen_table.empty()) {
+      auto it = platen_table.find(f.step);
+      if (it == platen_table.end())
+        throw InputError(platen_file, "no row for step " + std::to_string(f.step) + " (platen table)");
+      const PlatenRow& r = it->second;
+      const UnitSystem u = units_for(atom_frame, opts);
+      if (!ps && (std::isnan(r.zbot) || std::isnan(r.ztop)))
+        throw InputError(platen_file, "step " + std::to_string(f.step) + ": the table gives only one platen and the wall "
+                                      "dump has no plane for the other (add a zbot or ztop column)");
+      if (!ps) ps.emplace();
+      if (!std::isnan(r.zbot)) ps->bottom_z = r.zbot * u.length;
+      if (!std::isnan(r.ztop)) ps->top_z = r.ztop * u.length;
+      if (!r.fbot.hasNaN() && !r.ftop.hasNaN()) {
+        for (int k = 0; k < 3; ++k) {
+          ps->bottom_force(k) = r.fbot(axis.src(k)) * u.force;
+          ps->top_force(k) = r.ftop(axis.src(k)) * u.force;
+        }
+        forces_from_table = true;
+      }
+    }
+    if (!ps) return;
+    if (!forces_from_table) {
+      ps->bottom_force.setZero();
+      ps->top_force.setZero();
+      if (const ForceSet* g1 = f.group(ForceGroup::platen_grain))
+        for (std::size_t k = 0; k < g1->size(); ++k)
+          (g1->other[k] == 0 ? ps->bottom_force : ps->top_force) -= g1->force.col(static_cast<Eigen::Index>(k));
+    }
+    f.platens = ps;
   }
 
   void permute(Frame& f) const {
@@ -530,9 +669,17 @@ struct LammpsDumpSource::Impl {
     Frame f;
     atoms_to_frame(atom_frame, opts, f);
     index.build(f.grains.id, atom_frame.header_location());
+    plane[0] = plane[1] = PlaneStats{};
     if (const DumpFrame* p = pairs.at_step(atom_frame.step, "pair_columns")) add_pairs(*p, f);
     if (const DumpFrame* w = walls.at_step(atom_frame.step, "wall_columns")) add_walls(*w, f);
     permute(f);
+    if (atom_frame.periodic(0) && atom_frame.periodic(1) && atom_frame.periodic(2)) {
+      const double lx = f.scalars["box_xhi"] - f.scalars["box_xlo"], ly = f.scalars["box_yhi"] - f.scalars["box_ylo"],
+                   lz = f.scalars["box_zhi"] - f.scalars["box_zlo"];
+      f.scalars["sample_volume"] = lx * ly * lz;  // also triclinic: tilt keeps the volume
+      f.scalars["sample_height"] = lz;
+    }
+    set_platens(f);
     return f;
   }
 };

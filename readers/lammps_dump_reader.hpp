@@ -4,6 +4,13 @@
 /// grain-grain contacts (group 3) and wall contacts (LIGGGHTS `wall/gran/local`: groups 1, 2).
 /// Frames of the local series are matched to atom frames by timestep.
 ///
+/// Sample geometry (issue 15): a periodic box gives the frame scalars "sample_volume" (box
+/// volume) and "sample_height" (its length along the axis). Platens: with wall contacts whose
+/// layout has the wall point (wx wy wz: LIGGGHTS' closest point on the facet), the plane of the
+/// points of each platen's contacts (as printed, %g: 6 digits) when both platens have contacts
+/// and each one's points lie in one horizontal plane; ReaderOptions::platen_file (a `fix print`
+/// table) overrides the positions it has and gives the platen forces.
+///
 /// Local dumps name their columns generically (c_pl[1] ...), so the meaning of each column is a
 /// layout of roles (ReaderOptions::pair_columns / wall_columns; defaults below):
 ///
@@ -41,6 +48,9 @@ inline constexpr const char* kLiggghtsWallColumns =
 /// LAMMPS `compute property/local patom1 patom2` + `compute pair/local dist force fx fy fz p1 p2
 /// p3 p4 p10 p11 p12` with pair granular (14 columns).
 inline constexpr const char* kLammpsPairColumns = "id1 id2 dist fn fnx fny fnz ftx fty ftz ft rx ry rz";
+/// The platen table of the reference LIGGGHTS cell (`fix print` of step, top platen z, the
+/// forces on the bottom, top and lateral meshes; docs/reanalysis.md).
+inline constexpr const char* kPlatenColumns = "step ztop fbx fby fbz ftx fty ftz - - -";
 
 class LammpsDumpSource : public FrameSource {
  public:

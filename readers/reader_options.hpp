@@ -33,6 +33,15 @@ struct ReaderOptions {
   /// Use only the normal part of wall contact forces (LIGGGHTS local computes add a tangential
   /// damping term that frictionless walls never applied; see the LIGGGHTS reference README).
   bool wall_normal_force_only = false;
+  /// Platen positions per step for dumps that have none (LIGGGHTS / LAMMPS `fix print` of the
+  /// platen mesh positions and forces): a blank-separated table, `#` lines skipped, one row per
+  /// step; the role of each column in platen_columns. Empty = none.
+  std::filesystem::path platen_file;
+  /// Roles of the platen_file columns, blank-separated: step, zbot, ztop (axial position of the
+  /// bottom / top platen face, length units of the dumps), fbx fby fbz, ftx fty ftz (force of the
+  /// grains on the bottom / top platen, force units), "-" ignored. Empty = the layout of the
+  /// reference LIGGGHTS cell (docs/reanalysis.md): "step ztop fbx fby fbz ftx fty ftz - - -".
+  std::string platen_columns;
   /// Axis of the sample in the source ("x", "y", "z", or "" = the source's own, e.g. YADE
   /// walls: y). Vectors are rotated by a cyclic permutation so that the axis becomes z.
   std::string axial_axis;

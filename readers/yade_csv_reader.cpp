@@ -164,11 +164,9 @@ struct YadeCsvSource::Impl {
         throw InputError((frames[k].dir / (frames[k].tag + "_yade.json")).string(),
                          "iter " + std::to_string(static_cast<long long>(frames[k].iter)) + " also in frame '" + frames[k - 1].tag + "'");
     const std::string& j = frames.front().json;
-    const std::string jname = (frames.front().dir / (frames.front().tag + "_yade.json")).string();
     double periodic = 0, v = 0;
     json_number(j, "periodic", periodic);
     const bool has_tsc = j.find("\"tsc\"") != std::string::npos;
-    std::size_t at = 0;
     if (j.find("\"platen_ids\"") != std::string::npos) {
       std::size_t base = j.find("\"platen_ids\"");
       json_number(j, "bottom", bottom_id, base);
@@ -178,13 +176,24 @@ struct YadeCsvSource::Impl {
       json_number(j, "bottom", bottom_id, base);  // TSC: bottom/top = y-/y+ (the axial walls)
       json_number(j, "top", top_id, base);
     }
-    axis = AxisPermutation(opts.axial_axis.empty() ? (has_tsc ? "y" : "z") : opts.axial_axis);
+    // The reference scripts load along y (TSC walls and PeriTriaxController: stressMask 5).
+    const bool peri_triax = j.find("\"peri_triax\"") != std::string::npos;
+    axis = AxisPermutation(opts.axial_axis.empty() ? (has_tsc || peri_triax ? "y" : "z") : opts.axial_axis);
     const bool membrane = j.find("\"membrane\"") != std::string::npos;
     meta.producer = "yade";
     meta.name = frames.front().dir.filename().string();
     if (json_number(j, "dt", v)) meta.timestep = v;
-    meta.lateral_boundary = periodic != 0 ? "periodic" : membrane ? "bonded_membrane" : has_tsc ? "walls" : "unknown";
-    if (json_number(j, "conf", v)) meta.confining_pressure = std::fabs(v);
+    // A GridNode/GridConnection/PFacet membrane is faceted: its PFacets are the facets
+    // (contacts name them), the GridConnections its links (group 6).
+    meta.lateral_boundary = periodic != 0 ? "periodic" : membrane ? "faceted_membrane" : has_tsc ? "walls" : "unknown";
+    std::string p_source;
+    if (std::size_t mb = j.find("\"membrane\""); mb != std::string::npos && json_number(j, "pressure", v, mb) && v > 0) {
+      meta.confining_pressure = v;
+      p_source = "YADE export: membrane.pressure";
+    } else if (std::size_t pb = j.find("\"params\""); pb != std::string::npos && json_number(j, "conf", v, pb) && v != 0) {
+      meta.confining_pressure = std::fabs(v);
+      p_source = "YADE export: params.conf";
+    }
     if (membrane) {
       MembraneParams mp;
       mp.model = "yade_gridnode_pfacet";
@@ -206,6 +215,16 @@ struct YadeCsvSource::Impl {
     pv["axial_axis"] = std::string(1, axis.axis_name());
     pv["timestep_s"] = format_number(meta.timestep);
     pv["wall_contacts"] = "isDuplicate==1 rows left out (not applied by YADE)";
+    if (!p_source.empty()) pv["confining_pressure_source"] = p_source;
+    if (periodic != 0) {
+      pv["sample_volume_source"] = "YADE periodic cell volume (cell_volume of each frame)";
+      pv["sample_height_source"] = "YADE periodic cell length along the axis (diagonal of cell_hSize)";
+    } else if (has_tsc) {
+      pv["sample_volume_source"] =
+          "YADE walls: the box between the inner faces of the six Box walls (= TSC width x height x depth = YADE's "
+          "volume_used)";
+    }
+    if (bottom_id >= 0) pv["platen_positions"] = "YADE: the inner faces of the bottom / top Box walls (centre +- half extent)";
     if (bottom_id >= 0) pv["platen_ids"] = std::to_string(static_cast<long>(bottom_id)) + " " + std::to_string(static_cast<long>(top_id));
     if (periodic != 0) {
       std::size_t base = j.find("\"cell_hSize\"");
@@ -223,7 +242,6 @@ struct YadeCsvSource::Impl {
         pv["cell_hSize_m"] = h;
       }
     }
-    (void)at;
   }
 
   std::optional<Frame> next() {
@@ -236,6 +254,23 @@ struct YadeCsvSource::Impl {
     f.stage = ff.tag == "iso" ? Stage::consolidation : ff.tag.rfind("ax", 0) == 0 ? Stage::shear : Stage::unknown;
     if (json_number(ff.json, "axial_strain_eng", v)) f.scalars["axial_strain_eng"] = v;
     if (json_number(ff.json, "unbalancedForce", v)) f.scalars["unbalanced_force_ratio"] = v;
+    if (meta.lateral_boundary == "periodic") {
+      if (json_number(ff.json, "cell_volume", v)) f.scalars["sample_volume"] = v;
+      if (const std::size_t at = ff.json.find("\"cell_hSize\""); at != std::string::npos) {
+        // 3x3 array of arrays: the diagonal entry of the axial direction.
+        const int d = axis.src(2);
+        std::size_t pos = ff.json.find('[', at);
+        double h = NAN;
+        for (int k = 0; k <= 4 * d && pos != std::string::npos; ++k) {
+          pos = ff.json.find_first_of("-0123456789", pos + (k ? 1 : 0));
+          if (pos == std::string::npos) break;
+          std::size_t e = ff.json.find_first_of(",] \n", pos);
+          if (k == 4 * d && !try_parse_double(std::string_view(ff.json).substr(pos, e - pos), h)) h = NAN;
+          pos = e;
+        }
+        if (std::isfinite(h) && h > 0) f.scalars["sample_height"] = h;
+      }
+    }
 
     // 1. Particles: grains and membrane nodes.
     fs::path pp = table_path(ff, "particles");
@@ -338,9 +373,17 @@ struct YadeCsvSource::Impl {
       PlatenState ps;
       int found = 0;
       const int ax = axis.src(2);
+      // Inner faces per axis of the thin direction of each Box (the six walls of a TSC box).
+      std::vector<std::pair<double, double>> faces[3];  // (centre, half thickness)
       while (t.next()) {
         std::int64_t id = t.integer(cid);
         box_row[id] = static_cast<std::int64_t>(box_row.size());
+        {
+          const Eigen::Vector3d he = vec(t, ch);
+          int thin = 0;
+          he.minCoeff(&thin);
+          faces[thin].emplace_back(t.number(cx[thin]), he(thin));
+        }
         if (id != static_cast<std::int64_t>(bottom_id) && id != static_cast<std::int64_t>(top_id)) continue;
         Eigen::Matrix3Xd fv(3, 1);
         fv.col(0) = vec(t, cf);
@@ -358,13 +401,21 @@ struct YadeCsvSource::Impl {
         ++found;
       }
       if (found == 2) f.platens = ps;
+      if (meta.lateral_boundary == "walls" && faces[0].size() == 2 && faces[1].size() == 2 && faces[2].size() == 2) {
+        double vol = 1;
+        for (auto& fa : faces) {
+          std::sort(fa.begin(), fa.end());
+          vol *= (fa[1].first - fa[1].second) - (fa[0].first + fa[0].second);
+        }
+        if (vol > 0) f.scalars["sample_volume"] = vol;
+      }
     }
 
     // 4. Membrane: nodes, links, PFacets.
     std::unordered_map<std::int64_t, std::int64_t> node_of, pfacet_of;
     if (fs::path np = table_path(ff, "membrane_nodes"); !np.empty()) {
       MembraneState ms;
-      ms.kind = MembraneKind::bonded;
+      ms.kind = MembraneKind::faceted;
       std::vector<double> npos, nvel, nrad, nmass, ftot, fpr;
       std::vector<std::int64_t> rings;
       std::vector<int> dyn;

@@ -10,10 +10,18 @@
 /// - wallcontacts (isDuplicate == 1 rows are left out: YADE does not apply them) -> group (1)
 ///   for the platens (JSON platen_ids, or TSC bottom/top walls), group (2) for lateral Box
 ///   walls and PFacets (other = wall body id, or PFacet index in membrane.facets);
-/// - membrane: nodes/links/PFacets -> MembraneState (bonded: spheres + bonds, PFacets as the
-///   facets); group (5) = the pressure forces the script added per node, group (6) = links
-///   (body id2, force fn+fs on id2, branch x1 - x2), group (4) = clamp reactions of the
-///   non-dynamic end rings (-O.forces.f), membrane resultant = O.forces.f of free nodes.
+/// - membrane: nodes/links/PFacets -> a faceted MembraneState (the PFacets are the facets,
+///   group (2) `other` = the PFacet's index; node radii kept: the grains touch the surface a
+///   node radius inside the node centres; the GridConnections as bonds); group (5) = the
+///   pressure forces the script added per node, group (6) = links (body id2, force fn+fs on
+///   id2, branch x1 - x2), group (4) = clamp reactions of the non-dynamic end rings
+///   (-O.forces.f), membrane resultant = O.forces.f of free nodes;
+/// - sample geometry (issue 15): walls case, the frame scalar "sample_volume" = the box between
+///   the inner faces of the six Box walls (YADE's volume_used); periodic case, "sample_volume" =
+///   cell_volume and "sample_height" = the cell length along the axis; membrane case, the
+///   membrane's inner surface (corrections/geometry.hpp). p from the export's parameters
+///   (membrane.pressure, else |params.conf|). Axis: y for the TSC walls and periodic cases
+///   (the reference scripts load along y), z otherwise.
 #include <filesystem>
 #include <memory>
 #include <string>
