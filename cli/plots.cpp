@@ -274,7 +274,8 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs_in, const std::file
       add_vs_eps_a(f, r, "p_int", 1e-3, label(r, "p internal"));
       add_vs_eps_a(f, r, "p_meas", 1e-3, label(r, "p as measured"), false, "dashed");
       const Vec *qm = col(r, "q_meas"), *ea = col(r, "eps_a");
-      if (qm && ea && r.meta.membrane && r.meta.initial_diameter > 0) {
+      if (qm && ea && r.meta.membrane && r.meta.membrane->thickness > 0 && r.meta.membrane->youngs_modulus > 0 &&
+          r.meta.initial_diameter > 0) {  // a peer's membrane may come without E_m or t_m (YADE: no thickness)
         Vec y(qm->size());
         for (std::size_t k = 0; k < y.size(); ++k)
           y[k] = ((*qm)[k] - corrections::astm_delta_q(r.meta.membrane->youngs_modulus, r.meta.membrane->thickness,

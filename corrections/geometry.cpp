@@ -406,9 +406,11 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
     source_volume = it->second;
     source_method = "frame_scalar";
     source_text = provenance_or(meta, "sample_volume_source", "the run's frame scalar sample_volume");
-  } else if (meta.lateral_boundary == "rigid_servo_cylinder") {
-    double radius = 0.5 * meta.initial_diameter;
-    if (auto r = frame.scalars.find("cylinder_radius"); r != frame.scalars.end()) radius = r->second;
+  } else if (auto r = frame.scalars.count("cylinder_radius") ? frame.scalars.find("cylinder_radius") : frame.scalars.find("wall_radius");
+             r != frame.scalars.end() || meta.lateral_boundary == "rigid_servo_cylinder") {
+    // triaxkit's rigid cylinder: the servo wall of a rigid_servo_cylinder run, or the container
+    // of any run before its membrane is put on (frame scalar wall_radius).
+    const double radius = r != frame.scalars.end() ? r->second : 0.5 * meta.initial_diameter;
     source_volume = std::numbers::pi * radius * radius * g.height;
     source_method = "rigid_cylinder";
     source_text = "rigid cylinder of the run: pi R^2 H with R = " + short_number(radius * 1e3) + " mm";

@@ -24,8 +24,9 @@
 ///      - "frame_scalar": the producer's frame scalar "sample_volume" (m3): a YADE walls box
 ///        between the inner faces, a periodic cell, a triaxkit sample run; the run's provenance
 ///        "sample_volume_source" says which.
-///      - "rigid_cylinder": pi R^2 H with R from the frame scalar "cylinder_radius" (m) or, if
-///        absent, D0/2 of the run metadata (triaxkit's rigid servo cylinder runs).
+///      - "rigid_cylinder": pi R^2 H with R from the frame scalar "cylinder_radius" or
+///        "wall_radius" (m; triaxkit's rigid cylinder, also the container before a membrane is
+///        put on) or, for a rigid_servo_cylinder run without them, D0/2 of the run metadata.
 ///   3. otherwise an InputError naming the options (the CLI exits 2).
 /// User geometry: "user_radius" (pi R^2 H per frame, H from the height below), "user_volume"
 /// (V every frame), "mesh" (the lateral wall or membrane mesh of a LIGGGHTS/LAMMPS run closed

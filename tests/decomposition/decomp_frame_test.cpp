@@ -224,6 +224,38 @@ TEST(DecomposeFrame, InvariantsFollowThePhysicsNotes) {
   Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
   s.diagonal() << 90e3, 110e3, 300e3;
   EXPECT_DOUBLE_EQ(invariants_from(s).sigma_rad, 100e3);
+  // An unknown side stays unknown: no phi of 90 deg, no q from a zero pressure.
+  const Invariants u = invariants_from(300e3, NAN);
+  EXPECT_EQ(u.sigma_ax, 300e3);
+  EXPECT_TRUE(std::isnan(u.q) && std::isnan(u.p) && std::isnan(u.phi) && std::isnan(u.q_over_p));
+}
+
+TEST(DecomposeFrame, UnknownConfiningPressureLeavesThePressureTermsEmpty) {
+  // Issue 15: a source without p (RunMeta::confining_pressure 0) gives no sigma_rad as measured,
+  // no q/p/phi as measured, no closed form and no closure fractions -- absent, not 0 or 90 deg.
+  Frame f = test::cubic_lattice(3, 3, 3, 1e-3, 50e3, 50e3, 120e3);
+  FrameGeometry geo;
+  geo.volume = 6e-3 * 6e-3 * 6e-3;
+  geo.height = 6e-3;
+  geo.a_end = 36e-6;
+  RunMeta meta;
+  const FrameDecomposition d = decompose_frame(f, meta, geo);
+  EXPECT_NEAR(d.measured_inv.sigma_ax, 120e3, 1e-6);  // from the platen forces: no p needed
+  for (double v : {d.measured_inv.sigma_rad, d.measured_inv.q, d.measured_inv.p, d.measured_inv.phi, d.delta_q, d.delta_p,
+                   d.applied_zz_closed_form, d.eq4.residual_fraction})
+    EXPECT_TRUE(std::isnan(v));
+  EXPECT_FALSE(std::isnan(d.internal_inv.phi));  // the internal stress does not need p
+  bool said = false;
+  for (const std::string& n : d.notes) said = said || n.find("confining pressure unknown") != std::string::npos;
+  EXPECT_TRUE(said);
+  // The particle-centred Love-Weber stress over all contacts: the lattice's stress exactly.
+  ASSERT_TRUE(d.sigma_lw);
+  EXPECT_NEAR((*d.sigma_lw)(2, 2), 120e3, 1e-6);
+  EXPECT_NEAR((*d.sigma_lw)(0, 0), 50e3, 1e-6);
+  meta.confining_pressure = 50e3;
+  const FrameDecomposition dp = decompose_frame(f, meta, geo);
+  EXPECT_DOUBLE_EQ(dp.measured_inv.sigma_rad, 50e3);
+  EXPECT_NEAR(dp.measured_inv.q, 70e3, 1e-6);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Sample geometry (issue 3 item 6) and the applied-pressure identity (item 5) on random
 // deformed closed membrane meshes.
 #include "corrections/geometry.hpp"
+#include "corrections/mesh_volume.hpp"
 
 #include <gtest/gtest.h>
 
@@ -237,9 +238,159 @@ TEST(Geometry, FramesWithoutMembraneSayWhichVolumeTheyUse) {
   g = frame_geometry(f, cyl, GeometryOptions{}, "x");
   EXPECT_EQ(g.volume_method, "rigid_cylinder");
   EXPECT_NEAR(g.volume, std::numbers::pi * 0.005 * 0.005 * 0.006, 1e-18);
-  g = frame_geometry(f, RunMeta{}, GeometryOptions{}, "x");
+  // Issue 15: no volume of its own is an error naming the options, never a guess (the convex
+  // hull of the grain centres was the silent fallback before).
+  try {
+    frame_geometry(f, RunMeta{}, GeometryOptions{}, "x");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    for (const char* o : {"--radius", "--diameter", "--volume", "--mesh", "--volume-from hull"})
+      EXPECT_NE(std::string(e.what()).find(o), std::string::npos) << e.what();
+  }
+  GeometryOptions hull;
+  hull.sample.convex_hull = true;  // only when asked for, and then said
+  g = frame_geometry(f, RunMeta{}, hull, "x");
   EXPECT_EQ(g.volume_method, "grain_convex_hull");
+  EXPECT_NE(g.volume_source.find("lower bound"), std::string::npos);
   EXPECT_NEAR(g.volume, 0.004 * 0.004 * 0.004, 1e-18);  // hull of the 3x3x3 centres
+}
+
+TEST(Geometry, UserGeometryOverridesAndStatesItsSource) {
+  Frame f = test::cubic_lattice(3, 3, 3, 1e-3, 1, 1, 1);  // platens at 0 and 6 mm
+  f.scalars["sample_volume"] = 2.5e-7;
+  GeometryOptions o;
+  o.sample.radius = 5e-3;
+  o.sample.radius_label = "--radius 5mm";
+  FrameGeometry g = frame_geometry(f, RunMeta{}, o, "x");
+  EXPECT_EQ(g.volume_method, "user_radius");
+  EXPECT_NEAR(g.volume, std::numbers::pi * 25e-6 * 6e-3, 1e-18);  // pi R^2 H with H from the platens
+  EXPECT_EQ(g.height_method, "platens");
+  EXPECT_EQ(g.source_volume, 2.5e-7);  // the run's own, for the override note
+  EXPECT_NE(g.volume_source.find("--radius 5mm"), std::string::npos);
+  o.sample.height = 4e-3;
+  o.sample.height_label = "--height 4mm";
+  g = frame_geometry(f, RunMeta{}, o, "x");
+  EXPECT_EQ(g.height_method, "user_height");
+  EXPECT_NEAR(g.volume, std::numbers::pi * 25e-6 * 4e-3, 1e-18);
+  o.sample = {};
+  o.sample.volume = 3e-7;
+  g = frame_geometry(f, RunMeta{}, o, "x");
+  EXPECT_EQ(g.volume, 3e-7);
+  o.sample.radius = 1e-3;  // two volumes: refused
+  EXPECT_THROW(frame_geometry(f, RunMeta{}, o, "x"), InputError);
+  // Without platens, membrane or periodic cell there is no height either.
+  f.platens.reset();
+  o.sample = {};
+  try {
+    frame_geometry(f, RunMeta{}, o, "x");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--height"), std::string::npos) << e.what();
+  }
+  f.scalars["sample_height"] = 6e-3;  // a periodic cell's length
+  g = frame_geometry(f, RunMeta{}, o, "x");
+  EXPECT_EQ(g.height_method, "frame_scalar");
+  EXPECT_EQ(g.height, 6e-3);
+}
+
+TEST(Geometry, NodeRadiusOffsetsAFacetedMembraneInwards) {
+  // A faceted membrane whose nodes have a radius (YADE GridNode/PFacet): the grains' side is
+  // the node surface moved in by r, V = V(nodes) - sum r A (YADE's volume_used).
+  std::mt19937 rng(7);
+  test::MeshShape shape;
+  shape.bulge = 0.05;
+  MembraneState m = test::hex_tube(24, 13, 0.021, 0.08, 0.0, 0.0, 0.0, shape, rng);
+  Frame f;
+  f.membrane = m;
+  const FrameGeometry centres = frame_geometry(f, RunMeta{}, GeometryOptions{}, "x");
+  f.membrane->node_radius = Eigen::VectorXd::Constant(m.node_position.cols(), 1e-3);
+  const FrameGeometry inner = frame_geometry(f, RunMeta{}, GeometryOptions{}, "x");
+  EXPECT_EQ(inner.volume_method, "membrane_inner_surface");
+  EXPECT_NEAR(inner.volume, centres.volume - 1e-3 * centres.lateral_area, 1e-15);
+  EXPECT_EQ(inner.pressure_volume, centres.volume);  // the fluid acts on the node surface
+  // For a cylinder of node radius 21 mm that is close to pi (R - r)^2 H (hexagonal chords aside).
+  EXPECT_NEAR(inner.volume / centres.volume, std::pow(0.020 / 0.021, 2), 0.01);
+}
+
+/// A regular n-gon prism tube (radius r, z0..z0+h) as a soup of triangles (3 columns each),
+/// inward normals, optionally with a horizontal platen fan at z0 and at z0 + h.
+Matrix3X prism_soup(int n, double r, double z0, double h, bool platens) {
+  std::vector<Eigen::Vector3d> v;
+  auto p = [&](int k, double z) {
+    const double t = 2 * std::numbers::pi * (k % n) / n;  // the seam closes exactly
+    return Eigen::Vector3d(r * std::cos(t), r * std::sin(t), z);
+  };
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Vector3d a = p(k, z0), b = p(k + 1, z0), c = p(k + 1, z0 + h), d = p(k, z0 + h);
+    for (const Eigen::Vector3d& x : {a, c, b, a, d, c}) v.push_back(x);
+    if (platens)
+      for (const Eigen::Vector3d& x : {Eigen::Vector3d(0, 0, z0), a, b, Eigen::Vector3d(0, 0, z0 + h), c, d}) v.push_back(x);
+  }
+  Matrix3X m(3, static_cast<Eigen::Index>(v.size()));
+  for (std::size_t i = 0; i < v.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = v[i];
+  return m;
+}
+
+TEST(MeshVolume, PrismTubeClosedByThePlatenPlanes) {
+  const int n = 24;
+  const double r = 0.0055, a_poly = 0.5 * n * r * r * std::sin(2 * std::numbers::pi / n);
+  const Matrix3X tube = prism_soup(n, r, 0.0, 0.026, false);
+  // Platens at the lower end and inside the tube (the LIGGGHTS cell: mesh 0..26 mm, top at 24.37 mm).
+  MeshSample s = mesh_sample(tube, 0.0, 0.0243703, "cell");
+  EXPECT_NEAR(s.volume, a_poly * 0.0243703, 1e-12 * s.volume);
+  EXPECT_NEAR(s.lateral_area, n * 2 * r * std::sin(std::numbers::pi / n) * 0.0243703, 1e-12 * s.lateral_area);
+  EXPECT_NEAR(s.a_end_bottom, a_poly, 1e-12 * a_poly);
+  EXPECT_NEAR(s.a_end_top, a_poly, 1e-12 * a_poly);
+  // Both planes inside; platen facets in the file (a LIGGGHTS mesh dump) are left out.
+  const Matrix3X with_platens = prism_soup(n, r, -0.001, 0.03, true);
+  s = mesh_sample(with_platens, 0.002, 0.012, "dump");
+  EXPECT_NEAR(s.volume, a_poly * 0.010, 1e-12 * s.volume);
+  const auto planes = mesh_platen_planes(with_platens);
+  ASSERT_TRUE(planes);
+  EXPECT_NEAR(planes->first, -0.001, 1e-15);
+  EXPECT_NEAR(planes->second, 0.029, 1e-15);
+  EXPECT_FALSE(mesh_platen_planes(tube));
+  // A platen beyond the end of the mesh: the mesh does not enclose the sample there.
+  try {
+    mesh_sample(tube, 0.0, 0.03, "cell");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("above the upper end of the mesh"), std::string::npos) << e.what();
+  }
+  // Not a tube (one open strip): the two border loops are missing.
+  EXPECT_THROW(mesh_sample(tube.leftCols(6 * 5), 0.0, 0.01, "strip"), InputError);
+}
+
+TEST(MeshVolume, BulgedMembraneMeshBetweenPlanesMatchesTheClosedSurface) {
+  // A bulged hexagonal membrane tube (vertices shared by facets, given as a soup): between its
+  // own end rows the clip-free volume equals the closed-surface volume of frame_geometry.
+  std::mt19937 rng(11);
+  test::MeshShape shape;
+  shape.bulge = 0.08;
+  const MembraneState m = test::hex_tube(30, 15, 0.019, 0.076, 0.0, 0.0, 0.0, shape, rng);
+  Matrix3X soup(3, 3 * m.facets.cols());
+  for (Eigen::Index t = 0; t < m.facets.cols(); ++t)
+    for (int k = 0; k < 3; ++k) soup.col(3 * t + k) = m.node_position.col(m.facets(k, t));
+  Frame f;
+  f.membrane = m;
+  const FrameGeometry g = frame_geometry(f, RunMeta{}, GeometryOptions{}, "hex");
+  const MeshSample s = mesh_sample(soup, 0.0, 0.076, "hex");
+  EXPECT_NEAR(s.volume, g.volume, 1e-12 * g.volume);
+  EXPECT_NEAR(s.lateral_area, g.lateral_area, 1e-12 * g.lateral_area);
+  // Cut at mid height: the lower half of a mirror-symmetric bulge holds about half.
+  const MeshSample half = mesh_sample(soup, 0.0, 0.038, "hex");
+  EXPECT_NEAR(half.volume / s.volume, 0.5, 0.02);
+  // frame_geometry with --mesh and platens takes the same volume.
+  Frame grains = test::cubic_lattice(2, 2, 2, 1e-3, 1, 1, 1);
+  grains.platens->bottom_z = 0.0;
+  grains.platens->top_z = 0.038;
+  GeometryOptions o;
+  o.sample.mesh = [&](std::int64_t) { return soup; };
+  o.sample.mesh_label = "--mesh hex.stl";
+  const FrameGeometry gm = frame_geometry(grains, RunMeta{}, o, "x");
+  EXPECT_EQ(gm.volume_method, "mesh");
+  EXPECT_NEAR(gm.volume, half.volume, 1e-15);
+  EXPECT_NE(gm.volume_source.find("--mesh hex.stl"), std::string::npos);
 }
 
 }  // namespace

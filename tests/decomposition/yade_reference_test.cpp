@@ -134,6 +134,7 @@ TEST(YadeReference, WallsParticleCentredStressAndBoundaryFormClosure) {
   const std::string js = d + "iso_yade.json";
   const double V = json_number(js, "volume_used");
   y.frame.scalars["sample_volume"] = V;
+  y.frame.scalars["sample_height"] = json_number(js, "tsc.height");  // no platen state in this frame
   RunMeta meta;
   meta.confining_pressure = 100e3;
   const FrameGeometry geo = frame_geometry(y.frame, meta, GeometryOptions{}, "walls");
@@ -280,10 +281,15 @@ TEST(YadeReference, MembraneEqs5And6Closure) {
   RunMeta meta;
   meta.confining_pressure = 100e3;
   double res6[2] = {0, 0};
+  DecompositionOptions as_given;
+  as_given.transfer_reference = TransferReference::contact_point;
   for (bool project : {false, true}) {
     const YadeFrame y = membrane_system(d, project);
     const FrameGeometry geo = frame_geometry(y.frame, meta, GeometryOptions{}, "yade membrane");
-    const FrameDecomposition dec = decompose_frame(y.frame, meta, geo);
+    // This frame names PFacets by their YADE body id (not the facet index the automatic
+    // facet-plane transfer point needs, issue 15): the points are taken as given (projected
+    // here by hand); the reader's frames go the automatic way (CliReanalysis tests).
+    const FrameDecomposition dec = decompose_frame(y.frame, meta, geo, as_given);
     ASSERT_TRUE(dec.eq5.residual && dec.eq6.residual);
     EXPECT_LT(dec.eq4.residual_norm / 100e3, 1e-13);
     EXPECT_NEAR(dec.eq5.residual_norm, dec.eq6.residual_norm, 1e-9 * dec.eq6.residual_norm);

@@ -111,6 +111,9 @@ TEST(LammpsDumpReader, LoveWeberStressOfEachFrameMatchesLammpsVirialPressure) {
     Eigen::Matrix3d sigma = -test::pair_sum(f->groups.at(ForceGroup::grain_grain)) / (lx * ly * lz);
     Eigen::Matrix3d p;
     p << r[4], r[7], r[8], r[7], r[5], r[9], r[8], r[9], r[6];
+    // Issue 15: the periodic box is the sample: its volume and its length along the axis.
+    EXPECT_DOUBLE_EQ(f->scalars.at("sample_volume"), lx * ly * lz);
+    EXPECT_DOUBLE_EQ(f->scalars.at("sample_height"), lz);
     const bool before_deform = f->step == 2000;
     EXPECT_LT(test::rel_err(sigma, p), before_deform ? 1e-5 : 5e-4) << "step " << f->step << "\n" << sigma << "\nvs\n" << p;
     // The per-contact forces rebuild each atom's total force (README: to 1.6e-10 N).

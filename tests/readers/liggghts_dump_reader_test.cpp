@@ -154,3 +154,59 @@ TEST(LiggghtsDumpReader, UnknownMeshIndexNamesTheRowAndTheRoles) {
     EXPECT_THAT(e.what(), HasSubstr("walls.local.gz:234: column 'c_wgl[7]' (mesh): mesh index 2"));
   }
 }
+
+// Issue 15: the platen planes of the cell (for the sample height) from the wall points of the
+// platen contacts, and with --platens from LIGGGHTS' own fix print table (walls.txt).
+TEST(LiggghtsDumpReader, PlatenPlanesFromWallPointsAndFromThePlatenTable) {
+  const std::vector<std::vector<double>> rows = walls_txt();
+  {
+    LammpsDumpSource src({test::sample("liggghts/atoms.liggghts.gz")}, cell_opts(), DumpFlavor::liggghts);
+    EXPECT_THAT(src.meta().provenance.at("platen_positions"), HasSubstr("wall points"));
+    std::size_t k = 0;
+    while (std::optional<Frame> f = src.next()) {
+      ASSERT_TRUE(f->platens) << "step " << f->step;
+      EXPECT_NEAR(f->platens->bottom_z, 0.0, 1e-18);
+      // the wall points are printed with 6 digits (%g); walls.txt's z_top with 15
+      EXPECT_NEAR(f->platens->top_z, rows[k][1], 3e-6 * rows[k][1]) << "step " << f->step;
+      // force of the grains on the top platen = minus the group (1) forces of that platen
+      EXPECT_NEAR(f->platens->top_force.z(), -sum_where(f->groups.at(ForceGroup::platen_grain), 1).z(), 1e-12);
+      ++k;
+    }
+    EXPECT_EQ(k, 5u);
+  }
+  ReaderOptions o = cell_opts();
+  o.platen_file = test::sample("liggghts/walls.txt");
+  LammpsDumpSource src({test::sample("liggghts/atoms.liggghts.gz")}, o, DumpFlavor::liggghts);
+  EXPECT_EQ(src.meta().provenance.at("platen_columns"), kPlatenColumns);
+  std::size_t k = 0;
+  while (std::optional<Frame> f = src.next()) {
+    ASSERT_TRUE(f->platens);
+    EXPECT_EQ(f->platens->top_z, rows[k][1]);          // from the table, all 15 digits
+    EXPECT_NEAR(f->platens->bottom_z, 0.0, 1e-18);     // the table has no zbot: the wall points
+    EXPECT_EQ(f->platens->bottom_force.z(), rows[k][4]);
+    EXPECT_EQ(f->platens->top_force.z(), rows[k][7]);
+    ++k;
+  }
+  // A table without the frame's step, or with the wrong column count, names the file and step.
+  const auto d = test::temp_dir("platens");
+  test::write_file(d / "short.txt", "# step z_top\n76000 0.0243703057428123\n");
+  o.platen_file = d / "short.txt";
+  o.platen_columns = "step ztop";
+  LammpsDumpSource s2({test::sample("liggghts/atoms.liggghts.gz")}, o, DumpFlavor::liggghts);
+  EXPECT_TRUE(s2.next());
+  try {
+    s2.next();
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("no row for step 78000"));
+  }
+  o.platen_columns = "step ztop fbz";
+  try {
+    LammpsDumpSource s3({test::sample("liggghts/atoms.liggghts.gz")}, o, DumpFlavor::liggghts);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("short.txt:2: expected 3 columns"));
+  }
+  o.platen_columns = "step ztop nonsense";
+  EXPECT_THROW(LammpsDumpSource({test::sample("liggghts/atoms.liggghts.gz")}, o, DumpFlavor::liggghts), InputError);
+}

@@ -47,7 +47,9 @@ std::filesystem::path membrane_dir() { return test::sample("yade/membrane_linear
 TEST(YadeCsvReader, MembraneFrameCountsAndKnownRows) {
   YadeCsvSource src({membrane_dir()}, {});
   EXPECT_EQ(src.meta().producer, "yade");
-  EXPECT_EQ(src.meta().lateral_boundary, "bonded_membrane");
+  // Issue 15: a GridNode/PFacet membrane is faceted (its contacts name PFacets, not nodes).
+  EXPECT_EQ(src.meta().lateral_boundary, "faceted_membrane");
+  EXPECT_EQ(src.meta().provenance.at("confining_pressure_source"), "YADE export: membrane.pressure");
   EXPECT_DOUBLE_EQ(src.meta().timestep, 3.10365887209041e-06);
   EXPECT_DOUBLE_EQ(src.meta().confining_pressure, 1e5);
   std::optional<Frame> f = src.next();
@@ -63,7 +65,7 @@ TEST(YadeCsvReader, MembraneFrameCountsAndKnownRows) {
   EXPECT_DOUBLE_EQ(f->grains.position(0, 0), 0.0043296684941117334);
   ASSERT_TRUE(f->membrane);
   const MembraneState& m = *f->membrane;
-  EXPECT_EQ(m.kind, MembraneKind::bonded);
+  EXPECT_EQ(m.kind, MembraneKind::faceted);
   EXPECT_EQ(m.node_count(), 312u);
   EXPECT_EQ(m.facets.cols(), 576);
   EXPECT_EQ(m.bonds.cols(), 888);
@@ -143,6 +145,7 @@ TEST(YadeCsvReader, PeriodicLoveWeberEqualsYadeGetStress) {
   if (!std::filesystem::exists(d)) GTEST_SKIP() << "shared reference data absent";
   YadeCsvSource src({d}, {});
   EXPECT_EQ(src.meta().lateral_boundary, "periodic");
+  EXPECT_EQ(src.meta().provenance.at("axial_axis"), "y");  // PeriTriaxController loads along y
   int n = 0;
   const char* tags[] = {"iso", "ax01.00pct", "ax05.00pct"};
   while (std::optional<Frame> f = src.next()) {
@@ -153,7 +156,10 @@ TEST(YadeCsvReader, PeriodicLoveWeberEqualsYadeGetStress) {
     EXPECT_EQ(f->groups.count(ForceGroup::membrane_grain), 0u);
     Eigen::Matrix3d lw = test::pair_sum(f->groups.at(ForceGroup::grain_grain)) / V;
     Eigen::Matrix3d yade = json_matrix(js, "getStress_default");
-    EXPECT_LT(test::rel_err(lw, yade), 1e-12) << tags[n];
+    EXPECT_LT(test::rel_err(lw, yade_y_to_z(yade)), 1e-12) << tags[n];
+    // The cell is the sample: its volume and its length along the axis (issue 15).
+    EXPECT_EQ(f->scalars.at("sample_volume"), V);
+    EXPECT_EQ(f->scalars.at("sample_height"), json_matrix(js, "cell_hSize")(1, 1));
     ++n;
   }
   EXPECT_EQ(n, 3);
@@ -177,6 +183,12 @@ TEST(YadeCsvReader, WallsCaseRotatesYOntoZAndMatchesBodyStressTensors) {
   EXPECT_LT(s(2, 2), 1.8 * s(0, 0));
   ASSERT_TRUE(f->platens);
   EXPECT_GT(f->platens->top_z, f->platens->bottom_z);
+  // Issue 15: the sample is the box between the inner faces of the six walls (YADE's volume_used).
+  double used = 0;
+  ASSERT_TRUE(json_number(test::slurp(d / "ax01.00pct_yade.json"), "volume_used", used));
+  EXPECT_NEAR(f->scalars.at("sample_volume"), used, 1e-15 * used);
+  EXPECT_EQ(src.meta().provenance.at("confining_pressure_source"), "YADE export: params.conf");
+  EXPECT_DOUBLE_EQ(src.meta().confining_pressure, 1e5);
 }
 
 TEST(YadeCsvReader, BadRowsNameFileLineAndColumn) {
