@@ -142,6 +142,37 @@ def yade_frame(d, tag):
     return J, V, H, S / V
 
 
+def pfacet_split_residual(d, tag, V):
+    """Why Eq. 5/6 of the YADE membrane leave ~1e-4 p: the moment of the contact forces as YADE
+    handed them to the nodes (each node's share = O.forces.f - pressure - links) minus their moment
+    at the contact points projected onto the PFacets' node planes (triaxkit's transfer point),
+    over V: compression positive, max |component| [Pa]."""
+    N = load_gz_csv(os.path.join(d, tag + "_membrane_nodes.csv.gz"))
+    L = load_gz_csv(os.path.join(d, tag + "_membrane_links.csv.gz"))
+    P = load_gz_csv(os.path.join(d, tag + "_membrane_pfacets.csv.gz"))
+    W = load_gz_csv(os.path.join(d, tag + "_wallcontacts.csv.gz"))
+    row = {int(i): k for k, i in enumerate(N["id"])}
+    X = v3(N, "")
+    share = np.stack([N["fx_total"], N["fy_total"], N["fz_total"]], 1) - np.stack(
+        [N["fx_pressure"], N["fy_pressure"], N["fz_pressure"]], 1)
+    F = v3(L, "fn") + v3(L, "fs")  # link force on id2
+    for k in range(len(L["id1"])):
+        share[row[int(L["id2"][k])]] -= F[k]
+        share[row[int(L["id1"][k])]] += F[k]
+    pf = {int(i): (row[int(a)], row[int(b)], row[int(c)]) for i, a, b, c in zip(P["pfacet_id"], P["node1"], P["node2"], P["node3"])}
+    M = np.zeros((3, 3))
+    for k in np.nonzero(W["isDuplicate"] != 1)[0]:
+        t = pf.get(int(W["wall_id"][k]))
+        if t is None:
+            continue  # a platen
+        a, b, c = X[t[0]], X[t[1]], X[t[2]]
+        n = np.cross(b - a, c - a)
+        n /= np.linalg.norm(n)
+        x = v3(W, "cp")[k] - n.dot(v3(W, "cp")[k] - a) * n
+        M += np.outer(-v3(W, "f_on_sphere_")[k], x)
+    return float(np.max(np.abs(np.einsum("ni,nj->ij", share, X) - M)) / V)
+
+
 def yade_case(triaxkit, ref, work, case):
     d = os.path.join(ref, "yade", "data", case)
     if not os.path.isdir(d):
@@ -162,6 +193,12 @@ def yade_case(triaxkit, ref, work, case):
         check("%s %s: triaxkit volume vs oracle" % (case, tag), rel(t["volume"][k], V))
         check("%s %s: triaxkit height vs oracle" % (case, tag), rel(t["height"][k], H))
         check("%s %s: triaxkit sigma_lw vs oracle" % (case, tag), rel(-table_tensor(t, "sigma_lw_", k), ours))
+        if case.startswith("membrane"):
+            split = pfacet_split_residual(d, tag, V)
+            print("   %s %s: Eq. 6 residual %.4g Pa; YADE's node split vs the projected points %.4g Pa" %
+                  (case, tag, t["eq6_res_norm"][k], split))
+            check("%s %s: triaxkit Eq. 6 residual = YADE's non-projected node split" % (case, tag),
+                  rel(t["eq6_res_norm"][k], split), 1e-6)
         check("%s %s: triaxkit sigma_lw vs check_report" % (case, tag),
               rel(-table_tensor(t, "sigma_lw_", k), np.array(report[tag]["sigma_LW_particle_centred"])[np.ix_(Y_TO_Z, Y_TO_Z)]
                   if rotate else report[tag]["sigma_LW_particle_centred"]))
@@ -312,8 +349,9 @@ def main():
         yade_case(triaxkit, ref, work, case)
     lig_case(triaxkit, ref, work)
     lammps_case(triaxkit, ref, work)
-    print("%d checks, %d failed; largest relative difference %.3g" %
-          (len(checks), len(failures), max((e for _, e in checks), default=0.0)))
+    ours = [e for w, e in checks if "triaxkit" in w or w.startswith("liggghts")]
+    print("%d checks, %d failed; largest difference triaxkit vs oracle (relative) %.3g" %
+          (len(checks), len(failures), max(ours, default=0.0)))
     for f in failures:
         print("FAILED:", f)
     return 1 if failures else 0
