@@ -76,7 +76,11 @@ int cmd_fit(const Args& args) {
   if (inputs.empty()) throw InputError("", "triaxkit fit: no input given (see --help)");
   corrections::StrainRange range{eps_min, eps_max};
   std::vector<corrections::Eq7Data> data;
-  for (const auto& i : inputs) data.push_back(eq7_data(load_analysed_run(i, so)));
+  for (const auto& i : inputs) {
+    const AnalysedRun r = load_analysed_run(i, so);
+    if (const std::string l = sample_line(r); !l.empty()) std::cerr << l << "\n";
+    data.push_back(eq7_data(r));
+  }
   Table t;
   Column &name_idx = t.add("run_index", "1"), &p = t.add("confining_pressure", "Pa"), &k = t.add("k", "1"),
          &kse = t.add("k_stderr", "1"), &r2 = t.add("r2", "1"), &n = t.add("frames", "1"),
@@ -286,6 +290,7 @@ int cmd_compare(const Args& args) {
   std::vector<corrections::TestComparison> rows;
   for (const auto& r : runs) {
     const AnalysedRun a = load_analysed_run(r, so);
+    if (const std::string l = sample_line(a); !l.empty()) std::cerr << l << "\n";
     corrections::StressPath sp = corrections::stress_path_from_table(a.table, dem_stress, r);
     // Shear part only, monotonic in eps_a.
     corrections::StressPath m;

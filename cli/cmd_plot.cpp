@@ -32,7 +32,10 @@ int cmd_plot(const Args& args) {
     return 0;
   if (inputs.empty()) throw InputError("", "triaxkit plot: no input given (see --help)");
   std::vector<AnalysedRun> runs;
-  for (const auto& i : inputs) runs.push_back(load_analysed_run(i, so));
+  for (const auto& i : inputs) {
+    runs.push_back(load_analysed_run(i, so));
+    if (const std::string l = sample_line(runs.back()); !l.empty()) std::cerr << l << "\n";
+  }
   const PlotResult r = make_figures(runs, out);
   for (const auto& s : r.skipped) std::cerr << "skipped " << s << "\n";
   for (const auto& p : r.figures) std::cout << p.string() << "\n";

@@ -127,6 +127,12 @@ corrections::Eq7Data eq7_data(const AnalysedRun& r) {
   return d;
 }
 
+std::string sample_line(const AnalysedRun& r) {
+  const Column *v = r.table.find("volume_source"), *h = r.table.find("height_source"), *p = r.table.find("confining_pressure");
+  if (!v || !h || !p) return "";
+  return r.name + ": volume " + v->unit + "; height " + h->unit + "; p " + p->unit.substr(p->unit.find(';') + 1);
+}
+
 AnalysedRun load_analysed_run(const std::filesystem::path& path, const RunSourceOptions& options) {
   AnalysedRun r;
   r.name = path.stem().string();

@@ -33,6 +33,10 @@ std::vector<std::size_t> shear_path_rows(const Table& table);
 /// if a column is missing or group (5) is absent.
 corrections::Eq7Data eq7_data(const AnalysedRun& run);
 
+/// "<name>: volume <source>; height <source>; p <value and source>" from the table's source
+/// columns (empty for tables written before issue 15).
+std::string sample_line(const AnalysedRun& run);
+
 /// Writes every figure that the runs have data for into `dir` (PNG, SVG, CSV, .gp each).
 /// With several runs, the comparison figures overlay them (e.g. faceted vs bonded membrane).
 PlotResult make_figures(const std::vector<AnalysedRun>& runs, const std::filesystem::path& dir);

@@ -2,10 +2,8 @@
 // each costs ~10 s or more to compile).
 #include "corrections/geometry.hpp"
 
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
-#include <CGAL/Surface_mesh.h>
 #include <CGAL/convex_hull_3.h>
 
 #include <Eigen/Geometry>
@@ -20,14 +18,15 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "corrections/cgal_mesh.hpp"
 #include "corrections/mesh_volume.hpp"
 
 namespace tx::corrections {
 namespace {
 
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Point = Kernel::Point_3;
-using Mesh = CGAL::Surface_mesh<Point>;
+using cgal::Kernel;
+using cgal::Mesh;
+using cgal::Point;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
 std::uint64_t edge_key(std::int64_t a, std::int64_t b) {

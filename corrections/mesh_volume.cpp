@@ -2,14 +2,12 @@
 // closed tube by the platen planes (corefinement, heavy to compile) is kept out of geometry.cpp.
 #include "corrections/mesh_volume.hpp"
 
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/clip.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_faces.h>
-#include <CGAL/Surface_mesh.h>
 
 #include <algorithm>
 #include <array>
@@ -18,14 +16,15 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "corrections/cgal_mesh.hpp"
 #include "corrections/geometry.hpp"
 
 namespace tx::corrections {
 namespace {
 
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Point = Kernel::Point_3;
-using Mesh = CGAL::Surface_mesh<Point>;
+using cgal::Kernel;
+using cgal::Mesh;
+using cgal::Point;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
 std::string num(double v) {
