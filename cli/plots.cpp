@@ -130,7 +130,7 @@ corrections::Eq7Data eq7_data(const AnalysedRun& r) {
 std::string sample_line(const AnalysedRun& r) {
   const Column *v = r.table.find("volume_source"), *h = r.table.find("height_source"), *p = r.table.find("confining_pressure");
   if (!v || !h || !p) return "";
-  return r.name + ": volume " + v->unit + "; height " + h->unit + "; p " + p->unit.substr(p->unit.find(';') + 1);
+  return r.name + ": volume " + v->unit + "; height " + h->unit + "; p" + p->unit.substr(p->unit.find(';') + 1);
 }
 
 AnalysedRun load_analysed_run(const std::filesystem::path& path, const RunSourceOptions& options) {
@@ -267,7 +267,7 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs_in, const std::file
       } catch (const InputError&) {
         // too few frames for a fit: plot the data only
       }
-      if (cf) f.series.push_back(Series{label(r, "closed form p (1 - H A_end / V)"), mer, scaled(*cf, 1e-3), false, "dashed"});
+      if (cf) f.series.push_back(Series{label(r, "closed form p (V_p - H A_end) / V"), mer, scaled(*cf, 1e-3), false, "dashed"});
     }
     emit(f, "no confining-pressure group (5) in the run(s)");
   }
