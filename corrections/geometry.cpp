@@ -365,6 +365,7 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
     g.bottom_z = mesh_planes->first;
     g.top_z = mesh_planes->second;
   }
+  const bool planes_known = frame.platens || mesh_planes;  // for closing a --mesh
   if (user.height) {
     g.height = *user.height;
     g.height_method = "user_height";
@@ -434,7 +435,7 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
     g.volume_method = "user_radius";
     g.volume_source = "pi R^2 H with R = " + short_number(*user.radius * 1e3) + " mm (" + user.radius_label + ")";
   } else if (user.mesh) {
-    if (!std::isfinite(g.bottom_z) || !std::isfinite(g.top_z))
+    if (!planes_known)
       throw InputError(location, "--mesh: no platen positions to close the mesh (the frame has no platens and the mesh "
                                  "no platen facets): give --platens FILE");
     const MeshSample ms = mesh_sample(mesh_triangles, g.bottom_z, g.top_z, location + ": " + user.mesh_label);
