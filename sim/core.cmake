@@ -1,8 +1,14 @@
-# DEM driver core (owned by the sim area): contact law, grain system, scene, rigid cylinder, driver.
+# DEM driver core (owned by the sim area): contact law, grain system, scene, rigid cylinder,
+# the driver and its stages (sim/driver/).
 target_sources(tx_sim PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/dem_system.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/scene.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/rigid_cylinder.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/driver.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/driver.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/driver/state.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/driver/simulation.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/driver/generation.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/driver/consolidation.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/driver/shear.cpp)
 # sqrt without errno handling in the contact kernel (no other fast-math: results stay IEEE)
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/dem_system.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")

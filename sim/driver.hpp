@@ -4,32 +4,21 @@
 /// lateral boundary and the servo-controlled top platen, bottom fixed) and shear (bottom
 /// platen up at constant speed, top fixed) to the target axial strain, writing the HDF5 run
 /// format frame by frame (every force group the scene has, energy budget, restart state).
+/// The stages are in sim/driver/ (generation.cpp, consolidation.cpp, shear.cpp), the run they
+/// share in sim/driver/simulation.cpp.
 #include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <memory>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "sim/dem_system.hpp"
+#include "sim/errors.hpp"
 #include "sim/lateral_boundary.hpp"
 #include "sim/scene.hpp"
 
 namespace tx::sim {
-
-/// The run became unstable (NaN/Inf, speed blow-up, a grain left the sample). what() names
-/// the step, the grain and the likely cause; frames written before stay readable.
-class SimulationError : public std::runtime_error {
- public:
-  SimulationError(std::int64_t step, std::int64_t grain, const std::string& message)
-      : std::runtime_error(message), step_(step), grain_(grain) {}
-  std::int64_t step() const { return step_; }
-  std::int64_t grain() const { return grain_; }
-
- private:
-  std::int64_t step_, grain_;
-};
 
 /// Progress report (also drawn as a bar on stderr when it is a terminal and not quiet).
 struct Progress {

@@ -14,7 +14,7 @@
 
 #include "sim/bonded/bond_model.hpp"
 #include "sim/bonded/bonded_lattice.hpp"
-#include "sim/driver.hpp"
+#include "sim/errors.hpp"
 #include "sim/lateral_boundary.hpp"
 #include "sim/membrane_factory.hpp"
 
