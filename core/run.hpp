@@ -128,6 +128,9 @@ struct Frame {
   /// Opaque restart state of the producer (e.g. tangential springs), stored under
   /// /frames/k/restart/<name> as a 2-D dataset of shape (cols, rows).
   std::map<std::string, Eigen::MatrixXd> restart;
+  /// Named scalars of the restart state (e.g. the driver's "driver.stage"), stored as float64
+  /// attributes of /frames/k/restart.
+  std::map<std::string, double> restart_attributes;
 
   bool has(ForceGroup g) const { return groups.count(g) != 0; }
   const ForceSet* group(ForceGroup g) const {

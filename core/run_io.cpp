@@ -445,12 +445,13 @@ void write_frame(hid_t frames, const Where& wf, std::size_t k, const Frame& f, i
     Hid sg = create_group(g.get(), ws);
     for (const auto& [name, v] : f.scalars) attr_f64(sg.get(), ws, name.c_str(), v);
   }
-  if (!f.restart.empty()) {
+  if (!f.restart.empty() || !f.restart_attributes.empty()) {
     const Where wr = w.sub("restart");
     Hid rg = create_group(g.get(), wr);
     for (const auto& [name, m] : f.restart)
       write_raw(rg.get(), wr, name, H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE, m.data(), static_cast<hsize_t>(m.cols()),
                 static_cast<hsize_t>(m.rows()), z);
+    for (const auto& [name, v] : f.restart_attributes) attr_f64(rg.get(), wr, name.c_str(), v);
   }
   // Written last: a frame without it is incomplete and is skipped by readers.
   attr_i64(g.get(), w, "complete", 1);
@@ -588,6 +589,7 @@ Frame read_frame(hid_t frames, const Where& wf, std::size_t k) {
       read_into(ds, wd, H5T_NATIVE_DOUBLE, m.data(), dims[0] * dims[1]);
       f.restart.emplace(name, std::move(m));
     }
+    for (const auto& name : attr_names(rg.get())) f.restart_attributes[name] = attr_f64(rg.get(), wr, name.c_str());
   }
   validate_frame(f, wf.file + ": " + w.path);
   return f;

@@ -322,7 +322,7 @@ Frame Simulation::make_frame() {
   for (auto& [k, v] : b) f.restart["boundary_" + k] = v;
   f.restart["final_radius"] = final_radius.transpose();
   state.frames += 1;
-  f.restart["driver_state"] = state.pack();
+  state.save(f.restart_attributes);
   return f;
 }
 
@@ -342,7 +342,7 @@ void Simulation::restore(const Frame& f) {
     if (it == f.restart.end()) throw InputError(where, "resume: frame has no restart/" + k);
     return it->second;
   };
-  state.unpack(get("driver_state"), where);
+  state.load(f, where);
   final_radius = get("final_radius").transpose();
   dem.set_grains(f.grains.position, final_radius, f.grains.mass);
   setup_dem();

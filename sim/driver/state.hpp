@@ -4,6 +4,8 @@
 /// (sim/driver/generation.hpp, consolidation.hpp, shear.hpp).
 #include <Eigen/Core>
 #include <cstdint>
+#include <map>
+#include <string>
 
 #include "core/run.hpp"
 #include "sim/driver/consolidation.hpp"
@@ -34,10 +36,14 @@ struct DriverState {
   ConsolidationState consolidation;
   ShearState shear;
 
-  /// Positional form (1 x 15) of the restart dataset `driver_state`.
-  Eigen::MatrixXd pack() const;
-  /// Inverse of pack(); `where` names the file in an error.
-  void unpack(const Eigen::MatrixXd& m, const std::string& where);
+  /// Writes the state as named restart attributes ("driver.step", "shear.h0", ...).
+  void save(std::map<std::string, double>& attributes) const;
+  /// Reads it back from a frame: the named attributes, or the positional 1 x 15 dataset
+  /// `driver_state` of runs written before them. `where` names the file in an error.
+  void load(const Frame& frame, const std::string& where);
+
+ private:
+  void load_positional(const Eigen::MatrixXd& m, const std::string& where);
 };
 
 }  // namespace tx::sim::driver

@@ -185,3 +185,106 @@ TEST(Driver, ResumeWithOtherOverridesIsRefusedNamingTheKey) {
   fs::remove(o.output.string() + ".partial");
 }
 }  // namespace
+
+namespace {
+
+/// Rewrites the run `from` (a .partial) as a run written before the named restart attributes:
+/// the driver state as the positional 1 x 15 dataset restart/driver_state of commit fe6445b.
+void write_as_positional_restart(const fs::path& from, const fs::path& to) {
+  tx::RunReader r(from);
+  tx::RunWriter w(to, r.meta());
+  for (std::size_t k = 0; k < r.frame_count(); ++k) {
+    tx::Frame f = r.frame(k);
+    const auto& a = f.restart_attributes;
+    Eigen::MatrixXd m(1, 15);
+    m << a.at("driver.stage"), a.at("driver.step"), a.at("driver.time"), a.at("driver.stage_step"), a.at("driver.stage_time"),
+        a.at("shear.h0"), a.at("shear.next_strain"), a.at("driver.platen_work"), a.at("driver.frames"), a.at("driver.boundary"),
+        a.at("driver.threads"), a.at("driver.dt"), a.at("generation.growth_stopped"), a.at("consolidation.ramp_from"),
+        a.at("consolidation.membrane_radius");
+    f.restart["driver_state"] = m;
+    f.restart_attributes.clear();
+    w.append(f);
+  }
+}
+
+TEST(Driver, RestartStateIsNamedAndOldPositionalRestartsStillResume) {
+  // Stop the membrane scene in consolidation after the membrane was put on (boundary phase,
+  // ramp and the membrane's stress-free radius all in play)
+  const tx::sim::Scene s = tx::sim::load_scene(kTinyFaceted);
+  tx::sim::SimulationOptions o;
+  o.quiet = true;
+  o.output = temp_run("named");
+  o.max_steps = 24500;
+  (void)tx::sim::run_simulation(s, o);
+  const fs::path named = o.output.string() + ".partial";
+  std::size_t frames = 0;
+  {
+    tx::RunReader r(named);
+    frames = r.frame_count();
+    ASSERT_GE(frames, 2u);
+    const tx::Frame last = r.frame(frames - 1);
+    EXPECT_EQ(last.restart.count("driver_state"), 0u);  // no positional state any more
+    EXPECT_EQ(last.restart_attributes.at("driver.step"), static_cast<double>(last.step));
+    EXPECT_EQ(last.restart_attributes.at("driver.stage"), static_cast<double>(last.stage));
+    EXPECT_EQ(last.restart_attributes.at("driver.frames"), static_cast<double>(frames));
+    EXPECT_EQ(last.restart_attributes.at("driver.dt"), last.scalars.at("dt"));
+    ASSERT_EQ(last.stage, tx::Stage::consolidation);
+    ASSERT_TRUE(last.membrane.has_value());
+    EXPECT_GT(last.restart_attributes.at("consolidation.membrane_radius"), 0.0);
+  }
+  // the same run as an old file: positional driver_state, no attributes
+  tx::sim::SimulationOptions old = o;
+  old.output = temp_run("positional");
+  write_as_positional_restart(named, old.output);
+  // both resume to the same step, bit for bit
+  o.resume = old.resume = true;
+  o.max_steps = old.max_steps = 26500;
+  const tx::sim::RunSummary a = tx::sim::run_simulation(s, o);
+  const tx::sim::RunSummary b = tx::sim::run_simulation(s, old);
+  EXPECT_EQ(a.steps, 26500);
+  EXPECT_EQ(b.steps, a.steps);
+  tx::RunReader ra(named), rb(old.output.string() + ".partial");
+  ASSERT_GT(ra.frame_count(), frames);
+  ASSERT_EQ(rb.frame_count(), ra.frame_count());
+  const tx::Frame fa = ra.frame(ra.frame_count() - 1), fb = rb.frame(rb.frame_count() - 1);
+  EXPECT_EQ(fa.step, fb.step);
+  EXPECT_EQ(fa.stage, fb.stage);
+  EXPECT_EQ((fa.grains.position - fb.grains.position).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((fa.grains.velocity - fb.grains.velocity).cwiseAbs().maxCoeff(), 0.0);
+  ASSERT_TRUE(fa.membrane.has_value() && fb.membrane.has_value());
+  EXPECT_EQ((fa.membrane->node_position - fb.membrane->node_position).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(fa.restart_attributes.at("driver.boundary"), fb.restart_attributes.at("driver.boundary"));
+  EXPECT_EQ(fa.restart_attributes, fb.restart_attributes);  // frames appended after the resume are named
+  fs::remove(named);
+  fs::remove(old.output.string() + ".partial");
+}
+
+TEST(Driver, ResumeFromAFrameWithoutDriverStateNamesTheFile) {
+  tx::sim::SimulationOptions o;
+  o.quiet = true;
+  o.output = temp_run("nostate");
+  o.max_steps = 10;
+  (void)tx::sim::run_simulation(tx::sim::load_scene(kTiny), o);
+  const fs::path partial = o.output.string() + ".partial";
+  const fs::path stripped = temp_run("nostate_stripped");
+  {
+    tx::RunReader r(partial);
+    tx::RunWriter w(stripped, r.meta());
+    tx::Frame f = r.frame(0);
+    f.restart_attributes.clear();
+    w.append(f);
+  }
+  tx::sim::SimulationOptions again = o;
+  again.output = stripped;
+  again.resume = true;
+  try {
+    (void)tx::sim::run_simulation(tx::sim::load_scene(kTiny), again);
+    FAIL() << "resumed without a driver state";
+  } catch (const tx::InputError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr(stripped.string() + ".partial: resume: the last frame has no driver restart state"));
+  }
+  fs::remove(partial);
+  fs::remove(stripped.string() + ".partial");
+}
+
+}  // namespace
