@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
     omp_set_num_threads(nt);
     tx::sim::DemSystem dem;
     tx::sim::DemSystem::Config c;
-    c.grain_grain = tx::sim::PairLaw::make(70e9, 0.2, 70e9, 0.2, 0.2, 0.5);
+    c.grain_grain = tx::sim::contact::HertzMindlin::make(70e9, 0.2, 70e9, 0.2, 0.2, 0.5);
     c.skin = 2e-4;
     c.periodic = true;
     c.box_lo = p.lo;

@@ -4,6 +4,7 @@ target_sources(tx_sim PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/dem_system.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/scene.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/rigid_cylinder.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/lateral_boundaries.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/driver.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/driver/state.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/driver/simulation.cpp

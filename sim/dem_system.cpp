@@ -32,8 +32,8 @@ int thread_id() {
 #endif
 }
 inline int image_code(int sx, int sy, int sz) { return (sx + 1) + 3 * (sy + 1) + 9 * (sz + 1); }
-// per list entry: tangential spring xi (3, m) and k_t of the step that set it (N/m)
-constexpr int kHist = 4;
+// history doubles per list entry (the largest law's)
+constexpr int kHist = contact::kMaxHistory;
 }  // namespace
 
 void DemSystem::set_config(const Config& c) {
@@ -195,14 +195,16 @@ void DemSystem::set_box_height(double lz) {
 
 void DemSystem::update_pair_constants(const std::vector<std::int32_t>& start, const std::vector<std::int32_t>& nbj) {
   const Eigen::Index n = position.cols();
-  pair_const_.resize(2 * nbj.size());
-  const double c = cfg_.grain_grain.damping * std::sqrt(2 * cfg_.grain_grain.e_star);
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (std::int32_t k = start[i]; k < start[i + 1]; ++k) {
-      const std::int32_t j = nbj[k];
-      pair_const_[2 * k] = radius[i] * radius[j] / (radius[i] + radius[j]);
-      pair_const_[2 * k + 1] = c * std::sqrt(mass[i] * mass[j] / (mass[i] + mass[j]));
-    }
+  pair_const_.resize(nbj.size());
+  std::visit(
+      [&](const auto& law) {
+        for (Eigen::Index i = 0; i < n; ++i)
+          for (std::int32_t k = start[i]; k < start[i + 1]; ++k) {
+            const std::int32_t j = nbj[k];
+            pair_const_[k] = law.pair_constants(radius[i] * radius[j] / (radius[i] + radius[j]), mass[i] * mass[j] / (mass[i] + mass[j]));
+          }
+      },
+      cfg_.grain_grain);
 }
 
 void DemSystem::rebuild() {
@@ -361,12 +363,9 @@ std::vector<std::int64_t> DemSystem::spatial_sort() {
 
 // --- forces ---------------------------------------------------------------------------------
 
-template <bool Periodic, bool Record>
-void DemSystem::pair_forces(double dt) {
+template <class Law, bool Periodic, bool Record>
+void DemSystem::pair_forces(const Law& law, double dt) {
   const Eigen::Index n = position.cols();
-  const PairLaw law = cfg_.grain_grain;
-  const double e43 = 4.0 / 3.0 * law.e_star, g8 = 8 * law.g_star;
-  const double mu = law.friction, tdr = law.tangential_damping_ratio;
   const double* x = position.data();
   const double* v = velocity.data();
   const double* w = angular_velocity.data();
@@ -407,79 +406,23 @@ void DemSystem::pair_forces(double dt) {
         const double dist2 = d0 * d0 + d1 * d1 + d2 * d2;
         double* h = &hist_[kHist * k];
         if (dist2 >= rs * rs) {
-          if (h[0] != 0 || h[1] != 0 || h[2] != 0) {
-            diss += 0.5 * h[3] * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);  // the spring's energy goes with it
-            h[0] = h[1] = h[2] = h[3] = 0;
-          }
+          Law::release(h, diss);  // a spring's energy goes with it
           if constexpr (Record) touching_[k] = 0;
           continue;
         }
         const double dist = std::sqrt(dist2), inv = 1.0 / dist;
-        const double n0 = d0 * inv, n1 = d1 * inv, n2 = d2 * inv;
-        const double delta = rs - dist;
-        const double* pc = &pair_const_[2 * k];  // R*, damping * sqrt(2 E* m*)
-        const double a = std::sqrt(pc[0] * delta);
+        contact::ContactGeometry g;
+        const double n0 = g.n[0] = d0 * inv, n1 = g.n[1] = d1 * inv, n2 = g.n[2] = d2 * inv;
+        const double delta = g.overlap = rs - dist;
         const double li = ri - 0.5 * delta, lj = rj - 0.5 * delta;
         // relative velocity at the contact point: v_i - v_j - (l_i w_i + l_j w_j) x n
         const double c0 = li * w[3 * i] + lj * w[3 * j], c1 = li * w[3 * i + 1] + lj * w[3 * j + 1],
                      c2 = li * w[3 * i + 2] + lj * w[3 * j + 2];
-        const double vr0 = v[3 * i] - v[3 * j] - (c1 * n2 - c2 * n1);
-        const double vr1 = v[3 * i + 1] - v[3 * j + 1] - (c2 * n0 - c0 * n2);
-        const double vr2 = v[3 * i + 2] - v[3 * j + 2] - (c0 * n1 - c1 * n0);
-        const double vn = vr0 * n0 + vr1 * n1 + vr2 * n2;
-        const double gn = pc[1] * std::sqrt(a);
-        const double fne = e43 * a * delta;
-        double fn = fne - gn * vn;
-        if (fn < 0) fn = 0;  // no attraction (LIGGGHTS limitForce)
-        diss += (fne - fn) * vn * dt;  // work of the (clamped) damping force
-        double ft0 = 0, ft1 = 0, ft2 = 0;
-        if (mu > 0) {
-          const double vt0 = vr0 - vn * n0, vt1 = vr1 - vn * n1, vt2 = vr2 - vn * n2;
-          // rotate the spring onto the current contact plane, keeping its length
-          double h0 = h[0], h1 = h[1], h2 = h[2];
-          const double hn = h0 * n0 + h1 * n1 + h2 * n2;
-          if (hn != 0) {
-            const double old2 = h0 * h0 + h1 * h1 + h2 * h2;
-            h0 -= hn * n0; h1 -= hn * n1; h2 -= hn * n2;
-            // rescale to the old length; below 1e-10 the length lost by the projection
-            // (hn^2/2|xi|^2 per step) is negligible over any run, and the sqrt is saved
-            if (hn * hn > 1e-10 * old2) {
-              const double new2 = h0 * h0 + h1 * h1 + h2 * h2;
-              if (new2 > 0) {
-                const double s = std::sqrt(old2 / new2);
-                h0 *= s; h1 *= s; h2 *= s;
-              }
-            }
-          }
-          const double kt = g8 * a, gt = gn * tdr, kp = h[3];
-          const double ho0 = h0, ho1 = h1, ho2 = h2;  // xi_n on the current plane
-          h0 += vt0 * dt; h1 += vt1 * dt; h2 += vt2 * dt;
-          ft0 = -kt * h0 - gt * vt0; ft1 = -kt * h1 - gt * vt1; ft2 = -kt * h2 - gt * vt2;
-          const double ft2n = ft0 * ft0 + ft1 * ft1 + ft2 * ft2, cap = mu * fn;
-          double gv = gt;  // the dashpot's share of the force: none while sliding
-          if (ft2n > cap * cap) {
-            const double s = cap / std::sqrt(ft2n);
-            ft0 *= s; ft1 *= s; ft2 *= s;
-            // sliding: the spring alone carries the capped force and the dashpot drops out, as
-            // in LIGGGHTS. (LAMMPS keeps the dashpot's part, xi = -(F_t + gamma_t v_t) / k_t: on
-            // a grazing contact, k_t ~ a and gamma_t ~ sqrt(a), that spring stretches as
-            // 1/sqrt(a), tens of microns on a nm overlap, and its energy jumps a thousandfold
-            // when the overlap grows.)
-            const double ikt = 1.0 / kt;
-            h0 = -ft0 * ikt; h1 = -ft1 * ikt; h2 = -ft2 * ikt;
-            gv = 0;
-          }
-          // dissipated: viscous gamma_t |v_t|^2 dt while sticking, plus the spring's: the work of
-          // its force over this increment (trapezoid of k xi before and after, the work
-          // velocity-Verlet does) less the change of its stored energy 1/2 k_t |xi|^2. Zero while
-          // sticking at fixed k_t; mu F_n |v_t| dt while sliding; it also books 1/2 |xi|^2 dk_t,
-          // the energy the spring gains or loses as k_t = 8 G* a follows the overlap (Mindlin's
-          // law is not conservative: no force does that work).
-          const double kx0 = kp * ho0 + kt * h0, kx1 = kp * ho1 + kt * h1, kx2 = kp * ho2 + kt * h2;
-          diss += gv * (vt0 * vt0 + vt1 * vt1 + vt2 * vt2) * dt + 0.5 * dt * (kx0 * vt0 + kx1 * vt1 + kx2 * vt2) -
-                  0.5 * (kt * (h0 * h0 + h1 * h1 + h2 * h2) - kp * (ho0 * ho0 + ho1 * ho1 + ho2 * ho2));
-          h[0] = h0; h[1] = h1; h[2] = h2; h[3] = kt;
-        }
+        g.v[0] = v[3 * i] - v[3 * j] - (c1 * n2 - c2 * n1);
+        g.v[1] = v[3 * i + 1] - v[3 * j + 1] - (c2 * n0 - c0 * n2);
+        g.v[2] = v[3 * i + 2] - v[3 * j + 2] - (c0 * n1 - c1 * n0);
+        const contact::ContactForce cf = law.force(g, pair_const_[k], h, dt, diss);
+        const double fn = cf.normal, ft0 = cf.t[0], ft1 = cf.t[1], ft2 = cf.t[2];
         const double f0 = fn * n0 + ft0, f1 = fn * n1 + ft1, f2 = fn * n2 + ft2;
         fi0 += f0; fi1 += f1; fi2 += f2;
         F[3 * j] -= f0; F[3 * j + 1] -= f1; F[3 * j + 2] -= f2;
@@ -510,16 +453,22 @@ void DemSystem::compute_forces(double dt, bool record) {
     tforce_[t].setZero();
     ttorque_[t].setZero();
   }
-  if (record) {
-    std::fill(touching_.begin(), touching_.end(), 0);
-    if (cfg_.periodic) pair_forces<true, true>(dt); else pair_forces<false, true>(dt);
-  } else {
-    if (cfg_.periodic) pair_forces<true, false>(dt); else pair_forces<false, false>(dt);
-  }
+  if (record) std::fill(touching_.begin(), touching_.end(), 0);
+  // one dispatch on the law per evaluation; its kernel inlines into the loop
+  std::visit(
+      [&](const auto& law) {
+        using Law = std::decay_t<decltype(law)>;
+        if (record) {
+          if (cfg_.periodic) pair_forces<Law, true, true>(law, dt); else pair_forces<Law, false, true>(law, dt);
+        } else {
+          if (cfg_.periodic) pair_forces<Law, true, false>(law, dt); else pair_forces<Law, false, false>(law, dt);
+        }
+      },
+      cfg_.grain_grain);
   double diss = 0;
   for (int t = 0; t < nt; ++t) diss += tdiss_[8 * t];
   // reduce the per-thread buffers, then the platens (each touches only grain i)
-  const PairLaw pl = cfg_.grain_platen;
+  const contact::HertzMindlin pl = cfg_.grain_platen;
   const bool bot = cfg_.bottom_platen && !cfg_.periodic, top = cfg_.top_platen && !cfg_.periodic;
   double fb[3] = {0, 0, 0}, ftp[3] = {0, 0, 0}, pdiss = 0, kb = 0, ktop = 0;
 #pragma omp parallel if (nt > 1)
@@ -641,10 +590,7 @@ double DemSystem::elastic_energy() const {
       const double delta = entry_overlap(i, k);
       if (delta <= 0) continue;
       const double rstar = radius[i] * radius[j] / (radius[i] + radius[j]);
-      e += 0.4 * hertz_normal_force(cfg_.grain_grain.e_star, rstar, delta) * delta;
-      const double kt = 8 * cfg_.grain_grain.g_star * std::sqrt(rstar * delta);
-      const double* h = &hist_[kHist * k];
-      e += 0.5 * kt * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]);
+      std::visit([&](const auto& law) { law.add_stored_energy(rstar, delta, &hist_[kHist * k], e); }, cfg_.grain_grain);
     }
   if (!cfg_.periodic)
     for (Eigen::Index i = 0; i < n; ++i)
@@ -723,7 +669,8 @@ double DemSystem::mean_contact_force() const {
 
 double DemSystem::restored_kt(Eigen::Index i, std::int32_t k) const {
   const double delta = entry_overlap(i, k);
-  return delta > 0 ? 8 * cfg_.grain_grain.g_star * std::sqrt(pair_const_[2 * k] * delta) : 0.0;
+  if (!(delta > 0)) return 0.0;
+  return std::visit([&](const auto& law) { return law.tangential_stiffness_at(pair_const_[k].r_star, delta); }, cfg_.grain_grain);
 }
 
 void DemSystem::save_restart(std::map<std::string, Eigen::MatrixXd>& out) const {

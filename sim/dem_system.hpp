@@ -15,15 +15,15 @@
 #include <vector>
 
 #include "core/run.hpp"
-#include "sim/hertz_mindlin.hpp"
+#include "sim/contact/registry.hpp"
 
 namespace tx::sim {
 
 class DemSystem {
  public:
   struct Config {
-    PairLaw grain_grain;
-    PairLaw grain_platen;
+    contact::ContactLaw grain_grain;    ///< the scene's law for grain pairs
+    contact::HertzMindlin grain_platen;
     double local_damping = 0;  ///< Cundall alpha in [0,1): F_k <- F_k (1 - alpha sgn(F_k v_k))
     double skin = 0;           ///< m, Verlet skin (list cut-off r_i + r_j + skin)
     bool bottom_platen = true, top_platen = true;
@@ -105,8 +105,8 @@ class DemSystem {
   void load_restart(const std::map<std::string, Eigen::MatrixXd>& in);
 
  private:
-  template <bool Periodic, bool Record>
-  void pair_forces(double dt);
+  template <class Law, bool Periodic, bool Record>
+  void pair_forces(const Law& law, double dt);
   void rebuild();
   void update_pair_constants(const std::vector<std::int32_t>& start, const std::vector<std::int32_t>& nbj);
   void ensure_buffers(int threads);
@@ -119,8 +119,8 @@ class DemSystem {
   // half neighbour list (CSR): entries k in [start_[i], start_[i+1]) have j = nb_j_[k] > i
   std::vector<std::int32_t> start_, nb_j_;
   std::vector<std::int8_t> nb_img_;  ///< periodic image code (sx+1) + 3 (sy+1) + 9 (sz+1)
-  std::vector<double> hist_;         ///< 4 per entry: tangential spring xi (m), k_t of its last step (N/m)
-  std::vector<double> pair_const_;   ///< 2 per entry: R* (m), damping sqrt(2 E* m*) (radii change only with a rebuild)
+  std::vector<double> hist_;         ///< kHistory per entry: the law's history (Cundall-Strack: xi (m), k_t of its last step (N/m))
+  std::vector<contact::PairConstants> pair_const_;  ///< per entry: the law's R* and damping (radii change only with a rebuild)
   std::vector<double> rec_force_;    ///< 3 per entry when recording; NaN-free
   std::vector<std::uint8_t> touching_;
   Eigen::Matrix<double, 6, Eigen::Dynamic> plat_hist_;  ///< 6 x N: bottom and top tangential springs (x, y, k_t)

@@ -29,27 +29,42 @@ std::vector<double> sample_diameters(double d50, double cu, std::size_t count, s
   return d;
 }
 
+contact::ContactLaw scene_contact_law(const Scene& s, const ContactMaterial& other) {
+  try {
+    return contact::make_contact_law(s.contact_law, s.grain_grain, other);
+  } catch (const ParameterError& e) {
+    throw InputError(s.location(e.key()), e.message());
+  }
+}
+
 TimestepLimit critical_timestep(const Scene& s, double rmin, double mmin, const LateralBoundary* boundary) {
-  const ContactMaterial& g = s.grain_grain;
   const double rho = s.density * s.mass_scaling;
+  const contact::ContactLaw gg = scene_contact_law(s, s.grain_grain);
   TimestepLimit out;
-  const double tr = rayleigh_time(rmin, rho, g.youngs_modulus, g.poisson_ratio);
-  out.critical = tr;
-  out.pair = "grain-grain (Rayleigh time of the smallest grain, r = " + fmt(rmin * 1e3) + " mm)";
-  const double fref = 1.0;  // the frequency ratio below does not depend on it
-  const PairLaw gg = PairLaw::make(g.youngs_modulus, g.poisson_ratio, g.youngs_modulus, g.poisson_ratio, 0, 1);
-  const double wgg = hertz_frequency(gg.e_star, rmin / 2, mmin / 2, fref);
+  std::visit(
+      [&](const auto& law) {
+        out.critical = law.critical_time(contact::SmallestGrain{rmin, mmin, rho});
+        out.pair = "grain-grain (" + law.critical_time_note() + ", r = " + fmt(rmin * 1e3) + " mm)";
+      },
+      gg);
+  const double tr = out.critical;
+  // the other contacts: that time scaled by the frequency ratio at equal force (it does not
+  // depend on the force for Hertz: omega ~ sqrt(E*^(2/3) R*^(1/3) / m*))
+  const double fref = 1.0;
+  const double wgg = std::visit([&](const auto& law) { return law.frequency(rmin / 2, mmin / 2, fref); }, gg);
   auto consider = [&](const ContactMaterial& m, const char* what) {
-    const PairLaw l = PairLaw::make(g.youngs_modulus, g.poisson_ratio, m.youngs_modulus, m.poisson_ratio, 0, 1);
-    const double w = hertz_frequency(l.e_star, rmin, mmin, fref);
-    const double t = tr * wgg / w;
-    if (t < out.critical) {
-      out.critical = t;
-      out.pair = std::string(what) + " (Hertz: E* = " + fmt(l.e_star / 1e9) + " GPa, smallest grain r = " + fmt(rmin * 1e3) + " mm)";
-    }
+    std::visit(
+        [&](const auto& law) {
+          const double t = tr * wgg / law.frequency(rmin, mmin, fref);
+          if (t < out.critical) {
+            out.critical = t;
+            out.pair = std::string(what) + " (" + law.describe() + ", smallest grain r = " + fmt(rmin * 1e3) + " mm)";
+          }
+        },
+        scene_contact_law(s, m));
   };
   consider(s.grain_platen, "grain-platen");
-  if (s.lateral_model == "rigid_servo_cylinder") consider(s.grain_membrane, "grain-cylinder wall");
+  if (!lateral_boundary_model(s.lateral_model, s.location("lateral.model")).membrane) consider(s.grain_membrane, "grain-cylinder wall");
   if (boundary) {
     const double t = boundary->critical_timestep(mmin, rmin);
     if (t < out.critical) {

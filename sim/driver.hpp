@@ -60,14 +60,18 @@ struct RunSummary {
   std::vector<std::string> warnings;
 };
 
+/// The scene's contact law (contact.law) between the grains and the other side of a
+/// [materials.*] table; a law parameter missing or out of range is an InputError at its key.
+contact::ContactLaw scene_contact_law(const Scene& scene, const ContactMaterial& other);
+
 /// Critical timestep and what sets it.
 struct TimestepLimit {
   double critical = 0;        ///< s
   std::string pair;           ///< e.g. "grain-grain (Rayleigh time of the smallest grain, r = 0.62 mm)"
 };
-/// Rayleigh time of the smallest grain for grain-grain contacts; for grain-platen and
-/// grain-boundary contacts that time scaled by the Hertz frequency ratio at equal force
-/// (omega ~ sqrt(E*^(2/3) R*^(1/3) / m*)); and the boundary's own limit. The minimum wins.
+/// The grain-grain law's critical time of the smallest grain (Hertz: its Rayleigh time); for
+/// grain-platen and grain-wall contacts that time scaled by the frequency ratio of their law
+/// to the grain-grain one at equal force; and the boundary's own limit. The minimum wins.
 TimestepLimit critical_timestep(const Scene& scene, double min_radius, double min_mass,
                                 const LateralBoundary* boundary);
 

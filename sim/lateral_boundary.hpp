@@ -45,7 +45,7 @@ struct BoundaryContactParams {
 class LateralBoundary {
  public:
   virtual ~LateralBoundary() = default;
-  /// Registry name: "rigid_servo_cylinder", "faceted_membrane", "bonded_membrane".
+  /// Run name of its row in sim/lateral_boundaries.cpp: "rigid_servo_cylinder", "faceted_membrane", "bonded_membrane".
   virtual std::string_view name() const = 0;
   /// Confining pressure p (Pa) applied now (ramped by the driver during consolidation).
   virtual void set_pressure(double pressure) = 0;
@@ -72,6 +72,10 @@ class LateralBoundary {
   virtual double kinetic_energy() const = 0;
   /// Mean radius (m) of the lateral boundary now (for strains and the grain-escape check).
   virtual double mean_radius() const = 0;
+  /// Confining stress (Pa) the boundary applies to the sample now: a rigid wall's radial
+  /// contact force over its area; a membrane's fluid pressure (its own tension is a
+  /// correction the analysis quantifies, not part of this).
+  virtual double lateral_stress() const = 0;
   /// Restart state for --resume (stored in the frame's restart map) and its inverse.
   virtual void save_restart(std::map<std::string, Eigen::MatrixXd>& out) const = 0;
   virtual void load_restart(const std::map<std::string, Eigen::MatrixXd>& in) = 0;

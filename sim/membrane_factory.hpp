@@ -1,7 +1,9 @@
 #pragma once
 /// \file Construction of the membrane boundaries from scene parameters. The scene parser
 /// (sim/scene.*) fills MembraneSceneParams from the scene's [membrane] table; the faceted
-/// (sim/faceted/) and bonded (sim/bonded/) membranes implement the factories.
+/// (sim/faceted/) and bonded (sim/bonded/) membranes implement the factories, registered in
+/// sim/lateral_boundaries.cpp. Invalid parameters are tx::sim::ParameterError naming the
+/// scene key (sim/errors.hpp).
 #include <memory>
 #include <string>
 
@@ -17,7 +19,8 @@ struct MembraneSceneParams {
   double thickness = 0.3e-3;       ///< t_m, m (paper: 0.3 mm sand, 4 mm ballast)
   double density = 1100;           ///< kg/m3 (latex ~ 930-1100); nodal masses from rho * t * area
   double mass_scaling = 1;         ///< factor on membrane nodal masses (documented effect on dt)
-  int layers = 12;                 ///< faceted: facet layers on the free height; bonded: sphere rings (0 = from radius)
+  int layers = 12;                 ///< faceted: facet layers on the free height (membrane.layers)
+  int rings = 0;                   ///< bonded: sphere rings incl. the two attached ones (membrane.rings; 0 = as many as fit)
   int nodes_per_layer = 0;         ///< nodes (faceted) or spheres (bonded) per ring; 0 = derive from layers
   double sphere_radius = 0.8e-3;   ///< bonded: lattice sphere radius, m
   std::string arrangement = "hexagonal";  ///< bonded: "hexagonal" or "square"

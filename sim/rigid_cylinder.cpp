@@ -8,17 +8,16 @@
 
 namespace tx::sim {
 
-RigidServoCylinder::RigidServoCylinder(const RigidCylinderParams& params, const BoundaryContactParams& contact)
-    : params_(params), radius_(params.radius) {
-  law_ = PairLaw::make(contact.grain_youngs_modulus, contact.grain_poisson_ratio, contact.youngs_modulus,
-                       contact.poisson_ratio, 0.0, 1.0);
+RigidServoCylinder::RigidServoCylinder(const RigidCylinderParams& params, const contact::ContactLaw& law)
+    : params_(params), law_(law), radius_(params.radius) {
+  contact::set_friction(law_, 0);
 }
 
 double RigidServoCylinder::critical_timestep(double min_grain_mass, double min_grain_radius) const {
-  // single-contact Hertz limit 2/omega at a generous reference force (10 p (2r)^2)
+  // single-contact limit 2/omega at a generous reference force (10 p (2r)^2)
   const double p = pressure_ > 0 ? pressure_ : 1e5;
   const double f = 10 * p * 4 * min_grain_radius * min_grain_radius;
-  return 2.0 / hertz_frequency(law_.e_star, min_grain_radius, min_grain_mass, f);
+  return 2.0 / std::visit([&](const auto& law) { return law.frequency(min_grain_radius, min_grain_mass, f); }, law_);
 }
 
 void RigidServoCylinder::advance_positions(double dt, const PlatensRef& platens) {
@@ -39,41 +38,48 @@ void RigidServoCylinder::advance_positions(double dt, const PlatensRef& platens)
 
 void RigidServoCylinder::compute_forces(GrainsRef g, const PlatensRef& platens) {
   height_ = platens.top_z - platens.bottom_z;
+  std::visit([&](const auto& law) { contact_forces(law, g); }, law_);
+  work_ += -0.5 * radial_force_ * pending_dr_;
+  pending_dr_ = 0;
+}
+
+template <class Law>
+void RigidServoCylinder::contact_forces(const Law& law, GrainsRef& g) {
   const Eigen::Index n = g.position.cols();
-  double fsum = 0, ksum = 0, el = 0;
+  double fsum = 0, ksum = 0, el = 0, diss = 0;
+  double history[Law::history_size] = {};  // frictionless: no history to keep
   body_.clear();
   fr_.clear();
   pt_.clear();
-  std::vector<double>& fr = fr_;
-  std::vector<double>& pt = pt_;
   for (Eigen::Index i = 0; i < n; ++i) {
     const double x = g.position(0, i), y = g.position(1, i), r = g.radius[i];
     const double rxy = std::sqrt(x * x + y * y);
     const double delta = r + rxy - radius_;
     if (delta <= 0 || rxy == 0) continue;
-    // concave wall: 1/R* = 1/r - 1/R
-    const double rstar = r * radius_ / (radius_ - r);
-    const double a = std::sqrt(rstar * delta);
-    const double ux = x / rxy, uy = y / rxy;  // outward; the force on the grain is along -u
-    // GrainsRef carries no masses, so the wall contact is elastic (no viscous term); the
-    // grains' local damping and grain-grain restitution remove the energy instead.
-    const double sn = 2 * law_.e_star * a;
-    const double fn = 4.0 / 3.0 * law_.e_star * a * delta;
+    const double ux = x / rxy, uy = y / rxy;  // outward; the force on the grain is along n = -u
+    // concave wall: 1/R* = 1/r - 1/R. GrainsRef carries no masses, so the wall contact is
+    // elastic (m* = 0: no viscous term); the grains' local damping and grain-grain restitution
+    // remove the energy instead.
+    const contact::PairConstants pc = law.pair_constants(r * radius_ / (radius_ - r), 0.0);
+    const contact::ContactGeometry geo{{-ux, -uy, 0.0},
+                                       delta,
+                                       {g.velocity(0, i) - velocity_ * ux, g.velocity(1, i) - velocity_ * uy, g.velocity(2, i)}};
+    const contact::ContactForce cf = law.force(geo, pc, history, dt_, diss);
+    const double fn = cf.normal;
     fsum += fn;
-    ksum += sn;
-    el += 0.4 * fn * delta;
-    g.force(0, i) -= fn * ux;
-    g.force(1, i) -= fn * uy;
+    ksum += cf.stiffness;
+    el += Law::normal_energy(cf.elastic, delta);
+    g.force(0, i) += fn * geo.n[0];
+    g.force(1, i) += fn * geo.n[1];
     body_.push_back(i);
-    fr.push_back(-fn * ux); fr.push_back(-fn * uy); fr.push_back(0);
+    fr_.push_back(fn * geo.n[0]); fr_.push_back(fn * geo.n[1]); fr_.push_back(0);
     const double lc = r - 0.5 * delta;
-    pt.push_back(x + lc * ux); pt.push_back(y + lc * uy); pt.push_back(g.position(2, i));
+    pt_.push_back(x + lc * ux); pt_.push_back(y + lc * uy); pt_.push_back(g.position(2, i));
   }
   radial_force_ = fsum;
-  work_ += -0.5 * radial_force_ * pending_dr_;
-  pending_dr_ = 0;
   stiffness_ = ksum;
   elastic_ = el;
+  dissipated_ += diss;
 }
 
 void RigidServoCylinder::advance_velocities(double) {}
@@ -103,7 +109,7 @@ void RigidServoCylinder::load_restart(const std::map<std::string, Eigen::MatrixX
 
 void RigidServoCylinder::diagnostics(std::map<std::string, double>& scalars) const {
   scalars["wall_radius"] = radius_;
-  scalars["wall_pressure"] = height_ > 0 ? radial_force_ / (2 * M_PI * radius_ * height_) : 0.0;
+  scalars["wall_pressure"] = lateral_stress();
 }
 
 }  // namespace tx::sim

@@ -11,6 +11,8 @@
 
 #include "core/error.hpp"
 #include "core/units.hpp"
+#include "sim/contact/registry.hpp"
+#include "sim/lateral_boundaries.hpp"
 
 namespace tx::sim {
 
@@ -32,8 +34,16 @@ struct Key {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::optional<std::string_view> kRequired = std::nullopt;
 
-// The schema. Ranges are inclusive unless *_open; defaults are parsed like file values.
-const std::vector<Key>& schema() {
+const std::string& contact_law_choices() {
+  static const std::string c = contact::law_choices();
+  return c;
+}
+
+const char* const kMaterialTables[] = {"materials.grain_grain", "materials.grain_platen", "materials.grain_membrane"};
+
+// The scene's own keys. Ranges are inclusive unless *_open; defaults are parsed like file
+// values. The schema adds the contact laws' keys to every [materials.*] table (schema()).
+const std::vector<Key>& base_schema() {
   static const std::vector<Key> k = {
       {"name", Kind::string, Dim::dimensionless, 0, 0, false, false, "triax", "run name (figure titles)"},
       {"seed", Kind::integer, Dim::dimensionless, 0, 9.0e15, false, false, "1", "random seed of sample generation"},
@@ -49,6 +59,9 @@ const std::vector<Key>& schema() {
        "factor on grain masses and inertias (density scaling: dt x sqrt(f); I is reported with the scaled density)"},
       {"grains.placement_scale", Kind::quantity, Dim::dimensionless, 0.2, 1, false, true, "0.7", "radius factor at random placement, before growth"},
       {"grains.growth_steps", Kind::integer, Dim::dimensionless, 1, 1e9, false, false, "20000", "steps of radius growth to the target void ratio"},
+      {"contact.law", Kind::string, Dim::dimensionless, 0, 0, false, false, "hertz_mindlin",
+       "contact law of every contact (grain-grain, platens, lateral boundary), its parameters from the [materials.*] tables",
+       contact_law_choices()},
       {"materials.grain_grain.youngs_modulus", Kind::quantity, Dim::pressure, 0, kInf, true, false, kRequired, "grain Young's modulus E (paper 70 GPa)"},
       {"materials.grain_grain.poisson_ratio", Kind::quantity, Dim::dimensionless, -0.99, 0.5, false, true, "0.2", "grain Poisson ratio"},
       {"materials.grain_grain.friction", Kind::quantity, Dim::dimensionless, 0, 10, false, false, kRequired, "grain-grain friction coefficient (paper 0.2)"},
@@ -62,7 +75,7 @@ const std::vector<Key>& schema() {
       {"materials.grain_membrane.friction", Kind::quantity, Dim::dimensionless, 0, 0, false, false, "0", "grain-membrane friction (frictionless: must be 0)"},
       {"materials.grain_membrane.restitution", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "1", "grain-membrane restitution (-> damping_ratio of the boundary contact)"},
       {"damping.local", Kind::quantity, Dim::dimensionless, 0, 1, false, true, "0", "local non-viscous (Cundall) damping alpha on grains, 0 = off"},
-      {"lateral.model", Kind::string, Dim::dimensionless, 0, 0, false, false, "faceted", "lateral boundary", "rigid_servo_cylinder|faceted|bonded"},
+      {"lateral.model", Kind::string, Dim::dimensionless, 0, 0, false, false, "faceted", "lateral boundary (sim/lateral_boundaries.cpp)", lateral_boundary_choices()},
       {"lateral.servo_gain", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.5", "rigid cylinder: servo gain alpha"},
       {"lateral.max_velocity", Kind::quantity, Dim::velocity, 0, kInf, true, false, "0.05m/s", "rigid cylinder: largest radial wall speed"},
       {"membrane.youngs_modulus", Kind::quantity, Dim::pressure, 0, kInf, true, false, "1.4MPa", "membrane E_m"},
@@ -95,6 +108,29 @@ const std::vector<Key>& schema() {
       {"numerics.threads", Kind::integer, Dim::dimensionless, 0, 1024, false, false, "0", "OpenMP threads (0 = default)"},
       {"numerics.check_every", Kind::integer, Dim::dimensionless, 1, 1e9, false, false, "100", "steps between equilibrium / escape checks"},
   };
+  return k;
+}
+
+// The base keys, with every law's own keys after each [materials.*] table's.
+const std::vector<Key>& schema() {
+  static const std::vector<Key> k = [] {
+    static std::vector<std::string> names;  // storage of the composed names (reserved: never reallocates)
+    names.reserve(64);
+    std::vector<Key> out;
+    for (const Key& b : base_schema()) {
+      out.push_back(b);
+      for (const char* table : kMaterialTables) {
+        if (b.name != std::string(table) + ".restitution") continue;
+        contact::for_each_law([&](auto t) {
+          for (const LawKey& lk : decltype(t)::type::keys) {
+            names.push_back(std::string(table) + "." + std::string(lk.leaf));
+            out.push_back({names.back(), Kind::quantity, lk.dim, lk.lo, lk.hi, lk.lo_open, lk.hi_open, lk.def, lk.doc});
+          }
+        });
+      }
+    }
+    return out;
+  }();
   return k;
 }
 
@@ -253,6 +289,13 @@ Value convert(const Key& k, const Raw& r) {
   return v;
 }
 
+std::string canonical_text(const Key& k, const Value& val) {
+  if (k.kind == Kind::string) return val.text;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", val.number);
+  return buf;
+}
+
 }  // namespace
 
 std::string Scene::location(const std::string& key) const {
@@ -316,16 +359,8 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::v
   s.source = source;
   s.text = std::string(text);
   for (const auto& [k, val] : v) s.locations[k] = val.location;
-  for (const Key& k : schema()) {  // canonical values: equal strings <=> the same scene
-    const Value& val = v.at(std::string(k.name));
-    if (k.kind == Kind::string) {
-      s.canonical[std::string(k.name)] = val.text;
-    } else {
-      char buf[32];
-      std::snprintf(buf, sizeof buf, "%.17g", val.number);
-      s.canonical[std::string(k.name)] = buf;
-    }
-  }
+  for (const Key& k : schema())  // canonical values: equal strings <=> the same scene
+    s.canonical[std::string(k.name)] = canonical_text(k, v.at(std::string(k.name)));
   s.name = str("name");
   s.seed = static_cast<std::uint64_t>(num("seed"));
   s.height = num("sample.height");
@@ -340,12 +375,17 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::v
   s.growth_steps = i64("grains.growth_steps");
   auto mat = [&](const std::string& p) {
     ContactMaterial m;
+    m.table = p;
     m.youngs_modulus = v.at(p + ".youngs_modulus").number;
     m.poisson_ratio = v.at(p + ".poisson_ratio").number;
     m.friction = v.at(p + ".friction").number;
     m.restitution = v.at(p + ".restitution").number;
+    contact::for_each_law([&](auto t) {
+      for (const LawKey& lk : decltype(t)::type::keys) m.values[std::string(lk.leaf)] = v.at(p + "." + std::string(lk.leaf)).number;
+    });
     return m;
   };
+  s.contact_law = str("contact.law");
   s.grain_grain = mat("materials.grain_grain");
   s.grain_platen = mat("materials.grain_platen");
   s.grain_membrane = mat("materials.grain_membrane");
@@ -353,17 +393,17 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::v
   s.lateral_model = str("lateral.model");
   s.wall_servo_gain = num("lateral.servo_gain");
   s.wall_max_velocity = num("lateral.max_velocity");
-  s.membrane.model = s.lateral_model == "bonded" ? "bonded" : "faceted";
+  if (lateral_boundary_model(s.lateral_model, s.location("lateral.model")).membrane) s.membrane.model = s.lateral_model;
   s.membrane.youngs_modulus = num("membrane.youngs_modulus");
   s.membrane.poisson_ratio = num("membrane.poisson_ratio");
   s.membrane.thickness = num("membrane.thickness");
   s.membrane.density = num("membrane.density");
   s.membrane.mass_scaling = num("membrane.mass_scaling");
-  s.membrane.layers = static_cast<int>(num("membrane.layers"));
   // Faceted layers and bonded rings are separate keys: a scene with the faceted 12 layers
   // switched to the bonded lattice by --set lateral.model=bonded got 12 rings, gaps wider than
   // the grains, and lost grains as soon as the lattice was put on.
-  if (s.lateral_model == "bonded") s.membrane.layers = static_cast<int>(num("membrane.rings"));
+  s.membrane.layers = static_cast<int>(num("membrane.layers"));
+  s.membrane.rings = static_cast<int>(num("membrane.rings"));
   s.membrane.nodes_per_layer = static_cast<int>(num("membrane.nodes_per_layer"));
   s.membrane.sphere_radius = num("membrane.sphere_radius");
   s.membrane.arrangement = str("membrane.arrangement");
@@ -399,6 +439,15 @@ Scene load_scene(const std::filesystem::path& path, const std::vector<std::strin
   std::stringstream ss;
   ss << in.rdbuf();
   return parse_scene(ss.str(), path.string(), overrides);
+}
+
+std::optional<std::string> canonical_default(const std::string& key) {
+  const Key* k = find_key(key);
+  if (!k || !k->def) return std::nullopt;
+  Raw r;
+  r.text = std::string(*k->def);
+  const Value v = convert(*k, r);
+  return canonical_text(*k, v);
 }
 
 std::string scene_schema_text() {

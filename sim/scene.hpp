@@ -7,21 +7,15 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "sim/contact/law_config.hpp"
 #include "sim/membrane_factory.hpp"
 
 namespace tx::sim {
-
-/// Contact material of one pair type (SI).
-struct ContactMaterial {
-  double youngs_modulus = 0;  ///< Pa, of the non-grain side (grain_grain: of the grains)
-  double poisson_ratio = 0;
-  double friction = 0;        ///< Coulomb mu
-  double restitution = 1;     ///< e in (0,1]; 1 = no viscous damping
-};
 
 /// A fully validated scene, SI units.
 struct Scene {
@@ -40,12 +34,13 @@ struct Scene {
   double mass_scaling = 1;          ///< factor on grain masses and inertias (dt grows as sqrt)
   double placement_scale = 0.7;     ///< radius factor at placement before growth
   std::int64_t growth_steps = 0;    ///< steps of the radius growth
-  // [materials.*]
+  // [contact], [materials.*]
+  std::string contact_law = "hertz_mindlin";  ///< key of a law in sim/contact/registry.hpp
   ContactMaterial grain_grain, grain_platen, grain_membrane;
   // [damping]
   double local_damping = 0;         ///< Cundall alpha on grains
   // [lateral], [membrane]
-  std::string lateral_model;        ///< "rigid_servo_cylinder" | "faceted" | "bonded"
+  std::string lateral_model;        ///< a name of sim/lateral_boundaries.cpp: "rigid_servo_cylinder" | "faceted" | "bonded"
   double wall_servo_gain = 0.5, wall_max_velocity = 0.05;
   MembraneSceneParams membrane;
   // [loading]
@@ -85,5 +80,8 @@ Scene load_scene(const std::filesystem::path& path, const std::vector<std::strin
 Scene parse_scene(std::string_view text, const std::string& source, const std::vector<std::string>& overrides = {});
 /// The schema with units, ranges, defaults and docs (for `triaxkit simulate --print-schema`).
 std::string scene_schema_text();
+/// The canonical form (Scene::canonical) of a key's default; nullopt for a required or unknown
+/// key. (A run started before a key existed ran at its default.)
+std::optional<std::string> canonical_default(const std::string& key);
 
 }  // namespace tx::sim

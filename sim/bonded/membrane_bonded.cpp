@@ -22,19 +22,19 @@ std::unique_ptr<LateralBoundary> make_bonded_membrane(const MembraneSceneParams&
   spec.top_z = geometry.top_z;
   spec.sphere_radius = params.sphere_radius;
   spec.per_ring = params.nodes_per_layer;
-  spec.rings = params.layers;
+  spec.rings = params.rings;
   if (params.arrangement == "hexagonal") {
     spec.arrangement = bonded::LatticeArrangement::hexagonal;
   } else if (params.arrangement == "square") {
     spec.arrangement = bonded::LatticeArrangement::square;
   } else {
-    throw InputError("[membrane]", "arrangement = '" + params.arrangement +
+    throw ParameterError("membrane.arrangement", "membrane.arrangement = '" + params.arrangement +
                                        "': expected 'hexagonal' or 'square'");
   }
   if (params.nodes_per_layer < 0)
-    throw InputError("[membrane]", "nodes_per_layer = " + std::to_string(params.nodes_per_layer) + ": must be >= 0");
-  if (params.layers < 0)
-    throw InputError("[membrane]", "layers = " + std::to_string(params.layers) + ": must be >= 0");
+    throw ParameterError("membrane.nodes_per_layer", "membrane.nodes_per_layer = " + std::to_string(params.nodes_per_layer) + ": must be >= 0");
+  if (params.rings < 0)
+    throw ParameterError("membrane.rings", "membrane.rings = " + std::to_string(params.rings) + ": must be >= 0");
   return std::make_unique<bonded::BondedMembrane>(bonded::make_cylinder_lattice(spec), params, contact);
 }
 
@@ -147,15 +147,15 @@ BondedMembrane::BondedMembrane(Lattice lattice, const MembraneSceneParams& param
     : lattice_(std::move(lattice)), params_(params), contact_(contact) {
   const BondStiffness k =
       bond_stiffness(params.youngs_modulus, params.poisson_ratio, params.thickness, lattice_.arrangement);
-  if (!(params.density > 0)) throw InputError("[membrane]", "density = " + num(params.density) + " kg/m3: must be > 0");
+  if (!(params.density > 0)) throw ParameterError("membrane.density", "membrane.density = " + num(params.density) + " kg/m3: must be > 0");
   if (!(params.mass_scaling > 0))
-    throw InputError("[membrane]", "mass_scaling = " + num(params.mass_scaling) + ": must be > 0");
+    throw ParameterError("membrane.mass_scaling", "membrane.mass_scaling = " + num(params.mass_scaling) + ": must be > 0");
   if (!(params.local_damping >= 0 && params.local_damping < 1))
-    throw InputError("[membrane]", "local_damping = " + num(params.local_damping) + ": must be in [0, 1)");
+    throw ParameterError("membrane.local_damping", "membrane.local_damping = " + num(params.local_damping) + ": must be in [0, 1)");
   if (!(contact.youngs_modulus > 0))
-    throw InputError("[membrane]", "contact youngs_modulus = " + num(contact.youngs_modulus) + " Pa: must be > 0");
+    throw ParameterError("materials.grain_membrane.youngs_modulus", "materials.grain_membrane.youngs_modulus = " + num(contact.youngs_modulus) + " Pa: must be > 0");
   if (!(contact.damping_ratio >= 0))
-    throw InputError("[membrane]", "contact damping_ratio = " + num(contact.damping_ratio) + ": must be >= 0");
+    throw ParameterError("materials.grain_membrane.restitution", "grain-membrane contact damping ratio = " + num(contact.damping_ratio) + ": must be >= 0");
   bonds_ = BondModel(lattice_.bonds, lattice_.rest_length, k);
   const Eigen::Index n = lattice_.position.cols();
   // Nodal masses from the membrane's own areal density (rho t A), not the sphere volume.

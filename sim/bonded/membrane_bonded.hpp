@@ -69,6 +69,8 @@ class BondedMembrane final : public LateralBoundary {
   double dissipated_energy() const override { return dissipated_; }
   double kinetic_energy() const override;
   double mean_radius() const override;
+  /// The confining pressure applied (Pa).
+  double lateral_stress() const override { return pressure_; }
   void save_restart(std::map<std::string, Eigen::MatrixXd>& out) const override;
   void load_restart(const std::map<std::string, Eigen::MatrixXd>& in) override;
   /// Scalars: bond_stretch_{min,max,mean}, bond_force_max, gap_max, gap_max_over_min_grain,

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <string>
 
 #include "sim/driver/simulation.hpp"
 
@@ -19,10 +17,7 @@ struct PressureErrors {
 PressureErrors pressure_errors(const Simulation& sim) {
   const double p = sim.scene.confining_pressure, r = sim.boundary->mean_radius();
   const double sig_top = (sim.dem.top_force.z() + sim.boundary->platen_force_z(1)) / (M_PI * r * r);
-  std::map<std::string, double> diag;
-  sim.boundary->diagnostics(diag);
-  const double pw = diag.count("wall_pressure") ? diag["wall_pressure"] : p;
-  return {std::abs(pw - p) / p, std::abs(sig_top - p) / p};
+  return {std::abs(sim.boundary->lateral_stress() - p) / p, std::abs(sig_top - p) / p};
 }
 
 /// Consolidated in the servo cylinder: the membrane is put on at this radius, at p.

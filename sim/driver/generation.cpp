@@ -99,7 +99,7 @@ void stop_growth(Simulation& sim, double fac, double sig) {
 /// cylinder it consolidates in) takes over, the energy budget starts.
 void begin_consolidation(Simulation& sim) {
   sim.begin_stage(Stage::consolidation);
-  const bool membrane = sim.scene.lateral_model != "rigid_servo_cylinder";
+  const bool membrane = sim.lateral.membrane;
   // the ramp starts at the stress the packing already carries (capped at p), so that a
   // membrane is not asked to hold a pre-stressed packing at zero pressure
   sim.state.consolidation.ramp_from = std::clamp(sim.mean_boundary_stress(), 0.0, sim.scene.confining_pressure);
@@ -150,8 +150,8 @@ void run_generation(Simulation& sim) {
   DriverState& st = sim.state;
   // growth, then relaxation: frictionless grains, extra local damping
   DemSystem::Config c = sim.dem.config();
-  const double mu = c.grain_grain.friction, alpha = c.local_damping;
-  c.grain_grain.friction = 0;
+  const double mu = contact::friction_of(c.grain_grain), alpha = c.local_damping;
+  contact::set_friction(c.grain_grain, 0);
   c.local_damping = std::max(alpha, 0.3);
   sim.dem.set_config(c);
   const double f0 = sc.placement_scale;
@@ -191,7 +191,7 @@ void run_generation(Simulation& sim) {
     if (out) sim.write_frame();
     sim.progress(std::min(1.0, static_cast<double>(st.stage_step) / static_cast<double>(sc.growth_steps)), 0);
   }
-  c.grain_grain.friction = mu;
+  contact::set_friction(c.grain_grain, mu);
   c.local_damping = alpha;
   sim.dem.set_config(c);
   if (!sim.limit_hit()) begin_consolidation(sim);

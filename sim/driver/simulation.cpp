@@ -12,7 +12,6 @@
 #include <thread>
 
 #include "core/error.hpp"
-#include "sim/membrane_factory.hpp"
 #include "sim/rigid_cylinder.hpp"
 
 #ifdef _OPENMP
@@ -60,9 +59,33 @@ std::string canonical_text(const Scene& s) {
   return out;
 }
 
+/// The first difference between the canonical scene a run was started with and `s`, as
+/// "key = old, now key = new"; empty if they agree. A key the run's text lacks (added to the
+/// schema since) agrees when it is at its default, as that run ran with it.
+std::string canonical_difference(const std::string& started, const Scene& s) {
+  std::map<std::string, std::string> old;
+  std::istringstream in(started);
+  for (std::string line; std::getline(in, line);)
+    if (const std::size_t eq = line.find(" = "); eq != std::string::npos) old[line.substr(0, eq)] = line.substr(eq + 3);
+  for (const auto& [k, v] : s.canonical) {
+    const auto it = old.find(k);
+    if (it != old.end() && it->second != v) return k + " = " + it->second + ", now " + k + " = " + v;
+    if (it == old.end() && canonical_default(k) != v)
+      return "no " + k + " (a key added since: its default " + canonical_default(k).value_or("none") + "), now " + k + " = " + v;
+  }
+  for (const auto& [k, v] : old)
+    if (!s.canonical.count(k)) return k + " = " + v + ", now no such key";
+  return "";
+}
+
 }  // namespace
 
 // --- boundaries and grain system ---------------------------------------------------------
+
+Simulation::Simulation(const Scene& s, const SimulationOptions& o)
+    : scene(s), lateral(lateral_boundary_model(s.lateral_model, s.location("lateral.model"))), options(o) {}
+
+contact::ContactLaw Simulation::contact_law(const ContactMaterial& other) const { return scene_contact_law(scene, other); }
 
 std::unique_ptr<LateralBoundary> Simulation::make_container(bool servo) const {
   // A rigid cylinder of the platen material: fixed (servo off) while the grains are generated;
@@ -70,38 +93,29 @@ std::unique_ptr<LateralBoundary> Simulation::make_container(bool servo) const {
   // over a packing that is not yet in equilibrium at p (it is blown out and grains escape).
   // The membrane is then put on at the consolidated radius, like a lab membrane whose
   // reference is the diameter after consolidation D_c.
-  BoundaryContactParams c;
-  c.youngs_modulus = scene.grain_platen.youngs_modulus;
-  c.poisson_ratio = scene.grain_platen.poisson_ratio;
-  c.grain_youngs_modulus = scene.grain_grain.youngs_modulus;
-  c.grain_poisson_ratio = scene.grain_grain.poisson_ratio;
   RigidCylinderParams p;
   p.radius = scene.diameter / 2;
   p.servo_gain = scene.wall_servo_gain;
   p.max_velocity = servo ? scene.wall_max_velocity : 0;
-  return std::make_unique<RigidServoCylinder>(p, c);
+  return std::make_unique<RigidServoCylinder>(p, contact_law(scene.grain_platen));
 }
 
 std::unique_ptr<LateralBoundary> Simulation::make_boundary() const {
-  BoundaryContactParams c;
+  const double r = state.consolidation.membrane_radius;
+  BoundarySetup setup{scene, MembraneGeometry{r > 0 ? r : scene.diameter / 2, dem.bottom_z, dem.top_z},
+                      contact_law(scene.grain_membrane), {}};
+  BoundaryContactParams& c = setup.membrane_contact;
   c.youngs_modulus = scene.grain_membrane.youngs_modulus;
   c.poisson_ratio = scene.grain_membrane.poisson_ratio;
   c.grain_youngs_modulus = scene.grain_grain.youngs_modulus;
   c.grain_poisson_ratio = scene.grain_grain.poisson_ratio;
   // restitution -> fraction of critical damping zeta = -beta (small-damping equivalence)
   c.damping_ratio = -restitution_beta(scene.grain_membrane.restitution);
-  if (scene.lateral_model == "rigid_servo_cylinder") {
-    RigidCylinderParams p;
-    p.radius = scene.diameter / 2;
-    p.servo_gain = scene.wall_servo_gain;
-    p.max_velocity = scene.wall_max_velocity;
-    return std::make_unique<RigidServoCylinder>(p, c);
-  }
-  const double r = state.consolidation.membrane_radius;
-  MembraneGeometry g{r > 0 ? r : scene.diameter / 2, dem.bottom_z, dem.top_z};
   try {
-    if (scene.lateral_model == "faceted") return make_faceted_membrane(scene.membrane, g, c);
-    return make_bonded_membrane(scene.membrane, g, c);
+    return lateral.make(setup);
+  } catch (const ParameterError& e) {
+    // a model's parameter: at the line the scene gave it (or the file, for a default)
+    throw InputError(scene.location(e.key()), e.message() + " (lateral.model = " + scene.lateral_model + ")");
   } catch (const std::logic_error& e) {
     throw InputError(scene.location("lateral.model"), "lateral.model = " + scene.lateral_model + ": " + e.what());
   }
@@ -118,10 +132,8 @@ void Simulation::install_boundary(BoundaryPhase phase) {
 
 void Simulation::setup_dem() {
   DemSystem::Config c;
-  const ContactMaterial& g = scene.grain_grain;
-  c.grain_grain = PairLaw::make(g.youngs_modulus, g.poisson_ratio, g.youngs_modulus, g.poisson_ratio, g.friction, g.restitution);
-  const ContactMaterial& p = scene.grain_platen;
-  c.grain_platen = PairLaw::make(g.youngs_modulus, g.poisson_ratio, p.youngs_modulus, p.poisson_ratio, p.friction, p.restitution);
+  c.grain_grain = contact_law(scene.grain_grain);
+  c.grain_platen = contact::HertzMindlin::from_config(scene.grain_grain, scene.grain_platen);
   c.local_damping = scene.local_damping;
   c.skin = scene.skin;
   dem.set_config(c);
@@ -136,10 +148,8 @@ double Simulation::pressure_now() const {
 }
 
 double Simulation::mean_boundary_stress() const {
-  std::map<std::string, double> diag;
-  boundary->diagnostics(diag);
   const double r = boundary->mean_radius(), a = M_PI * r * r;
-  return (2 * diag["wall_pressure"] + (dem.top_force.z() - dem.bottom_force.z()) / (2 * a)) / 3;
+  return (2 * boundary->lateral_stress() + (dem.top_force.z() - dem.bottom_force.z()) / (2 * a)) / 3;
 }
 
 void Simulation::begin_stage(Stage stage) {
@@ -184,7 +194,7 @@ void Simulation::guard() {
     if (z < dem.bottom_z - dmax || z > dem.top_z + dmax || rxy > 1.5 * rb + dmax) {
       // A soft membrane under a high pressure: the Hertz overlap of a grain pressed into the
       // membrane (E_m) approaches the grain radius, and grains are squeezed through.
-      const double ratio = scene.lateral_model == "rigid_servo_cylinder" ? 0 : scene.confining_pressure / scene.membrane.youngs_modulus;
+      const double ratio = lateral.membrane ? scene.confining_pressure / scene.membrane.youngs_modulus : 0;
       const std::string soft = ratio > 0.2 ? "; the confining pressure is " + fmt(ratio) +
                                                  " x the membrane's E_m, beyond the range of the grain-membrane Hertz contact "
                                                  "(use a stiffer grain-membrane contact, materials.grain_membrane.youngs_modulus, "
@@ -231,14 +241,12 @@ RunMeta Simulation::meta() const {
   m.producer = "triaxkit";
   m.producer_version = "0.1.0";
   m.scene_text = scene.text;
-  m.lateral_boundary = scene.lateral_model == "rigid_servo_cylinder" ? "rigid_servo_cylinder"
-                       : scene.lateral_model == "faceted"            ? "faceted_membrane"
-                                                                     : "bonded_membrane";
+  m.lateral_boundary = lateral.run_name;
   m.initial_height = scene.height;
   m.initial_diameter = scene.diameter;
   m.confining_pressure = scene.confining_pressure;
   m.timestep = dt;
-  if (scene.lateral_model != "rigid_servo_cylinder")
+  if (lateral.membrane)
     m.membrane = MembraneParams{scene.membrane.model, scene.membrane.youngs_modulus, scene.membrane.poisson_ratio, scene.membrane.thickness};
   m.provenance["scene_source"] = scene.source;
   m.provenance["scene_canonical"] = canonical_text(scene);
@@ -422,13 +430,9 @@ void Simulation::resume() {
       throw InputError(scene.source, "resume: the scene differs from the one the run was started with");
     // --set overrides are not in the scene text: compare every resolved value
     const auto& prov = reader.meta().provenance;
-    const std::string now = canonical_text(scene);
-    if (auto it = prov.find("scene_canonical"); it != prov.end() && it->second != now) {
-      std::istringstream a(it->second), b(now);
-      std::string la, lb;
-      while (std::getline(a, la) && std::getline(b, lb) && la == lb) {}
-      throw InputError(scene.source, "resume: the run was started with " + la + ", now " + lb +
-                                         " (give the same --set overrides as the first call)");
+    if (auto it = prov.find("scene_canonical"); it != prov.end() && it->second != canonical_text(scene)) {
+      const std::string diff = canonical_difference(it->second, scene);
+      if (!diff.empty()) throw InputError(scene.source, "resume: the run was started with " + diff + " (give the same --set overrides as the first call)");
     }
     Frame last = reader.frame(reader.frame_count() - 1);
     summary.frames = reader.frame_count();
@@ -491,7 +495,7 @@ RunSummary Simulation::run() {
   if (options.resume) resume();
   else start();
   speed_limit = 0.05 * rmin * scene.placement_scale / dt;
-  if (scene.lateral_model != "rigid_servo_cylinder" && !options.resume) warn_soft_membrane_contact();
+  if (lateral.membrane && !options.resume) warn_soft_membrane_contact();
   summary.grains = dem.size();
   summary.threads = state.threads;
   summary.timestep = dt;

@@ -12,6 +12,7 @@
 #include "sim/dem_system.hpp"
 #include "sim/driver.hpp"
 #include "sim/driver/state.hpp"
+#include "sim/lateral_boundaries.hpp"
 #include "sim/lateral_boundary.hpp"
 #include "sim/scene.hpp"
 
@@ -22,11 +23,12 @@ std::string fmt(double v, int prec = 4);
 
 class Simulation {
  public:
-  Simulation(const Scene& s, const SimulationOptions& o) : scene(s), options(o) {}
+  Simulation(const Scene& s, const SimulationOptions& o);
   RunSummary run();
 
   // --- the context of the stages ---
   const Scene& scene;
+  const LateralBoundaryModel& lateral;  ///< the scene's row of sim/lateral_boundaries.cpp
   SimulationOptions options;
   DemSystem dem;
   std::unique_ptr<LateralBoundary> boundary;
@@ -56,6 +58,8 @@ class Simulation {
   double pressure_now() const;
   /// Mean stress (Pa) the packing exerts on the boundary and platens (the jam test).
   double mean_boundary_stress() const;
+  /// The scene's contact law between the grains and the other side of a [materials.*] table.
+  contact::ContactLaw contact_law(const ContactMaterial& other) const;
   /// The rigid cylinder of the platen material: fixed, or servo-controlled (servo = true).
   std::unique_ptr<LateralBoundary> make_container(bool servo = false) const;
   /// The scene's lateral boundary at the current platens.

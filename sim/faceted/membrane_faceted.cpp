@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "sim/errors.hpp"
 #include "sim/faceted/sphere_triangle.hpp"
 
 namespace tx::sim::faceted {
@@ -23,7 +24,7 @@ std::string num(double v) {
 }
 
 void require(bool ok, const std::string& field, double value, const std::string& what) {
-  if (!ok) throw InputError(kLoc, "membrane." + field + " = " + num(value) + ": " + what);
+  if (!ok) throw ParameterError("membrane." + field, "membrane." + field + " = " + num(value) + ": " + what);
 }
 
 void validate(const MembraneSceneParams& p, const MembraneGeometry& g, const BoundaryContactParams& c) {

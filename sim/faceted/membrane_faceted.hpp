@@ -52,6 +52,8 @@ class FacetedMembrane final : public LateralBoundary {
   double dissipated_energy() const override { return dissipated_energy_; }
   double kinetic_energy() const override;
   double mean_radius() const override;
+  /// The confining pressure applied (Pa).
+  double lateral_stress() const override { return pressure_; }
   void save_restart(std::map<std::string, Eigen::MatrixXd>& out) const override;
   void load_restart(const std::map<std::string, Eigen::MatrixXd>& in) override;
   /// Scalars: membrane_volume, membrane_end_area, membrane_max_strain, membrane_min_strain,

@@ -38,7 +38,7 @@ TEST(BondStiffness, RejectsValuesEq1CannotRepresent) {
     bond_stiffness(1.4e6, 0.45, 0.3e-3, LatticeArrangement::hexagonal);
     FAIL();
   } catch (const tx::InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("[membrane]: poisson_ratio = 0.45"));
+    EXPECT_THAT(e.what(), HasSubstr("[membrane]: membrane.poisson_ratio = 0.45"));
     EXPECT_THAT(e.what(), HasSubstr("k_s < 0"));
   }
   EXPECT_THROW(bond_stiffness(-1, 0.3, 0.3e-3, LatticeArrangement::hexagonal), tx::InputError);
@@ -131,7 +131,7 @@ TEST(CylinderLattice, RejectsOverlappingOrDegenerateLattices) {
     make_cylinder_lattice(s);
     FAIL();
   } catch (const tx::InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("layers = 80"));
+    EXPECT_THAT(e.what(), HasSubstr("membrane.rings = 80"));
     EXPECT_THAT(e.what(), HasSubstr("at most 55 rings fit"));
   }
   s = sand_spec();

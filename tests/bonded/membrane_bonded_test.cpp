@@ -32,7 +32,7 @@ using ::testing::HasSubstr;
 MembraneSceneParams sand_params() {
   MembraneSceneParams p;
   p.model = "bonded";
-  p.layers = 0;  // from the sphere radius
+  p.rings = 0;  // from the sphere radius
   p.sphere_radius = 0.8e-3;
   return p;
 }
@@ -84,7 +84,7 @@ TEST(BondedMembrane, FactoryBuildsTheSandLatticeAndRejectsBadInput) {
     make(p, kSand);
     FAIL();
   } catch (const tx::InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("[membrane]: arrangement = 'triangular': expected 'hexagonal' or 'square'"));
+    EXPECT_THAT(e.what(), HasSubstr("[membrane]: membrane.arrangement = 'triangular': expected 'hexagonal' or 'square'"));
   }
   p = sand_params();
   p.local_damping = 1.5;

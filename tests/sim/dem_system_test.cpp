@@ -8,7 +8,7 @@
 
 namespace {
 using tx::sim::DemSystem;
-using tx::sim::PairLaw;
+using PairLaw = tx::sim::contact::HertzMindlin;
 
 DemSystem pair_system(const PairLaw& law, double gap, double speed) {
   DemSystem d;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "core/run_io.hpp"
@@ -192,7 +193,14 @@ namespace {
 /// the driver state as the positional 1 x 15 dataset restart/driver_state of commit fe6445b.
 void write_as_positional_restart(const fs::path& from, const fs::path& to) {
   tx::RunReader r(from);
-  tx::RunWriter w(to, r.meta());
+  tx::RunMeta meta = r.meta();
+  // nor the scene keys added since (at their defaults in this scene)
+  std::istringstream in(meta.provenance.at("scene_canonical"));
+  std::string canonical;
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("contact.law = ", 0) != 0) canonical += line + "\n";
+  meta.provenance["scene_canonical"] = canonical;
+  tx::RunWriter w(to, meta);
   for (std::size_t k = 0; k < r.frame_count(); ++k) {
     tx::Frame f = r.frame(k);
     const auto& a = f.restart_attributes;
@@ -287,4 +295,47 @@ TEST(Driver, ResumeFromAFrameWithoutDriverStateNamesTheFile) {
   fs::remove(stripped.string() + ".partial");
 }
 
+}  // namespace
+
+namespace {
+TEST(Driver, ResumeAcceptsKeysAddedSinceAtTheirDefaultOnly) {
+  tx::sim::SimulationOptions o;
+  o.quiet = true;
+  o.output = temp_run("added_keys");
+  o.max_steps = 20;
+  const tx::sim::Scene s = tx::sim::load_scene(kTiny);
+  (void)tx::sim::run_simulation(s, o);
+  // the run as if started before contact.law (at its default here) and loading.ramp_time
+  // (not at its default: the scene gives 0.5 ms) existed
+  auto rewrite = [&](const std::vector<std::string>& drop, const std::string& name) {
+    const fs::path to = temp_run(name);
+    tx::RunReader r(o.output.string() + ".partial");
+    tx::RunMeta meta = r.meta();
+    std::istringstream in(meta.provenance.at("scene_canonical"));
+    std::string canonical;
+    for (std::string line; std::getline(in, line);) {
+      bool keep = true;
+      for (const std::string& k : drop) keep &= line.rfind(k + " = ", 0) != 0;
+      if (keep) canonical += line + "\n";
+    }
+    meta.provenance["scene_canonical"] = canonical;
+    tx::RunWriter w(to, meta);
+    for (std::size_t k = 0; k < r.frame_count(); ++k) w.append(r.frame(k));
+    return to;
+  };
+  tx::sim::SimulationOptions a = o, b = o;
+  a.output = rewrite({"contact.law"}, "added_default");
+  b.output = rewrite({"contact.law", "loading.ramp_time"}, "added_other");
+  a.resume = b.resume = true;
+  a.max_steps = b.max_steps = 40;
+  EXPECT_EQ(tx::sim::run_simulation(s, a).steps, 40);
+  try {
+    (void)tx::sim::run_simulation(s, b);
+    FAIL() << "resumed a run started without loading.ramp_time although the scene sets it";
+  } catch (const tx::InputError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("resume: the run was started with no loading.ramp_time (a key added since: its default 0.002"));
+    EXPECT_THAT(std::string(e.what()), HasSubstr("now loading.ramp_time = 0.00050000000000000001"));
+  }
+  for (const fs::path& p : {o.output, a.output, b.output}) fs::remove(p.string() + ".partial");
+}
 }  // namespace

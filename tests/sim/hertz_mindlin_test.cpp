@@ -4,11 +4,11 @@
 #include <cmath>
 
 #include "sim/dem_system.hpp"
-#include "sim/hertz_mindlin.hpp"
+#include "sim/contact/hertz_mindlin.hpp"
 
 namespace {
 using tx::sim::DemSystem;
-using tx::sim::PairLaw;
+using PairLaw = tx::sim::contact::HertzMindlin;
 
 DemSystem two_spheres(double r1, double r2, double overlap, const PairLaw& law) {
   DemSystem d;

@@ -8,14 +8,8 @@
 namespace {
 using namespace tx::sim;
 
-BoundaryContactParams steel() {
-  BoundaryContactParams c;
-  c.youngs_modulus = 210e9;
-  c.poisson_ratio = 0.3;
-  c.grain_youngs_modulus = 70e9;
-  c.grain_poisson_ratio = 0.2;
-  return c;
-}
+// grains (70 GPa, 0.2) against a steel wall (210 GPa, 0.3); friction and damping are ignored by the wall
+contact::ContactLaw steel() { return contact::HertzMindlin::make(70e9, 0.2, 210e9, 0.3, 0.4, 0.5); }
 
 TEST(RigidServoCylinder, WallForceIsHertzWithConcaveRadius) {
   RigidCylinderParams p;

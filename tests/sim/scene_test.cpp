@@ -120,10 +120,11 @@ TEST(Scene, FacetedLayersDoNotSetTheBondedRings) {
   const std::string path = std::string(TX_SOURCE_DIR) + "/sample_data/scenes/default_sand.toml";
   const tx::sim::Scene faceted = tx::sim::load_scene(path);
   EXPECT_EQ(faceted.membrane.layers, 12);
+  EXPECT_EQ(faceted.membrane.rings, 0);
   const tx::sim::Scene bonded = tx::sim::load_scene(path, {"lateral.model=bonded"});
-  EXPECT_EQ(bonded.membrane.layers, 0);
+  EXPECT_EQ(bonded.membrane.rings, 0);  // the bonded factory reads rings only
   const tx::sim::Scene coarse = tx::sim::load_scene(path, {"lateral.model=bonded", "membrane.rings=9"});
-  EXPECT_EQ(coarse.membrane.layers, 9);
-  EXPECT_EQ(tx::sim::load_scene(path, {"membrane.rings=9"}).membrane.layers, 12);  // faceted ignores it
+  EXPECT_EQ(coarse.membrane.rings, 9);
+  EXPECT_EQ(coarse.membrane.layers, 12);  // the faceted key, not used by the bonded lattice
 }
 }  // namespace
