@@ -467,8 +467,14 @@ void DemSystem::compute_forces(double dt, bool record) {
       cfg_.grain_grain);
   double diss = 0;
   for (int t = 0; t < nt; ++t) diss += tdiss_[8 * t];
+  const double pdiss = std::visit([&](const auto& law) { return reduce_and_platen_forces(law, dt, record, nt); }, cfg_.grain_platen);
+  dissipated_ += diss + pdiss;
+}
+
+template <class Law>
+double DemSystem::reduce_and_platen_forces(const Law& law, double dt, bool record, int nt) {
   // reduce the per-thread buffers, then the platens (each touches only grain i)
-  const contact::HertzMindlin pl = cfg_.grain_platen;
+  const Eigen::Index n = position.cols();
   const bool bot = cfg_.bottom_platen && !cfg_.periodic, top = cfg_.top_platen && !cfg_.periodic;
   double fb[3] = {0, 0, 0}, ftp[3] = {0, 0, 0}, pdiss = 0, kb = 0, ktop = 0;
 #pragma omp parallel if (nt > 1)
@@ -486,47 +492,26 @@ void DemSystem::compute_forces(double dt, bool record) {
         const double nz = side == 0 ? 1.0 : -1.0;
         const double gap = side == 0 ? position(2, i) - bottom_z : top_z - position(2, i);
         const double delta = radius[i] - gap;
-        double* h = &plat_hist_(3 * side, i);
+        double* ph = &plat_hist_(3 * side, i);  // tangential spring (x, y) and k_t of its last step
+        double h[Law::history_size] = {ph[0], ph[1], 0, ph[2]};
         if (delta <= 0) {
-          ld += 0.5 * h[2] * (h[0] * h[0] + h[1] * h[1]);  // released with the contact
-          h[0] = h[1] = h[2] = 0;
+          Law::release(h, ld);  // released with the contact
+          ph[0] = ph[1] = ph[2] = 0;
           continue;
         }
         touch |= static_cast<std::uint8_t>(1 << side);
-        const double a = std::sqrt(radius[i] * delta), li = radius[i] - 0.5 * delta;
+        const double li = radius[i] - 0.5 * delta;
         const double vp = side == 0 ? bottom_velocity : top_velocity;
-        // v_rel = v_i - v_p - l_i w_i x n, n = (0,0,nz)
-        const double vr0 = velocity(0, i) - li * (angular_velocity(1, i) * nz);
-        const double vr1 = velocity(1, i) + li * (angular_velocity(0, i) * nz);
-        const double vr2 = velocity(2, i) - vp;
-        const double vn = vr2 * nz;
-        const double gn = pl.damping * std::sqrt(2 * pl.e_star * a * mass[i]);
-        const double fne = 4.0 / 3.0 * pl.e_star * a * delta;
-        double fn = fne - gn * vn;
-        if (fn < 0) fn = 0;
-        ld += (fne - fn) * vn * dt;
-        (side == 0 ? lkb : lkt) += 2 * pl.e_star * a;
-        double ft0 = 0, ft1 = 0;
-        if (pl.friction > 0) {
-          // h[2] (no normal component on a plane) keeps k_t of the last step: the same
-          // bookkeeping as for grain pairs
-          const double kt = 8 * pl.g_star * a, gt = gn * pl.tangential_damping_ratio, kp = h[2];
-          const double ho0 = h[0], ho1 = h[1];
-          h[0] += vr0 * dt; h[1] += vr1 * dt;
-          ft0 = -kt * h[0] - gt * vr0; ft1 = -kt * h[1] - gt * vr1;
-          const double f2 = ft0 * ft0 + ft1 * ft1, cap = pl.friction * fn;
-          double gv = gt;
-          if (f2 > cap * cap) {  // sliding: the spring alone carries the cap (as for grain pairs)
-            const double s = cap / std::sqrt(f2);
-            ft0 *= s; ft1 *= s;
-            h[0] = -ft0 / kt; h[1] = -ft1 / kt;
-            gv = 0;
-          }
-          ld += gv * (vr0 * vr0 + vr1 * vr1) * dt + 0.5 * dt * ((kp * ho0 + kt * h[0]) * vr0 + (kp * ho1 + kt * h[1]) * vr1) -
-                0.5 * (kt * (h[0] * h[0] + h[1] * h[1]) - kp * (ho0 * ho0 + ho1 * ho1));
-          h[2] = kt;
-        }
-        const double f[3] = {ft0, ft1, fn * nz};
+        // v_rel = v_i - v_p - l_i w_i x n, n = (0,0,nz); the plane: R* = R_i, m* = m_i
+        contact::ContactGeometry g{{0, 0, nz},
+                                   delta,
+                                   {velocity(0, i) - li * (angular_velocity(1, i) * nz), velocity(1, i) + li * (angular_velocity(0, i) * nz),
+                                    velocity(2, i) - vp}};
+        const contact::ContactForce cf = law.force(g, law.pair_constants(radius[i], mass[i]), h, dt, ld);
+        (side == 0 ? lkb : lkt) += cf.stiffness;
+        ph[0] = h[0], ph[1] = h[1], ph[2] = h[3];  // (no normal component on a plane)
+        const double ft0 = cf.t[0], ft1 = cf.t[1];
+        const double f[3] = {ft0, ft1, cf.normal * nz};
         for (int d = 0; d < 3; ++d) force(d, i) += f[d];
         // torque -l_i n x F_t
         torque(0, i) -= li * (-nz * ft1);
@@ -552,7 +537,7 @@ void DemSystem::compute_forces(double dt, bool record) {
   top_force = Eigen::Vector3d(ftp[0], ftp[1], ftp[2]);
   bottom_stiffness_ = kb;
   top_stiffness_ = ktop;
-  dissipated_ += diss + pdiss;
+  return pdiss;
 }
 
 // --- diagnostics ----------------------------------------------------------------------------
@@ -599,9 +584,8 @@ double DemSystem::elastic_energy() const {
         const double gap = side == 0 ? position(2, i) - bottom_z : top_z - position(2, i);
         const double delta = radius[i] - gap;
         if (delta <= 0) continue;
-        e += 0.4 * hertz_normal_force(cfg_.grain_platen.e_star, radius[i], delta) * delta;
-        const double kt = 8 * cfg_.grain_platen.g_star * std::sqrt(radius[i] * delta);
-        e += 0.5 * kt * (plat_hist_(3 * side, i) * plat_hist_(3 * side, i) + plat_hist_(3 * side + 1, i) * plat_hist_(3 * side + 1, i));
+        const double h[contact::kMaxHistory] = {plat_hist_(3 * side, i), plat_hist_(3 * side + 1, i), 0, plat_hist_(3 * side + 2, i)};
+        std::visit([&](const auto& law) { law.add_stored_energy(radius[i], delta, h, e); }, cfg_.grain_platen);
       }
   return e;
 }

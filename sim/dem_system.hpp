@@ -23,7 +23,7 @@ class DemSystem {
  public:
   struct Config {
     contact::ContactLaw grain_grain;    ///< the scene's law for grain pairs
-    contact::HertzMindlin grain_platen;
+    contact::ContactLaw grain_platen;   ///< the scene's law for grain-platen contacts
     double local_damping = 0;  ///< Cundall alpha in [0,1): F_k <- F_k (1 - alpha sgn(F_k v_k))
     double skin = 0;           ///< m, Verlet skin (list cut-off r_i + r_j + skin)
     bool bottom_platen = true, top_platen = true;
@@ -107,6 +107,10 @@ class DemSystem {
  private:
   template <class Law, bool Periodic, bool Record>
   void pair_forces(const Law& law, double dt);
+  /// Adds the per-thread buffers into force/torque and the platen contacts; returns the
+  /// energy the platen contacts dissipated.
+  template <class Law>
+  double reduce_and_platen_forces(const Law& law, double dt, bool record, int nt);
   void rebuild();
   void update_pair_constants(const std::vector<std::int32_t>& start, const std::vector<std::int32_t>& nbj);
   void ensure_buffers(int threads);

@@ -16,10 +16,10 @@ std::unique_ptr<LateralBoundary> make_rigid(const BoundarySetup& s) {
   return std::make_unique<RigidServoCylinder>(p, s.contact);
 }
 std::unique_ptr<LateralBoundary> make_faceted(const BoundarySetup& s) {
-  return make_faceted_membrane(s.scene.membrane, s.geometry, s.membrane_contact);
+  return make_faceted_membrane(s.scene.membrane, s.geometry, s.contact);
 }
 std::unique_ptr<LateralBoundary> make_bonded(const BoundarySetup& s) {
-  return make_bonded_membrane(s.scene.membrane, s.geometry, s.membrane_contact);
+  return make_bonded_membrane(s.scene.membrane, s.geometry, s.contact);
 }
 
 // ---- the registry: one row per lateral boundary ----

@@ -21,7 +21,6 @@ struct BoundarySetup {
   const Scene& scene;
   MembraneGeometry geometry;     ///< stress-free radius (m) and the platen faces now
   contact::ContactLaw contact;   ///< grain-boundary contacts: the scene's law for materials.grain_membrane
-  BoundaryContactParams membrane_contact;  ///< the membranes' grain contacts (E, nu, damping ratio)
 };
 
 struct LateralBoundaryModel {

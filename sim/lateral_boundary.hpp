@@ -33,15 +33,6 @@ struct PlatensRef {
   double bottom_velocity = 0, top_velocity = 0;    ///< m/s along +z
 };
 
-/// Contact material between grains and the boundary (the membrane's E and nu; frictionless).
-struct BoundaryContactParams {
-  double youngs_modulus = 0;  ///< Pa (membrane E_m for membranes)
-  double poisson_ratio = 0;
-  double grain_youngs_modulus = 0;  ///< Pa, for the effective modulus E*
-  double grain_poisson_ratio = 0;
-  double damping_ratio = 0;   ///< viscous normal damping (fraction of critical), 0 = none
-};
-
 class LateralBoundary {
  public:
   virtual ~LateralBoundary() = default;

@@ -7,6 +7,7 @@
 #include <memory>
 #include <string>
 
+#include "sim/contact/registry.hpp"
 #include "sim/lateral_boundary.hpp"
 
 namespace tx::sim {
@@ -26,6 +27,7 @@ struct MembraneSceneParams {
   std::string arrangement = "hexagonal";  ///< bonded: "hexagonal" or "square"
   double local_damping = 0.1;      ///< Cundall local damping on membrane nodes (0..1)
   bool stop_on_escape = false;     ///< bonded: stop the run when a grain escapes
+  double self_restitution = 1;     ///< bonded: restitution of contacts between non-bonded spheres (materials.grain_membrane.restitution)
 };
 
 /// Geometry of the membrane at creation: a cylinder of radius `radius` (m) about the z axis
@@ -36,11 +38,12 @@ struct MembraneGeometry {
   double top_z = 0;
 };
 
+/// `contact`: the law of the grain-membrane contacts (the scene's, for materials.grain_membrane).
 std::unique_ptr<LateralBoundary> make_faceted_membrane(const MembraneSceneParams& params,
                                                        const MembraneGeometry& geometry,
-                                                       const BoundaryContactParams& contact);
+                                                       const contact::ContactLaw& contact);
 std::unique_ptr<LateralBoundary> make_bonded_membrane(const MembraneSceneParams& params,
                                                       const MembraneGeometry& geometry,
-                                                      const BoundaryContactParams& contact);
+                                                      const contact::ContactLaw& contact);
 
 }  // namespace tx::sim

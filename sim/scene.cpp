@@ -409,6 +409,7 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::v
   s.membrane.arrangement = str("membrane.arrangement");
   s.membrane.local_damping = num("membrane.local_damping");
   s.membrane.stop_on_escape = num("membrane.stop_on_escape") != 0;
+  s.membrane.self_restitution = s.grain_membrane.restitution;
   s.confining_pressure = num("loading.confining_pressure");
   s.ramp_time = num("loading.ramp_time");
   s.equilibrium_tolerance = num("loading.equilibrium_tolerance");

@@ -15,7 +15,7 @@ namespace tx::sim {
 
 std::unique_ptr<LateralBoundary> make_bonded_membrane(const MembraneSceneParams& params,
                                                       const MembraneGeometry& geometry,
-                                                      const BoundaryContactParams& contact) {
+                                                      const contact::ContactLaw& contact) {
   bonded::CylinderLatticeSpec spec;
   spec.sample_radius = geometry.radius;
   spec.bottom_z = geometry.bottom_z;
@@ -48,12 +48,6 @@ std::string num(double v) {
   s.precision(6);
   s << v;
   return s.str();
-}
-
-double effective_modulus(double e1, double nu1, double e2, double nu2) {
-  double inv = (1 - nu1 * nu1) / e1;
-  if (e2 > 0) inv += (1 - nu2 * nu2) / e2;
-  return 1 / inv;
 }
 
 // Dense cell grid over a set of points (linked lists per cell), queried by 3 x 3 x 3 blocks.
@@ -142,9 +136,12 @@ std::string EscapeEvent::describe() const {
   return s.str();
 }
 
-BondedMembrane::BondedMembrane(Lattice lattice, const MembraneSceneParams& params,
-                               const BoundaryContactParams& contact)
-    : lattice_(std::move(lattice)), params_(params), contact_(contact) {
+BondedMembrane::BondedMembrane(Lattice lattice, const MembraneSceneParams& params, const contact::ContactLaw& contact)
+    : lattice_(std::move(lattice)),
+      params_(params),
+      contact_(contact),
+      self_(contact::HertzMindlin::make(params.youngs_modulus, params.poisson_ratio, params.youngs_modulus, params.poisson_ratio, 0,
+                                         params.self_restitution)) {
   const BondStiffness k =
       bond_stiffness(params.youngs_modulus, params.poisson_ratio, params.thickness, lattice_.arrangement);
   if (!(params.density > 0)) throw ParameterError("membrane.density", "membrane.density = " + num(params.density) + " kg/m3: must be > 0");
@@ -152,10 +149,10 @@ BondedMembrane::BondedMembrane(Lattice lattice, const MembraneSceneParams& param
     throw ParameterError("membrane.mass_scaling", "membrane.mass_scaling = " + num(params.mass_scaling) + ": must be > 0");
   if (!(params.local_damping >= 0 && params.local_damping < 1))
     throw ParameterError("membrane.local_damping", "membrane.local_damping = " + num(params.local_damping) + ": must be in [0, 1)");
-  if (!(contact.youngs_modulus > 0))
-    throw ParameterError("materials.grain_membrane.youngs_modulus", "materials.grain_membrane.youngs_modulus = " + num(contact.youngs_modulus) + " Pa: must be > 0");
-  if (!(contact.damping_ratio >= 0))
-    throw ParameterError("materials.grain_membrane.restitution", "grain-membrane contact damping ratio = " + num(contact.damping_ratio) + ": must be >= 0");
+  if (!(params.self_restitution > 0 && params.self_restitution <= 1))
+    throw ParameterError("materials.grain_membrane.restitution",
+                         "materials.grain_membrane.restitution = " + num(params.self_restitution) + ": must be in (0, 1]");
+  contact::set_friction(contact_, 0);  // frictionless membrane
   bonds_ = BondModel(lattice_.bonds, lattice_.rest_length, k);
   const Eigen::Index n = lattice_.position.cols();
   // Nodal masses from the membrane's own areal density (rho t A), not the sphere volume.
@@ -382,33 +379,9 @@ void BondedMembrane::compute_forces(GrainsRef grains, const PlatensRef& platens)
   force_ += pf;
 
   contact_energy_ = 0;
-  const double em = params_.youngs_modulus, nu_m = params_.poisson_ratio;
-  const double zeta = contact_.damping_ratio;
   double viscous = 0;
-  // Non-bonded membrane spheres: compressive Hertz with the membrane's E, nu.
-  if (!sphere_list_valid_ || max_displacement(x_, spheres_at_build_self_) > 0.5 * sphere_skin_) rebuild_sphere_list();
-  sphere_contacts_.clear();
-  const double estar_mm = effective_modulus(em, nu_m, em, nu_m);
-  for (const auto& [i, j] : sphere_pairs_) {
-    const Eigen::Vector3d d = x_.col(i) - x_.col(j);
-    const double dist = d.norm();
-    const double overlap = lattice_.radius(i) + lattice_.radius(j) - dist;
-    if (overlap <= 0) continue;
-    const Eigen::Vector3d n = d / dist;
-    const double rstar = lattice_.radius(i) * lattice_.radius(j) / (lattice_.radius(i) + lattice_.radius(j));
-    const double fe = 4.0 / 3.0 * estar_mm * std::sqrt(rstar) * std::pow(overlap, 1.5);
-    const double sn = 2 * estar_mm * std::sqrt(rstar * overlap);
-    const double gamma = 2 * zeta * std::sqrt(sn * mass_(i) * mass_(j) / (mass_(i) + mass_(j)));
-    const double vn = (v_.col(i) - v_.col(j)).dot(n);
-    const double fn = std::max(0.0, fe - gamma * vn);
-    force_.col(i) += fn * n;
-    force_.col(j) -= fn * n;
-    sphere_contacts_.push_back({i, j, fn * n});
-    contact_energy_ += 0.4 * fe * overlap;
-    viscous += (fe - fn) * vn * last_dt_;
-  }
-
-  // (2) Grain - membrane sphere: Hertz with the membrane's E, nu, frictionless.
+  self_contact_forces(viscous);
+  // (2) Grain - membrane sphere: the scene's contact law, frictionless.
   grain_contacts_.clear();
   const Eigen::Index ng = grains.position.cols();
   bool rebuilt = false;
@@ -418,31 +391,7 @@ void BondedMembrane::compute_forces(GrainsRef grains, const PlatensRef& platens)
     rebuild_grain_list(grains);
     rebuilt = true;
   }
-  // Grain contacts use the boundary contact material (the scene's grain_membrane E, nu; the
-  // membrane's own E, nu by default).
-  const double estar =
-      effective_modulus(contact_.youngs_modulus, contact_.poisson_ratio, contact_.grain_youngs_modulus, contact_.grain_poisson_ratio);
-  for (const auto& [g, s] : grain_pairs_) {
-    const Eigen::Vector3d d = grains.position.col(g) - x_.col(s);
-    const double dist = d.norm();
-    const double rg = grains.radius(g), rs = lattice_.radius(s);
-    const double overlap = rg + rs - dist;
-    if (overlap <= 0) continue;
-    const Eigen::Vector3d n = d / dist;  // sphere -> grain
-    const double rstar = rg * rs / (rg + rs);
-    const double fe = 4.0 / 3.0 * estar * std::sqrt(rstar) * std::pow(overlap, 1.5);
-    // Damping mass: the membrane sphere (grains are far heavier, and the driver keeps their masses).
-    const double sn = 2 * estar * std::sqrt(rstar * overlap);
-    const double gamma = 2 * zeta * std::sqrt(sn * mass_(s));
-    const double vn = (grains.velocity.col(g) - v_.col(s)).dot(n);
-    const double fn = std::max(0.0, fe - gamma * vn);
-    const Eigen::Vector3d f = fn * n;
-    grains.force.col(g) += f;
-    force_.col(s) -= f;
-    grain_contacts_.push_back({g, s, f, Eigen::Vector3d(grains.position.col(g) - (rg - 0.5 * overlap) * n)});
-    contact_energy_ += 0.4 * fe * overlap;
-    viscous += (fe - fn) * vn * last_dt_;
-  }
+  std::visit([&](const auto& law) { grain_contact_forces(law, grains, viscous); }, contact_);
   if (pending_dt_ > 0) dissipated_ += viscous;
 
   // (4) O-rings: the platen holds each attached sphere against everything else acting on it.
@@ -458,6 +407,51 @@ void BondedMembrane::compute_forces(GrainsRef grains, const PlatensRef& platens)
   }
   pending_dt_ = 0;
   if (rebuilt) check_escapes(grains);
+}
+
+void BondedMembrane::self_contact_forces(double& viscous) {
+  // Non-bonded membrane spheres: compressive Hertz with the membrane's E, nu.
+  if (!sphere_list_valid_ || max_displacement(x_, spheres_at_build_self_) > 0.5 * sphere_skin_) rebuild_sphere_list();
+  sphere_contacts_.clear();
+  double history[contact::HertzMindlin::history_size] = {};  // frictionless
+  for (const auto& [i, j] : sphere_pairs_) {
+    const Eigen::Vector3d d = x_.col(i) - x_.col(j);
+    const double dist = d.norm();
+    const double overlap = lattice_.radius(i) + lattice_.radius(j) - dist;
+    if (overlap <= 0) continue;
+    const Eigen::Vector3d n = d / dist;
+    const Eigen::Vector3d vrel = v_.col(i) - v_.col(j);
+    const contact::PairConstants pc = self_.pair_constants(lattice_.radius(i) * lattice_.radius(j) / (lattice_.radius(i) + lattice_.radius(j)),
+                                                           mass_(i) * mass_(j) / (mass_(i) + mass_(j)));
+    const contact::ContactForce cf =
+        self_.force({{n.x(), n.y(), n.z()}, overlap, {vrel.x(), vrel.y(), vrel.z()}}, pc, history, last_dt_, viscous);
+    force_.col(i) += cf.normal * n;
+    force_.col(j) -= cf.normal * n;
+    sphere_contacts_.push_back({i, j, cf.normal * n});
+    contact_energy_ += contact::HertzMindlin::normal_energy(cf.elastic, overlap);
+  }
+}
+
+template <class Law>
+void BondedMembrane::grain_contact_forces(const Law& law, GrainsRef& grains, double& viscous) {
+  double history[Law::history_size] = {};  // frictionless
+  for (const auto& [g, s] : grain_pairs_) {
+    const Eigen::Vector3d d = grains.position.col(g) - x_.col(s);
+    const double dist = d.norm();
+    const double rg = grains.radius(g), rs = lattice_.radius(s);
+    const double overlap = rg + rs - dist;
+    if (overlap <= 0) continue;
+    const Eigen::Vector3d n = d / dist;  // sphere -> grain
+    const Eigen::Vector3d vrel = grains.velocity.col(g) - v_.col(s);
+    // Damping mass: the membrane sphere (grains are far heavier, and the driver keeps their masses).
+    const contact::PairConstants pc = law.pair_constants(rg * rs / (rg + rs), mass_(s));
+    const contact::ContactForce cf = law.force({{n.x(), n.y(), n.z()}, overlap, {vrel.x(), vrel.y(), vrel.z()}}, pc, history, last_dt_, viscous);
+    const Eigen::Vector3d f = cf.normal * n;
+    grains.force.col(g) += f;
+    force_.col(s) -= f;
+    grain_contacts_.push_back({g, s, f, Eigen::Vector3d(grains.position.col(g) - (rg - 0.5 * overlap) * n)});
+    contact_energy_ += Law::normal_energy(cf.elastic, overlap);
+  }
 }
 
 double BondedMembrane::platen_force_z(int platen) const { return platen == 0 ? platen_fz_[0] : platen_fz_[1]; }
@@ -640,15 +634,12 @@ double BondedMembrane::critical_timestep(double min_grain_mass, double min_grain
     }
   }
   const double rs = lattice_.radius.minCoeff();
-  const double em = params_.youngs_modulus, nu = params_.poisson_ratio;
-  const double estar =
-      effective_modulus(contact_.youngs_modulus, contact_.poisson_ratio, contact_.grain_youngs_modulus, contact_.grain_poisson_ratio);
-  double s_grain = 0, s_self = 0;
+  double s_grain = 0;
   if (min_grain_radius > 0) {
     const double rstar = rs * min_grain_radius / (rs + min_grain_radius);
-    s_grain = 2 * estar * std::sqrt(rstar * 0.1 * std::min(rs, min_grain_radius));
+    s_grain = std::visit([&](const auto& law) { return law.normal_stiffness_at_overlap(rstar, 0.1 * std::min(rs, min_grain_radius)); }, contact_);
   }
-  s_self = 2 * effective_modulus(em, nu, em, nu) * std::sqrt(0.5 * rs * 0.1 * rs);
+  const double s_self = self_.normal_stiffness_at_overlap(0.5 * rs, 0.1 * rs);
   double omega2 = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     if (lattice_.ring[static_cast<std::size_t>(i)] >= 0) continue;

@@ -54,7 +54,9 @@ struct LatticeStats {
 
 class BondedMembrane final : public LateralBoundary {
  public:
-  BondedMembrane(Lattice lattice, const MembraneSceneParams& params, const BoundaryContactParams& contact);
+  /// `contact`: the law of the grain-sphere contacts (frictionless: its friction is ignored);
+  /// non-bonded spheres touch by Hertz with the membrane's E, nu (params.self_restitution).
+  BondedMembrane(Lattice lattice, const MembraneSceneParams& params, const contact::ContactLaw& contact);
 
   std::string_view name() const override { return "bonded_membrane"; }
   void set_pressure(double pressure) override { pressure_ = pressure; }
@@ -117,10 +119,14 @@ class BondedMembrane final : public LateralBoundary {
   void rebuild_sphere_list();
   void check_escapes(const GrainsRef& grains);
   void half_kick(double dt);
+  void self_contact_forces(double& viscous);
+  template <class Law>
+  void grain_contact_forces(const Law& law, GrainsRef& grains, double& viscous);
 
   Lattice lattice_;
   MembraneSceneParams params_;
-  BoundaryContactParams contact_;
+  contact::ContactLaw contact_;
+  contact::HertzMindlin self_;  ///< contacts between non-bonded spheres
   BondModel bonds_;
   Eigen::VectorXd mass_, inertia_;
   Matrix3X x_, v_, w_;           // positions, velocities, angular velocities

@@ -123,10 +123,16 @@ struct HertzMindlin {
   double normal_stiffness_at_overlap(double r_star, double overlap) const noexcept {
     return overlap > 0 ? 2 * e_star * std::sqrt(r_star * overlap) : 0.0;
   }
+  /// Overlap (m) at which the elastic normal force is `force` (N): (3 F / (4 E* sqrt(R*)))^(2/3).
+  double overlap_at_force(double r_star, double force) const noexcept {
+    return std::pow(3 * force / (4 * e_star * std::sqrt(r_star)), 2.0 / 3.0);
+  }
   /// Normal tangent stiffness (N/m) of a contact carrying the elastic force `force` (N).
   double normal_stiffness_at_force(double r_star, double force) const noexcept {
-    return normal_stiffness_at_overlap(r_star, std::pow(3 * force / (4 * e_star * std::sqrt(r_star)), 2.0 / 3.0));
+    return normal_stiffness_at_overlap(r_star, overlap_at_force(r_star, force));
   }
+  /// The [materials.*] key that sets the normal stiffness (advice in messages).
+  static constexpr std::string_view stiffness_key = "youngs_modulus";
 
   /// Angular frequency (rad/s) of one contact loaded to `force` (N): sqrt(S_n/m*).
   double frequency(double r_star, double m_star, double force) const { return hertz_frequency(e_star, r_star, m_star, force); }

@@ -102,15 +102,8 @@ std::unique_ptr<LateralBoundary> Simulation::make_container(bool servo) const {
 
 std::unique_ptr<LateralBoundary> Simulation::make_boundary() const {
   const double r = state.consolidation.membrane_radius;
-  BoundarySetup setup{scene, MembraneGeometry{r > 0 ? r : scene.diameter / 2, dem.bottom_z, dem.top_z},
-                      contact_law(scene.grain_membrane), {}};
-  BoundaryContactParams& c = setup.membrane_contact;
-  c.youngs_modulus = scene.grain_membrane.youngs_modulus;
-  c.poisson_ratio = scene.grain_membrane.poisson_ratio;
-  c.grain_youngs_modulus = scene.grain_grain.youngs_modulus;
-  c.grain_poisson_ratio = scene.grain_grain.poisson_ratio;
-  // restitution -> fraction of critical damping zeta = -beta (small-damping equivalence)
-  c.damping_ratio = -restitution_beta(scene.grain_membrane.restitution);
+  const BoundarySetup setup{scene, MembraneGeometry{r > 0 ? r : scene.diameter / 2, dem.bottom_z, dem.top_z},
+                            contact_law(scene.grain_membrane)};
   try {
     return lateral.make(setup);
   } catch (const ParameterError& e) {
@@ -133,7 +126,7 @@ void Simulation::install_boundary(BoundaryPhase phase) {
 void Simulation::setup_dem() {
   DemSystem::Config c;
   c.grain_grain = contact_law(scene.grain_grain);
-  c.grain_platen = contact::HertzMindlin::from_config(scene.grain_grain, scene.grain_platen);
+  c.grain_platen = contact_law(scene.grain_platen);
   c.local_damping = scene.local_damping;
   c.skin = scene.skin;
   dem.set_config(c);
@@ -474,19 +467,22 @@ void Simulation::start() {
 }
 
 void Simulation::warn_soft_membrane_contact() {
-  // A grain of radius r pressed into the membrane by p over its cross-section pi r^2:
-  // Hertz gives delta / r = (3 pi p / (4 E*))^(2/3), the same for every grain size.
-  // Near 1 the grain passes through the membrane (measured: escapes at 1.2 and 1.3, none at 0.36).
-  const ContactMaterial& g = scene.grain_grain;
-  const ContactMaterial& m = scene.grain_membrane;
-  const double e_star = effective_youngs(g.youngs_modulus, g.poisson_ratio, m.youngs_modulus, m.poisson_ratio);
-  const double ratio = std::pow(3 * M_PI * scene.confining_pressure / (4 * e_star), 2.0 / 3.0);
-  summary.membrane_overlap_ratio = ratio;
-  if (ratio > 0.5)
-    warn("grain-membrane contact: under p = " + fmt(scene.confining_pressure) +
-             " Pa the Hertz overlap of a grain pressed into the membrane is about " + fmt(100 * ratio, 3) + " % of its radius (E* = " +
-             fmt(e_star) + " Pa); grains may be squeezed through. Raise materials.grain_membrane.youngs_modulus",
-         false);
+  // A grain of radius r pressed into the membrane by p over its cross-section pi r^2: Hertz
+  // gives delta / r = (3 pi p / (4 E*))^(2/3), the same for every grain size (a linear spring:
+  // p pi r / k_n, largest for the largest grain). Near 1 the grain passes through the membrane
+  // (measured: escapes at 1.2 and 1.3, none at 0.36).
+  const double r = final_radius.maxCoeff(), p = scene.confining_pressure;
+  std::visit(
+      [&](const auto& law) {
+        const double ratio = law.overlap_at_force(r, p * M_PI * r * r) / r;
+        summary.membrane_overlap_ratio = ratio;
+        if (ratio > 0.5)
+          warn("grain-membrane contact: under p = " + fmt(p) + " Pa the overlap of a grain pressed into the membrane is about " +
+                   fmt(100 * ratio, 3) + " % of its radius (" + law.describe() +
+                   "); grains may be squeezed through. Raise materials.grain_membrane." + std::string(law.stiffness_key),
+               false);
+      },
+      contact_law(scene.grain_membrane));
 }
 
 RunSummary Simulation::run() {

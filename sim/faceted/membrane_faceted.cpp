@@ -27,7 +27,7 @@ void require(bool ok, const std::string& field, double value, const std::string&
   if (!ok) throw ParameterError("membrane." + field, "membrane." + field + " = " + num(value) + ": " + what);
 }
 
-void validate(const MembraneSceneParams& p, const MembraneGeometry& g, const BoundaryContactParams& c) {
+void validate(const MembraneSceneParams& p, const MembraneGeometry& g) {
   require(std::isfinite(p.youngs_modulus) && p.youngs_modulus > 0, "youngs_modulus", p.youngs_modulus,
           "must be > 0 Pa (membrane modulus E_m)");
   require(std::isfinite(p.poisson_ratio) && p.poisson_ratio >= 0 && p.poisson_ratio < 0.5, "poisson_ratio",
@@ -46,9 +46,6 @@ void validate(const MembraneSceneParams& p, const MembraneGeometry& g, const Bou
   if (!(std::isfinite(g.bottom_z) && std::isfinite(g.top_z) && g.top_z > g.bottom_z))
     throw InputError(kLoc, "membrane geometry: top_z = " + num(g.top_z) + " m must be above bottom_z = " +
                                num(g.bottom_z) + " m");
-  if (!(c.grain_youngs_modulus >= 0 && c.damping_ratio >= 0 && std::isfinite(c.damping_ratio)))
-    throw InputError(kLoc, "membrane contact: grain_youngs_modulus = " + num(c.grain_youngs_modulus) +
-                               ", damping_ratio = " + num(c.damping_ratio) + ": must be >= 0");
 }
 
 double sign(double v) { return (v > 0) - (v < 0); }
@@ -56,9 +53,10 @@ double sign(double v) { return (v > 0) - (v < 0); }
 }  // namespace
 
 FacetedMembrane::FacetedMembrane(const MembraneSceneParams& params, const MembraneGeometry& geometry,
-                                 const BoundaryContactParams& contact, const FacetedOptions& options)
+                                 const contact::ContactLaw& contact, const FacetedOptions& options)
     : params_(params), geometry_(geometry), contact_(contact), options_(options) {
-  validate(params, geometry, contact);
+  validate(params, geometry);
+  contact::set_friction(contact_, 0);  // frictionless membrane
   material_.youngs_modulus = params.youngs_modulus;
   material_.poisson_ratio = params.poisson_ratio;
   material_.thickness = params.thickness;
@@ -93,14 +91,6 @@ FacetedMembrane::FacetedMembrane(const MembraneSceneParams& params, const Membra
   internal_ = Matrix3X::Zero(3, 3 * nf);
   pressure_facet_ = Matrix3X::Zero(3, nf);
   oring_ = Matrix3X::Zero(3, static_cast<Eigen::Index>(attached_.size()));
-  // The contact takes the scene's grain-membrane material (materials.grain_membrane, by
-  // default the membrane's E_m and nu_m); 0 there means the membrane's own. A grain modulus
-  // of 0 means a rigid grain: E* from the membrane side alone.
-  const double ec = contact.youngs_modulus > 0 ? contact.youngs_modulus : params.youngs_modulus;
-  const double nuc = contact.youngs_modulus > 0 ? contact.poisson_ratio : params.poisson_ratio;
-  effective_modulus_ = contact.grain_youngs_modulus > 0
-                           ? effective_modulus(ec, nuc, contact.grain_youngs_modulus, contact.grain_poisson_ratio)
-                           : ec / (1 - nuc * nuc);
 }
 
 void FacetedMembrane::set_pressure(double pressure) {
@@ -164,12 +154,13 @@ double FacetedMembrane::critical_timestep(double min_grain_mass, double min_grai
   double contact_k = max_contact_stiffness_;
   if (min_grain_radius > 0) {
     const double pref = std::max(p, max_pressure_);
-    double overlap = 0.05 * min_grain_radius;
-    if (pref > 0) {
-      const double force = 2 * pref * std::numbers::pi * min_grain_radius * min_grain_radius;
-      overlap = std::pow(3 * force / (4 * effective_modulus_ * std::sqrt(min_grain_radius)), 2.0 / 3.0);
-    }
-    contact_k = std::max(contact_k, hertz_stiffness(effective_modulus_, min_grain_radius, overlap));
+    const double force = 2 * pref * std::numbers::pi * min_grain_radius * min_grain_radius;
+    contact_k = std::max(contact_k, std::visit(
+                                        [&](const auto& law) {
+                                          return pref > 0 ? law.normal_stiffness_at_force(min_grain_radius, force)
+                                                          : law.normal_stiffness_at_overlap(min_grain_radius, 0.05 * min_grain_radius);
+                                        },
+                                        contact_));
   }
   double omega2 = 0;
   for (const auto a : free_) {
@@ -353,92 +344,94 @@ void FacetedMembrane::rebuild_candidates(const GrainsRef& grains) {
 void FacetedMembrane::contact_forces(GrainsRef& grains) {
   contacts_.clear();
   contact_energy_ = 0;
-  double viscous = 0;
   max_contact_stiffness_ = 0;
   contact_k_.setZero(x_.cols());
   if (candidates_stale(grains)) rebuild_candidates(grains);
-  struct Candidate {
-    std::int64_t facet;
-    TriangleRegion region;
-    Eigen::Vector3d point, bary, normal;
-    double overlap;
-  };
-  std::vector<Candidate> local;
-  const double zeta = contact_.damping_ratio;
+  double viscous = 0;
+  std::vector<FacetContact> local;
   std::size_t s = 0;
   while (s < candidates_.size()) {
     const std::int64_t g = candidates_[s].first;
-    const double r = grains.radius[g];
-    const Eigen::Vector3d p = grains.position.col(g);
     local.clear();
-    for (; s < candidates_.size() && candidates_[s].first == g; ++s) {
-      const std::int64_t f = candidates_[s].second;
-      const std::int64_t n[3] = {mesh_.facets(0, f), mesh_.facets(1, f), mesh_.facets(2, f)};
-      const Eigen::Vector3d a = x_.col(n[0]), b = x_.col(n[1]), c = x_.col(n[2]);
-      Eigen::Vector3d normal_out = (b - a).cross(c - a);
-      const double len = normal_out.norm();
-      if (!(len > 0)) continue;
-      normal_out /= len;
-      // Signed distance, > 0 outside the sample. Faces are one-sided (they push inwards, up to an
-      // overlap of 2 r); edges and vertices are two-sided, so that an edge contact does not
-      // appear or vanish with a jump when the centre crosses the plane's extension.
-      const double d = (p - a).dot(normal_out);
-      if (d >= r || d <= -r) continue;
-      const ClosestPoint cp = closest_point_on_triangle(p, a, b, c);
-      Candidate cand{f, cp.region, cp.point, cp.bary, -normal_out, 0};
-      if (cp.region == TriangleRegion::face) {
-        // Also a centre beyond the plane (d >= 0, overlap > r) is pushed back in, so a grain
-        // that overlaps a soft membrane by more than its radius is caught, not let through.
-        cand.overlap = r + d;
-      } else {
-        const Eigen::Vector3d gap = p - cp.point;
-        const double dist = gap.norm();
-        if (!(dist < r) || !(dist > 0)) continue;
-        cand.overlap = r - dist;
-        cand.normal = gap / dist;
-      }
-      local.push_back(cand);
-    }
+    s = touched_facets(grains, s, local);
     // Every touched facet contributes its own closest-point contact (face, edge or vertex),
-    // as YADE's Ig2_Sphere_Facet does. The contact energy is then a sum of per-facet Hertz
+    // as YADE's Ig2_Sphere_Facet does. The contact energy is then a sum of per-facet contact
     // energies, continuous as a grain slides between faces, edges and vertices, so no energy
     // is pumped into the light membrane nodes. (Rules that keep one feature per shared edge or
     // vertex, or one contact per patch, make the force jump at region changes or chatter in
     // concave creases; both were tried and pump energy.) The price: a grain over a shared edge
     // or vertex of a flat patch is counted by each facet sharing it (docs/membrane-faceted.md).
-    for (const Candidate* c = local.data(); c != local.data() + local.size(); ++c) {
-      const std::int64_t n[3] = {mesh_.facets(0, c->facet), mesh_.facets(1, c->facet), mesh_.facets(2, c->facet)};
-      const double fe = hertz_force(effective_modulus_, r, c->overlap);
-      const double kn = hertz_stiffness(effective_modulus_, r, c->overlap);
-      max_contact_stiffness_ = std::max(max_contact_stiffness_, kn);
-      double fn = fe;
-      if (zeta > 0) {
-        Eigen::Vector3d vq = Eigen::Vector3d::Zero();
-        double inv_mf = 0;  // effective facet mass at the contact point: 1/m = sum l_a^2 / m_a
-        for (int k = 0; k < 3; ++k) {
-          vq += c->bary[k] * v_.col(n[k]);
-          if (mesh_.node_ring[static_cast<std::size_t>(n[k])] < 0) inv_mf += c->bary[k] * c->bary[k] / mass_[n[k]];
-        }
-        const double inv_mg =
-            grain_density_ > 0 ? 1 / (grain_density_ * 4.0 / 3.0 * std::numbers::pi * r * r * r) : 0;
-        const double inv_m = inv_mf + inv_mg;
-        if (inv_m > 0) {
-          const double vn = (grains.velocity.col(g) - vq).dot(c->normal);
-          fn = std::max(0.0, fe - 2 * zeta * std::sqrt(kn / inv_m) * vn);
-          viscous += (fe - fn) * vn;
-        }
-      }
-      contact_energy_ += 0.4 * fe * c->overlap;
-      const Eigen::Vector3d fg = fn * c->normal;
-      grains.force.col(g) += fg;
-      for (int k = 0; k < 3; ++k) {
-        force_.col(n[k]) -= c->bary[k] * fg;
-        contact_k_[n[k]] += c->bary[k] * kn;  // Gershgorin row sum of this contact's stiffness
-      }
-      contacts_.push_back({g, c->facet, fg, c->point});
-    }
+    std::visit([&](const auto& law) { apply_contacts(law, grains, g, local, viscous); }, contact_);
   }
-  dissipated_energy_ += viscous * last_dt_;
+  dissipated_energy_ += viscous;
+}
+
+std::size_t FacetedMembrane::touched_facets(const GrainsRef& grains, std::size_t s, std::vector<FacetContact>& local) const {
+  const std::int64_t g = candidates_[s].first;
+  const double r = grains.radius[g];
+  const Eigen::Vector3d p = grains.position.col(g);
+  for (; s < candidates_.size() && candidates_[s].first == g; ++s) {
+    const std::int64_t f = candidates_[s].second;
+    const std::int64_t n[3] = {mesh_.facets(0, f), mesh_.facets(1, f), mesh_.facets(2, f)};
+    const Eigen::Vector3d a = x_.col(n[0]), b = x_.col(n[1]), c = x_.col(n[2]);
+    Eigen::Vector3d normal_out = (b - a).cross(c - a);
+    const double len = normal_out.norm();
+    if (!(len > 0)) continue;
+    normal_out /= len;
+    // Signed distance, > 0 outside the sample. Faces are one-sided (they push inwards, up to an
+    // overlap of 2 r); edges and vertices are two-sided, so that an edge contact does not
+    // appear or vanish with a jump when the centre crosses the plane's extension.
+    const double d = (p - a).dot(normal_out);
+    if (d >= r || d <= -r) continue;
+    const ClosestPoint cp = closest_point_on_triangle(p, a, b, c);
+    FacetContact cand{f, cp.region, cp.point, cp.bary, -normal_out, 0};
+    if (cp.region == TriangleRegion::face) {
+      // Also a centre beyond the plane (d >= 0, overlap > r) is pushed back in, so a grain
+      // that overlaps a soft membrane by more than its radius is caught, not let through.
+      cand.overlap = r + d;
+    } else {
+      const Eigen::Vector3d gap = p - cp.point;
+      const double dist = gap.norm();
+      if (!(dist < r) || !(dist > 0)) continue;
+      cand.overlap = r - dist;
+      cand.normal = gap / dist;
+    }
+    local.push_back(cand);
+  }
+  return s;
+}
+
+template <class Law>
+void FacetedMembrane::apply_contacts(const Law& law, GrainsRef& grains, std::int64_t g, const std::vector<FacetContact>& local,
+                                     double& viscous) {
+  const double r = grains.radius[g];
+  // grain mass from the density critical_timestep saw (the driver keeps the masses)
+  const double inv_mg = grain_density_ > 0 ? 1 / (grain_density_ * 4.0 / 3.0 * std::numbers::pi * r * r * r) : 0;
+  double history[Law::history_size] = {};  // frictionless: nothing to keep
+  for (const FacetContact& c : local) {
+    const std::int64_t n[3] = {mesh_.facets(0, c.facet), mesh_.facets(1, c.facet), mesh_.facets(2, c.facet)};
+    // the facet at the contact point: velocity sum l_a v_a, effective mass 1/m = sum l_a^2 / m_a
+    Eigen::Vector3d vq = Eigen::Vector3d::Zero();
+    double inv_mf = 0;
+    for (int k = 0; k < 3; ++k) {
+      vq += c.bary[k] * v_.col(n[k]);
+      if (mesh_.node_ring[static_cast<std::size_t>(n[k])] < 0) inv_mf += c.bary[k] * c.bary[k] / mass_[n[k]];
+    }
+    const double inv_m = inv_mf + inv_mg;
+    const Eigen::Vector3d vrel = grains.velocity.col(g) - vq;
+    const contact::ContactGeometry geo{{c.normal.x(), c.normal.y(), c.normal.z()}, c.overlap, {vrel.x(), vrel.y(), vrel.z()}};
+    // a flat facet: R* = r; no damping without a mass
+    const contact::ContactForce cf = law.force(geo, law.pair_constants(r, inv_m > 0 ? 1 / inv_m : 0.0), history, last_dt_, viscous);
+    max_contact_stiffness_ = std::max(max_contact_stiffness_, cf.stiffness);
+    contact_energy_ += Law::normal_energy(cf.elastic, c.overlap);
+    const Eigen::Vector3d fg = cf.normal * c.normal;
+    grains.force.col(g) += fg;
+    for (int k = 0; k < 3; ++k) {
+      force_.col(n[k]) -= c.bary[k] * fg;
+      contact_k_[n[k]] += c.bary[k] * cf.stiffness;  // Gershgorin row sum of this contact's stiffness
+    }
+    contacts_.push_back({g, c.facet, fg, c.point});
+  }
 }
 
 void FacetedMembrane::advance_velocities(double dt) { half_kick(dt); }
@@ -640,7 +633,7 @@ namespace tx::sim {
 
 std::unique_ptr<LateralBoundary> make_faceted_membrane(const MembraneSceneParams& params,
                                                        const MembraneGeometry& geometry,
-                                                       const BoundaryContactParams& contact) {
+                                                       const contact::ContactLaw& contact) {
   return std::make_unique<faceted::FacetedMembrane>(params, geometry, contact);
 }
 

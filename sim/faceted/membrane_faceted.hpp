@@ -17,6 +17,7 @@
 
 #include "sim/faceted/cst_element.hpp"
 #include "sim/faceted/faceted_mesh.hpp"
+#include "sim/faceted/sphere_triangle.hpp"
 #include "sim/membrane_factory.hpp"
 
 namespace tx::sim::faceted {
@@ -33,8 +34,9 @@ struct FacetedOptions {
 class FacetedMembrane final : public LateralBoundary {
  public:
   /// Throws tx::InputError for invalid parameters (location "[membrane]").
+  /// `contact`: the law of the grain-facet contacts (frictionless: its friction is ignored).
   FacetedMembrane(const MembraneSceneParams& params, const MembraneGeometry& geometry,
-                  const BoundaryContactParams& contact, const FacetedOptions& options = {});
+                  const contact::ContactLaw& contact, const FacetedOptions& options = {});
 
   std::string_view name() const override { return "faceted_membrane"; }
   /// Confining pressure p (Pa) acting from outside; a negative value is a net internal pressure
@@ -83,16 +85,28 @@ class FacetedMembrane final : public LateralBoundary {
     Eigen::Vector3d force = Eigen::Vector3d::Zero();  ///< on the grain, N
     Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< contact point on the facet
   };
+  /// A grain touching a facet: its closest point, region and normal (facet -> grain).
+  struct FacetContact {
+    std::int64_t facet;
+    TriangleRegion region;
+    Eigen::Vector3d point, bary, normal;
+    double overlap;
+  };
   void rebuild_candidates(const GrainsRef& grains);
   bool candidates_stale(const GrainsRef& grains) const;
   void contact_forces(GrainsRef& grains);
+  /// The facets touched by the grain of candidates_[s] (its candidates from s on); returns
+  /// the index of the next grain's first candidate.
+  std::size_t touched_facets(const GrainsRef& grains, std::size_t s, std::vector<FacetContact>& local) const;
+  template <class Law>
+  void apply_contacts(const Law& law, GrainsRef& grains, std::int64_t g, const std::vector<FacetContact>& local, double& viscous);
   /// v += dt/2 F_damped / m on the free nodes; books the work of the damping part exactly.
   void half_kick(double dt);
   double row_polygon_area(int row) const;
 
   MembraneSceneParams params_;
   MembraneGeometry geometry_;
-  BoundaryContactParams contact_;
+  contact::ContactLaw contact_;
   FacetedOptions options_;
   CstMaterial material_;
   FacetedMesh mesh_;
@@ -114,7 +128,6 @@ class FacetedMembrane final : public LateralBoundary {
   double platen_force_[2] = {0, 0};
   double elastic_energy_ = 0, contact_energy_ = 0, fluid_work_ = 0, dissipated_energy_ = 0;
   double last_dt_ = 0;
-  double effective_modulus_ = 0;
   double max_contact_stiffness_ = 0;
   Eigen::VectorXd contact_k_;  ///< N/m, per node: sum of barycentric shares of contact stiffness
   mutable double grain_density_ = 0;  ///< kg/m^3 proxy from critical_timestep (for contact damping)

@@ -20,7 +20,6 @@ namespace {
 using tx::Frame;
 using tx::ForceGroup;
 using tx::Matrix3X;
-using tx::sim::BoundaryContactParams;
 using tx::sim::GrainsRef;
 using tx::sim::MembraneGeometry;
 using tx::sim::MembraneSceneParams;
@@ -38,14 +37,8 @@ MembraneSceneParams sand_params() {
 }
 const MembraneGeometry kSand{0.019, 0.0, 0.076};
 
-BoundaryContactParams contact_params() {
-  BoundaryContactParams c;
-  c.youngs_modulus = 1.4e6;
-  c.poisson_ratio = 0.3;
-  c.grain_youngs_modulus = 70e9;
-  c.grain_poisson_ratio = 0.2;
-  return c;
-}
+/// Grains (70 GPa, 0.2) against the membrane material, undamped.
+tx::sim::contact::ContactLaw contact_params() { return tx::sim::contact::HertzMindlin::make(70e9, 0.2, 1.4e6, 0.3, 0, 1); }
 
 std::unique_ptr<BondedMembrane> make(const MembraneSceneParams& p, const MembraneGeometry& g) {
   std::unique_ptr<tx::sim::LateralBoundary> b = tx::sim::make_bonded_membrane(p, g, contact_params());

@@ -16,7 +16,8 @@
 
 namespace {
 
-using tx::sim::BoundaryContactParams;
+using tx::sim::contact::ContactLaw;
+using tx::sim::contact::HertzMindlin;
 using tx::sim::GrainsRef;
 using tx::sim::MembraneGeometry;
 using tx::sim::MembraneSceneParams;
@@ -32,13 +33,15 @@ MembraneSceneParams sand_params() {
 }
 const MembraneGeometry kSand{0.019, 0.0, 0.076};
 
-BoundaryContactParams contact_params() {
-  BoundaryContactParams c;
-  c.youngs_modulus = 1.4e6;
-  c.poisson_ratio = 0.3;
-  c.grain_youngs_modulus = 70e9;
-  c.grain_poisson_ratio = 0.2;
-  return c;
+/// Grains (70 GPa, 0.2) against the membrane's contact material; restitution 1: undamped.
+ContactLaw contact_params(double youngs = 1.4e6, double poisson = 0.3, double restitution = 1) {
+  return HertzMindlin::make(70e9, 0.2, youngs, poisson, 0, restitution);
+}
+/// The restitution whose Hertz damping gamma_n = -2 sqrt(5/6) beta sqrt(S_n m*) equals
+/// 2 zeta sqrt(S_n m*) (a damping ratio zeta of the contact's tangent stiffness).
+double restitution_of_damping_ratio(double zeta) {
+  const double beta = -zeta / std::sqrt(5.0 / 6.0);
+  return std::exp(beta * std::numbers::pi / std::sqrt(1 - beta * beta));
 }
 
 struct NoGrains {
@@ -327,10 +330,7 @@ TEST(FacetedMembrane, FaceContactIsHertzAndReactionKeepsForceAndMoment) {
 TEST(FacetedMembrane, ContactTakesTheGrainMembraneMaterialNotTheSheetModulus) {
   // materials.grain_membrane (contact E, nu) may differ from the sheet's E_m: the Hertz
   // force follows the contact material (it was silently the sheet's before)
-  BoundaryContactParams stiff = contact_params();
-  stiff.youngs_modulus = 20e6;
-  stiff.poisson_ratio = 0.25;
-  FacetedMembrane m(sand_params(), kSand, stiff);
+  FacetedMembrane m(sand_params(), kSand, contact_params(20e6, 0.25));
   const Eigen::Index f = 2 * 20 * 6;
   const auto& fa = m.mesh().facets;
   const Eigen::Vector3d a = m.node_position().col(fa(0, f)), b = m.node_position().col(fa(1, f)),
@@ -399,9 +399,7 @@ TEST(FacetedMembrane, VertexAndEdgeContactsOnAnInwardFoldComeFromEachTouchedFace
 TEST(FacetedMembrane, EnergyBudgetClosesWithDampingAndADrivenGrain) {
   MembraneSceneParams par = sand_params();
   par.local_damping = 0.1;
-  BoundaryContactParams contact = contact_params();
-  contact.damping_ratio = 0.3;
-  FacetedMembrane m(par, kSand, contact);
+  FacetedMembrane m(par, kSand, contact_params(1.4e6, 0.3, restitution_of_damping_ratio(0.3)));
   OneGrain g;
   g.r[0] = 2e-3;
   const double grain_mass = 2650 * 4.0 / 3.0 * std::numbers::pi * std::pow(g.r[0], 3);

@@ -39,12 +39,11 @@ TEST_P(MembraneStability, SettlesOnFixedSpheresAndClosesTheMembraneBalance) {
   par.layers = 12;
   par.nodes_per_layer = 20;
   par.local_damping = 0.3;
-  tx::sim::BoundaryContactParams con;
-  con.youngs_modulus = c.youngs_modulus;
-  con.poisson_ratio = 0.3;
-  con.grain_youngs_modulus = 70e9;
-  con.grain_poisson_ratio = 0.2;
-  con.damping_ratio = 0.3;
+  // grain-membrane contact damping 2 zeta sqrt(S_n m*), zeta = 0.3: restitution with
+  // -sqrt(5/6) beta = zeta (Hertz law)
+  const double beta = -0.3 / std::sqrt(5.0 / 6.0);
+  const tx::sim::contact::ContactLaw con = tx::sim::contact::HertzMindlin::make(
+      70e9, 0.2, c.youngs_modulus, 0.3, 0, std::exp(beta * std::numbers::pi / std::sqrt(1 - beta * beta)));
   FacetedMembrane m(par, tx::sim::MembraneGeometry{r0, 0, h}, con);
 
   // Support: rings of spheres (radius 3 mm, at most 1.3 r apart) 0.2 mm inside the membrane,

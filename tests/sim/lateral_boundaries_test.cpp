@@ -70,12 +70,8 @@ TEST(LateralBoundaries, EveryRowBuildsItsBoundaryAndItsLateralStressIsTyped) {
   const std::string path = std::string(TX_SOURCE_DIR) + "/sample_data/faceted/tiny_faceted.toml";
   for (const tx::sim::LateralBoundaryModel& m : tx::sim::lateral_boundary_models()) {
     const tx::sim::Scene s = tx::sim::load_scene(path, {"lateral.model=" + std::string(m.scene_name), "membrane.sphere_radius=0.5mm"});
-    tx::sim::BoundarySetup setup{s, tx::sim::MembraneGeometry{s.diameter / 2, 0, s.height},
-                                 tx::sim::scene_contact_law(s, s.grain_membrane), {}};
-    setup.membrane_contact.youngs_modulus = s.grain_membrane.youngs_modulus;
-    setup.membrane_contact.poisson_ratio = s.grain_membrane.poisson_ratio;
-    setup.membrane_contact.grain_youngs_modulus = s.grain_grain.youngs_modulus;
-    setup.membrane_contact.grain_poisson_ratio = s.grain_grain.poisson_ratio;
+    const tx::sim::BoundarySetup setup{s, tx::sim::MembraneGeometry{s.diameter / 2, 0, s.height},
+                                       tx::sim::scene_contact_law(s, s.grain_membrane)};
     std::unique_ptr<tx::sim::LateralBoundary> b = m.make(setup);
     EXPECT_EQ(b->name(), m.run_name);
     // one grain pressed against the boundary's inner side
