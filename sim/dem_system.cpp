@@ -207,9 +207,17 @@ void DemSystem::update_pair_constants(const std::vector<std::int32_t>& start, co
       cfg_.grain_grain);
 }
 
-void DemSystem::rebuild() {
+/// Cells of the neighbour search: grains binned by position (CSR), cells at least the cut-off wide.
+struct DemSystem::CellList {
+  int nc[3];
+  std::vector<int> cell_of;
+  std::vector<std::int32_t> cstart, clist;
+};
+
+DemSystem::CellList DemSystem::cell_list() {
   const Eigen::Index n = position.cols();
-  ++rebuilds_;
+  CellList cl;
+  int* nc = cl.nc;
   const double rmax = n ? radius.maxCoeff() : 0;
   const double cut = 2 * rmax + cfg_.skin;
   Eigen::Vector3d lo, hi;
@@ -226,7 +234,6 @@ void DemSystem::rebuild() {
     lo = n ? Eigen::Vector3d(position.rowwise().minCoeff()) : Eigen::Vector3d::Zero();
     hi = n ? Eigen::Vector3d(position.rowwise().maxCoeff()) : Eigen::Vector3d::Zero();
   }
-  int nc[3];
   double csz[3];
   for (int d = 0; d < 3; ++d) {
     const double len = std::max(hi[d] - lo[d], 1e-300);
@@ -236,8 +243,12 @@ void DemSystem::rebuild() {
     csz[d] = len / nc[d];
   }
   const std::size_t ncell = static_cast<std::size_t>(nc[0]) * nc[1] * nc[2];
-  std::vector<int> cell_of(static_cast<std::size_t>(n));
-  std::vector<std::int32_t> cstart(ncell + 1, 0), clist(static_cast<std::size_t>(n));
+  std::vector<int>& cell_of = cl.cell_of;
+  std::vector<std::int32_t>& cstart = cl.cstart;
+  std::vector<std::int32_t>& clist = cl.clist;
+  cell_of.resize(static_cast<std::size_t>(n));
+  cstart.assign(ncell + 1, 0);
+  clist.resize(static_cast<std::size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i) {
     int c[3];
     for (int d = 0; d < 3; ++d)
@@ -250,9 +261,16 @@ void DemSystem::rebuild() {
     std::vector<std::int32_t> fill(cstart.begin(), cstart.end() - 1);
     for (Eigen::Index i = 0; i < n; ++i) clist[fill[cell_of[i]]++] = static_cast<std::int32_t>(i);
   }
+  return cl;
+}
 
+std::vector<std::vector<std::int64_t>> DemSystem::candidate_pairs(const CellList& cl) const {
+  const Eigen::Index n = position.cols();
+  const int* nc = cl.nc;
+  const std::vector<int>& cell_of = cl.cell_of;
+  const std::vector<std::int32_t>& cstart = cl.cstart;
+  const std::vector<std::int32_t>& clist = cl.clist;
   // candidate lists per grain, built in parallel into per-thread chunks, then concatenated
-  std::vector<std::int32_t> new_start(static_cast<std::size_t>(n) + 1, 0);
   std::vector<std::vector<std::int64_t>> per_i(static_cast<std::size_t>(n));  // j | img << 32
 #pragma omp parallel for schedule(dynamic, 64) if (n >= kParallelMin)
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -288,6 +306,14 @@ void DemSystem::rebuild() {
         }
     std::sort(out.begin(), out.end());
   }
+  return per_i;
+}
+
+void DemSystem::rebuild() {
+  const Eigen::Index n = position.cols();
+  ++rebuilds_;
+  const std::vector<std::vector<std::int64_t>> per_i = candidate_pairs(cell_list());
+  std::vector<std::int32_t> new_start(static_cast<std::size_t>(n) + 1, 0);
   for (Eigen::Index i = 0; i < n; ++i) new_start[i + 1] = new_start[i] + static_cast<std::int32_t>(per_i[i].size());
   const std::size_t m = static_cast<std::size_t>(new_start[n]);
   std::vector<std::int32_t> new_j(m);

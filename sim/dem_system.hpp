@@ -111,6 +111,10 @@ class DemSystem {
   /// energy the platen contacts dissipated.
   template <class Law>
   double reduce_and_platen_forces(const Law& law, double dt, bool record, int nt);
+  struct CellList;
+  CellList cell_list();  ///< bins the grains (wraps them into a periodic box first)
+  /// Per grain i, the j > i (and periodic image) within the cut-off: j | image << 32, sorted.
+  std::vector<std::vector<std::int64_t>> candidate_pairs(const CellList& cells) const;
   void rebuild();
   void update_pair_constants(const std::vector<std::int32_t>& start, const std::vector<std::int32_t>& nbj);
   void ensure_buffers(int threads);

@@ -303,17 +303,10 @@ std::string Scene::location(const std::string& key) const {
   return it == locations.end() ? source : it->second;
 }
 
-Scene parse_scene(std::string_view text, const std::string& source, const std::vector<std::string>& overrides) {
-  toml::table root;
-  try {
-    root = toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    std::string d(e.description());
-    if (d.find("redefin") != std::string::npos) d = "duplicate key: " + d;
-    throw InputError(source + ":" + std::to_string(e.source().begin.line), d);
-  }
-  std::map<std::string, Raw> raw;
-  flatten(root, "", source, raw);
+namespace {
+
+/// --set key=value overrides into the raw values (their errors name --set).
+void apply_overrides(const std::vector<std::string>& overrides, std::map<std::string, Raw>& raw) {
   for (const std::string& o : overrides) {
     const std::size_t eq = o.find('=');
     if (eq == std::string::npos) throw InputError("--set", "'" + o + "': expected key=value");
@@ -332,9 +325,13 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::v
     r.location = "--set";
     raw[key] = r;
   }
+}
+
+/// Every schema key's value: given (file or --set), its default, or an error for a required one.
+std::map<std::string, Value> resolve(const std::map<std::string, Raw>& raw, const toml::table& root, const std::string& source) {
   std::map<std::string, Value> v;
   for (const Key& k : schema()) {
-    auto it = raw.find(std::string(k.name));
+    const auto it = raw.find(std::string(k.name));
     if (it != raw.end()) {
       v[std::string(k.name)] = convert(k, it->second);
     } else if (k.def) {
@@ -352,15 +349,14 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::v
       throw InputError(loc, "missing required key '" + std::string(k.name) + "' (" + std::string(k.doc) + ")");
     }
   }
+  return v;
+}
+
+/// The typed scene fields from the resolved values.
+void fill_scene(Scene& s, const std::map<std::string, Value>& v) {
   auto num = [&](const char* k) { return v.at(k).number; };
   auto str = [&](const char* k) { return v.at(k).text; };
   auto i64 = [&](const char* k) { return static_cast<std::int64_t>(v.at(k).number); };
-  Scene s;
-  s.source = source;
-  s.text = std::string(text);
-  for (const auto& [k, val] : v) s.locations[k] = val.location;
-  for (const Key& k : schema())  // canonical values: equal strings <=> the same scene
-    s.canonical[std::string(k.name)] = canonical_text(k, v.at(std::string(k.name)));
   s.name = str("name");
   s.seed = static_cast<std::uint64_t>(num("seed"));
   s.height = num("sample.height");
@@ -428,6 +424,30 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::v
   if (s.skin == 0) s.skin = 0.15 * s.d50;
   s.threads = i64("numerics.threads");
   s.check_every = i64("numerics.check_every");
+}
+
+}  // namespace
+
+Scene parse_scene(std::string_view text, const std::string& source, const std::vector<std::string>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(text, source);
+  } catch (const toml::parse_error& e) {
+    std::string d(e.description());
+    if (d.find("redefin") != std::string::npos) d = "duplicate key: " + d;
+    throw InputError(source + ":" + std::to_string(e.source().begin.line), d);
+  }
+  std::map<std::string, Raw> raw;
+  flatten(root, "", source, raw);
+  apply_overrides(overrides, raw);
+  const std::map<std::string, Value> v = resolve(raw, root, source);
+  Scene s;
+  s.source = source;
+  s.text = std::string(text);
+  for (const auto& [k, val] : v) s.locations[k] = val.location;
+  for (const Key& k : schema())  // canonical values: equal strings <=> the same scene
+    s.canonical[std::string(k.name)] = canonical_text(k, v.at(std::string(k.name)));
+  fill_scene(s, v);
   // cross-key checks
   if (s.d50 * 1.7 > s.diameter)
     throw InputError(s.location("grains.d50"), "grains.d50: larger than the sample diameter / 1.7 (no room for grains)");
