@@ -22,6 +22,7 @@ std::string_view dim_name(Dim d) {
     case Dim::rate: return "rate";
     case Dim::area: return "area";
     case Dim::volume: return "volume";
+    case Dim::stiffness: return "stiffness";
   }
   return "?";
 }
@@ -39,6 +40,7 @@ std::string_view si_unit(Dim d) {
     case Dim::rate: return "1/s";
     case Dim::area: return "m2";
     case Dim::volume: return "m3";
+    case Dim::stiffness: return "N/m";
   }
   return "?";
 }
@@ -49,7 +51,7 @@ struct UnitRow {
   Dim dim;
   double factor;
 };
-constexpr std::array<UnitRow, 33> kUnits{{
+constexpr std::array<UnitRow, 36> kUnits{{
     {"Pa", Dim::pressure, 1.0},      {"kPa", Dim::pressure, 1e3},   {"MPa", Dim::pressure, 1e6},
     {"GPa", Dim::pressure, 1e9},     {"m", Dim::length, 1.0},       {"cm", Dim::length, 1e-2},
     {"mm", Dim::length, 1e-3},       {"um", Dim::length, 1e-6},     {"s", Dim::time, 1.0},
@@ -61,6 +63,7 @@ constexpr std::array<UnitRow, 33> kUnits{{
     {"m2", Dim::area, 1.0},          {"cm2", Dim::area, 1e-4},      {"mm2", Dim::area, 1e-6},
     {"m3", Dim::volume, 1.0},        {"cm3", Dim::volume, 1e-6},    {"mm3", Dim::volume, 1e-9},
     {"%", Dim::dimensionless, 1e-2}, {"1", Dim::dimensionless, 1.0}, {"bar", Dim::pressure, 1e5},
+    {"N/m", Dim::stiffness, 1.0},    {"kN/m", Dim::stiffness, 1e3}, {"MN/m", Dim::stiffness, 1e6},
 }};
 }  // namespace
 

@@ -7,7 +7,7 @@
 
 namespace tx {
 
-enum class Dim { dimensionless, length, pressure, time, force, mass, density, velocity, rate, area, volume };
+enum class Dim { dimensionless, length, pressure, time, force, mass, density, velocity, rate, area, volume, stiffness };
 
 /// Name of a dimension for messages ("pressure").
 std::string_view dim_name(Dim d);

@@ -14,6 +14,9 @@ TEST(ParseQuantity, ConvertsUnitsToSi) {
   EXPECT_DOUBLE_EQ(parse_quantity("1.4e6 Pa", Dim::pressure), 1.4e6);
   EXPECT_DOUBLE_EQ(parse_quantity("2650 kg/m3", Dim::density), 2650);
   EXPECT_DOUBLE_EQ(parse_quantity("10 %", Dim::dimensionless), 0.1);
+  EXPECT_DOUBLE_EQ(parse_quantity("2.5 kN/m", Dim::stiffness), 2500);  // contact stiffness (linear laws)
+  EXPECT_DOUBLE_EQ(parse_quantity("1e6 N/m", Dim::stiffness), 1e6);
+  EXPECT_THROW(parse_quantity("1e6 N", Dim::stiffness), tx::InputError);
   EXPECT_DOUBLE_EQ(parse_quantity("0.1", Dim::velocity), 0.1);  // bare number = SI
 }
 
