@@ -18,11 +18,12 @@
 #include <variant>
 
 #include "sim/contact/hertz_mindlin.hpp"
+#include "sim/contact/linear_spring_dashpot.hpp"
 
 namespace tx::sim::contact {
 
 // ---- the registry: one row per law ----
-using ContactLaw = std::variant<HertzMindlin>;
+using ContactLaw = std::variant<HertzMindlin, LinearSpringDashpot>;
 // ----
 
 /// Doubles of history per contact the largest law needs (storage of the grain system).
