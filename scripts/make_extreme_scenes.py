@@ -38,6 +38,12 @@ CASES = {
     "ballast_like": ("few large grains with a fine membrane",
                      {"grains.count": 60, "grains.d50": "2.6 mm", "membrane.layers": 12, "membrane.nodes_per_layer": 24}),
     "dt_1.5x_critical": ("timestep at 1.5 x the critical value (must be refused)", {"numerics.timestep": "1.011e-6 s"}),
+    # the second contact law through the seam (issue 17): stiffnesses near the Hertz tangent
+    # ones at the base scene's 60 kPa (grain-grain 0.8 MN/m, platen 1.2 MN/m, membrane 1.2 kN/m)
+    "linear_spring": ("linear spring-dashpot contacts (contact.law = linear_spring_dashpot)",
+                      {"contact.law": "linear_spring_dashpot", "materials.grain_grain.normal_stiffness": "1 MN/m",
+                       "materials.grain_platen.normal_stiffness": "1.5 MN/m",
+                       "materials.grain_membrane.normal_stiffness": "1.5 kN/m"}),
 }
 
 
