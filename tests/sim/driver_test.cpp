@@ -198,7 +198,9 @@ void write_as_positional_restart(const fs::path& from, const fs::path& to) {
   std::istringstream in(meta.provenance.at("scene_canonical"));
   std::string canonical;
   for (std::string line; std::getline(in, line);)
-    if (line.rfind("contact.law = ", 0) != 0) canonical += line + "\n";
+    if (line.rfind("contact.law = ", 0) != 0 && line.find(".normal_stiffness = ") == std::string::npos &&
+        line.find(".tangential_stiffness_ratio = ") == std::string::npos)
+      canonical += line + "\n";
   meta.provenance["scene_canonical"] = canonical;
   tx::RunWriter w(to, meta);
   for (std::size_t k = 0; k < r.frame_count(); ++k) {
@@ -337,5 +339,44 @@ TEST(Driver, ResumeAcceptsKeysAddedSinceAtTheirDefaultOnly) {
     EXPECT_THAT(std::string(e.what()), HasSubstr("now loading.ramp_time = 0.00050000000000000001"));
   }
   for (const fs::path& p : {o.output, a.output, b.output}) fs::remove(p.string() + ".partial");
+}
+}  // namespace
+
+namespace {
+TEST(Driver, ContactLawIsSelectedByKeyAndItsKeysAreRequired) {
+  tx::sim::SimulationOptions o;
+  o.quiet = true;
+  o.output = temp_run("linear_law");
+  o.max_steps = 300;
+  try {
+    (void)tx::sim::run_simulation(tx::sim::load_scene(kTiny, {"contact.law=linear_spring_dashpot"}), o);
+    FAIL() << "linear law without its stiffness accepted";
+  } catch (const tx::InputError& e) {
+    // the first table the run builds a law for (the lateral boundary's, checked before the grains are placed)
+    EXPECT_THAT(std::string(e.what()), ::testing::StartsWith(kTiny + ": materials.grain_membrane.normal_stiffness: required by contact.law = "
+                                                                     "linear_spring_dashpot"));
+  }
+  EXPECT_THAT(std::string([&] {
+                try {
+                  (void)tx::sim::load_scene(kTiny, {"contact.law=hooke"});
+                } catch (const tx::InputError& e) {
+                  return std::string(e.what());
+                }
+                return std::string("no error");
+              }()),
+              HasSubstr("--set: contact.law = hooke: must be one of hertz_mindlin|linear_spring_dashpot"));
+  const tx::sim::Scene s = tx::sim::load_scene(kTiny, {"contact.law=linear_spring_dashpot", "materials.grain_grain.normal_stiffness=1MN/m",
+                                                       "materials.grain_platen.normal_stiffness=1.5MN/m",
+                                                       "materials.grain_membrane.normal_stiffness=1.5MN/m"});
+  const tx::sim::RunSummary r = tx::sim::run_simulation(s, o);
+  EXPECT_EQ(r.steps, 300);
+  EXPECT_THAT(r.critical_pair, HasSubstr("2/omega of a pair of smallest grains"));
+  // the critical time 2/omega, omega = sqrt(k_n / m*), m* = m_min / 2, or a shorter one
+  tx::RunReader reader(o.output.string() + ".partial");
+  const tx::Frame f = reader.frame(0);
+  const double mmin = f.grains.mass.minCoeff();
+  EXPECT_LE(r.critical_timestep, 2 / std::sqrt(1e6 / (mmin / 2)) * (1 + 1e-12));
+  EXPECT_NEAR(r.timestep, 0.25 * r.critical_timestep, 1e-12 * r.timestep);
+  fs::remove(o.output.string() + ".partial");
 }
 }  // namespace
