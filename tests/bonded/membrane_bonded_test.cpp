@@ -20,7 +20,6 @@ namespace {
 using tx::Frame;
 using tx::ForceGroup;
 using tx::Matrix3X;
-using tx::sim::BoundaryContactParams;
 using tx::sim::GrainsRef;
 using tx::sim::MembraneGeometry;
 using tx::sim::MembraneSceneParams;
@@ -32,20 +31,14 @@ using ::testing::HasSubstr;
 MembraneSceneParams sand_params() {
   MembraneSceneParams p;
   p.model = "bonded";
-  p.layers = 0;  // from the sphere radius
+  p.rings = 0;  // from the sphere radius
   p.sphere_radius = 0.8e-3;
   return p;
 }
 const MembraneGeometry kSand{0.019, 0.0, 0.076};
 
-BoundaryContactParams contact_params() {
-  BoundaryContactParams c;
-  c.youngs_modulus = 1.4e6;
-  c.poisson_ratio = 0.3;
-  c.grain_youngs_modulus = 70e9;
-  c.grain_poisson_ratio = 0.2;
-  return c;
-}
+/// Grains (70 GPa, 0.2) against the membrane material, undamped.
+tx::sim::contact::ContactLaw contact_params() { return tx::sim::contact::HertzMindlin::make(70e9, 0.2, 1.4e6, 0.3, 0, 1); }
 
 std::unique_ptr<BondedMembrane> make(const MembraneSceneParams& p, const MembraneGeometry& g) {
   std::unique_ptr<tx::sim::LateralBoundary> b = tx::sim::make_bonded_membrane(p, g, contact_params());
@@ -84,7 +77,7 @@ TEST(BondedMembrane, FactoryBuildsTheSandLatticeAndRejectsBadInput) {
     make(p, kSand);
     FAIL();
   } catch (const tx::InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("[membrane]: arrangement = 'triangular': expected 'hexagonal' or 'square'"));
+    EXPECT_THAT(e.what(), HasSubstr("[membrane]: membrane.arrangement = 'triangular': expected 'hexagonal' or 'square'"));
   }
   p = sand_params();
   p.local_damping = 1.5;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 #include <unistd.h>
 
 #include "core/error.hpp"
@@ -278,4 +279,199 @@ TEST(Driver, ProgressLinesWhenStderrIsNotATerminal) {
   fs::remove(o.output.string() + ".partial");
 }
 
+}  // namespace
+
+namespace {
+
+/// Rewrites the run `from` (a .partial) as a run written before the named restart attributes:
+/// the driver state as the positional 1 x 15 dataset restart/driver_state of commit fe6445b.
+void write_as_positional_restart(const fs::path& from, const fs::path& to) {
+  tx::RunReader r(from);
+  tx::RunMeta meta = r.meta();
+  // nor the scene keys added since (at their defaults in this scene)
+  std::istringstream in(meta.provenance.at("scene_canonical"));
+  std::string canonical;
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("contact.law = ", 0) != 0 && line.find(".normal_stiffness = ") == std::string::npos &&
+        line.find(".tangential_stiffness_ratio = ") == std::string::npos)
+      canonical += line + "\n";
+  meta.provenance["scene_canonical"] = canonical;
+  tx::RunWriter w(to, meta);
+  for (std::size_t k = 0; k < r.frame_count(); ++k) {
+    tx::Frame f = r.frame(k);
+    const auto& a = f.restart_attributes;
+    Eigen::MatrixXd m(1, 15);
+    m << a.at("driver.stage"), a.at("driver.step"), a.at("driver.time"), a.at("driver.stage_step"), a.at("driver.stage_time"),
+        a.at("shear.h0"), a.at("shear.next_strain"), a.at("driver.platen_work"), a.at("driver.frames"), a.at("driver.boundary"),
+        a.at("driver.threads"), a.at("driver.dt"), a.at("generation.growth_stopped"), a.at("consolidation.ramp_from"),
+        a.at("consolidation.membrane_radius");
+    f.restart["driver_state"] = m;
+    f.restart_attributes.clear();
+    w.append(f);
+  }
+}
+
+TEST(Driver, RestartStateIsNamedAndOldPositionalRestartsStillResume) {
+  // Stop the membrane scene in consolidation after the membrane was put on (boundary phase,
+  // ramp and the membrane's stress-free radius all in play): generation ends at about step
+  // 19,100, the membrane goes on at about 24,000, consolidation ends at about 56,000
+  const tx::sim::Scene s = tx::sim::load_scene(kTinyFaceted);
+  tx::sim::SimulationOptions o;
+  o.quiet = true;
+  o.output = temp_run("named");
+  o.max_steps = 28500;
+  (void)tx::sim::run_simulation(s, o);
+  const fs::path named = o.output.string() + ".partial";
+  std::size_t frames = 0;
+  {
+    tx::RunReader r(named);
+    frames = r.frame_count();
+    ASSERT_GE(frames, 2u);
+    const tx::Frame last = r.frame(frames - 1);
+    EXPECT_EQ(last.restart.count("driver_state"), 0u);  // no positional state any more
+    EXPECT_EQ(last.restart_attributes.at("driver.step"), static_cast<double>(last.step));
+    EXPECT_EQ(last.restart_attributes.at("driver.stage"), static_cast<double>(last.stage));
+    EXPECT_EQ(last.restart_attributes.at("driver.frames"), static_cast<double>(frames));
+    EXPECT_EQ(last.restart_attributes.at("driver.dt"), last.scalars.at("dt"));
+    ASSERT_EQ(last.stage, tx::Stage::consolidation);
+    ASSERT_TRUE(last.membrane.has_value());
+    EXPECT_GT(last.restart_attributes.at("consolidation.membrane_radius"), 0.0);
+  }
+  // the same run as an old file: positional driver_state, no attributes
+  tx::sim::SimulationOptions old = o;
+  old.output = temp_run("positional");
+  write_as_positional_restart(named, old.output);
+  // both resume to the same step, bit for bit
+  o.resume = old.resume = true;
+  o.max_steps = old.max_steps = 30500;
+  const tx::sim::RunSummary a = tx::sim::run_simulation(s, o);
+  const tx::sim::RunSummary b = tx::sim::run_simulation(s, old);
+  EXPECT_EQ(a.steps, 30500);
+  EXPECT_EQ(b.steps, a.steps);
+  tx::RunReader ra(named), rb(old.output.string() + ".partial");
+  ASSERT_GT(ra.frame_count(), frames);
+  ASSERT_EQ(rb.frame_count(), ra.frame_count());
+  const tx::Frame fa = ra.frame(ra.frame_count() - 1), fb = rb.frame(rb.frame_count() - 1);
+  EXPECT_EQ(fa.step, fb.step);
+  EXPECT_EQ(fa.stage, fb.stage);
+  EXPECT_EQ((fa.grains.position - fb.grains.position).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((fa.grains.velocity - fb.grains.velocity).cwiseAbs().maxCoeff(), 0.0);
+  ASSERT_TRUE(fa.membrane.has_value() && fb.membrane.has_value());
+  EXPECT_EQ((fa.membrane->node_position - fb.membrane->node_position).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(fa.restart_attributes.at("driver.boundary"), fb.restart_attributes.at("driver.boundary"));
+  EXPECT_EQ(fa.restart_attributes, fb.restart_attributes);  // frames appended after the resume are named
+  fs::remove(named);
+  fs::remove(old.output.string() + ".partial");
+}
+
+TEST(Driver, ResumeFromAFrameWithoutDriverStateNamesTheFile) {
+  tx::sim::SimulationOptions o;
+  o.quiet = true;
+  o.output = temp_run("nostate");
+  o.max_steps = 10;
+  (void)tx::sim::run_simulation(tx::sim::load_scene(kTiny), o);
+  const fs::path partial = o.output.string() + ".partial";
+  const fs::path stripped = temp_run("nostate_stripped");
+  {
+    tx::RunReader r(partial);
+    tx::RunWriter w(stripped, r.meta());
+    tx::Frame f = r.frame(0);
+    f.restart_attributes.clear();
+    w.append(f);
+  }
+  tx::sim::SimulationOptions again = o;
+  again.output = stripped;
+  again.resume = true;
+  try {
+    (void)tx::sim::run_simulation(tx::sim::load_scene(kTiny), again);
+    FAIL() << "resumed without a driver state";
+  } catch (const tx::InputError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr(stripped.string() + ".partial: resume: the last frame has no driver restart state"));
+  }
+  fs::remove(partial);
+  fs::remove(stripped.string() + ".partial");
+}
+
+}  // namespace
+
+namespace {
+TEST(Driver, ResumeAcceptsKeysAddedSinceAtTheirDefaultOnly) {
+  tx::sim::SimulationOptions o;
+  o.quiet = true;
+  o.output = temp_run("added_keys");
+  o.max_steps = 20;
+  const tx::sim::Scene s = tx::sim::load_scene(kTiny);
+  (void)tx::sim::run_simulation(s, o);
+  // the run as if started before contact.law (at its default here) and loading.ramp_time
+  // (not at its default: the scene gives 0.5 ms) existed
+  auto rewrite = [&](const std::vector<std::string>& drop, const std::string& name) {
+    const fs::path to = temp_run(name);
+    tx::RunReader r(o.output.string() + ".partial");
+    tx::RunMeta meta = r.meta();
+    std::istringstream in(meta.provenance.at("scene_canonical"));
+    std::string canonical;
+    for (std::string line; std::getline(in, line);) {
+      bool keep = true;
+      for (const std::string& k : drop) keep &= line.rfind(k + " = ", 0) != 0;
+      if (keep) canonical += line + "\n";
+    }
+    meta.provenance["scene_canonical"] = canonical;
+    tx::RunWriter w(to, meta);
+    for (std::size_t k = 0; k < r.frame_count(); ++k) w.append(r.frame(k));
+    return to;
+  };
+  tx::sim::SimulationOptions a = o, b = o;
+  a.output = rewrite({"contact.law"}, "added_default");
+  b.output = rewrite({"contact.law", "loading.ramp_time"}, "added_other");
+  a.resume = b.resume = true;
+  a.max_steps = b.max_steps = 40;
+  EXPECT_EQ(tx::sim::run_simulation(s, a).steps, 40);
+  try {
+    (void)tx::sim::run_simulation(s, b);
+    FAIL() << "resumed a run started without loading.ramp_time although the scene sets it";
+  } catch (const tx::InputError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("resume: the run was started with no loading.ramp_time (a key added since: its default 0.002"));
+    EXPECT_THAT(std::string(e.what()), HasSubstr("now loading.ramp_time = 0.00050000000000000001"));
+  }
+  for (const fs::path& p : {o.output, a.output, b.output}) fs::remove(p.string() + ".partial");
+}
+}  // namespace
+
+namespace {
+TEST(Driver, ContactLawIsSelectedByKeyAndItsKeysAreRequired) {
+  tx::sim::SimulationOptions o;
+  o.quiet = true;
+  o.output = temp_run("linear_law");
+  o.max_steps = 300;
+  try {
+    (void)tx::sim::run_simulation(tx::sim::load_scene(kTiny, {"contact.law=linear_spring_dashpot"}), o);
+    FAIL() << "linear law without its stiffness accepted";
+  } catch (const tx::InputError& e) {
+    // the first table the run builds a law for (the lateral boundary's, checked before the grains are placed)
+    EXPECT_THAT(std::string(e.what()), ::testing::StartsWith(kTiny + ": materials.grain_membrane.normal_stiffness: required by contact.law = "
+                                                                     "linear_spring_dashpot"));
+  }
+  EXPECT_THAT(std::string([&] {
+                try {
+                  (void)tx::sim::load_scene(kTiny, {"contact.law=hooke"});
+                } catch (const tx::InputError& e) {
+                  return std::string(e.what());
+                }
+                return std::string("no error");
+              }()),
+              HasSubstr("--set: contact.law = hooke: must be one of hertz_mindlin|linear_spring_dashpot"));
+  const tx::sim::Scene s = tx::sim::load_scene(kTiny, {"contact.law=linear_spring_dashpot", "materials.grain_grain.normal_stiffness=1MN/m",
+                                                       "materials.grain_platen.normal_stiffness=1.5MN/m",
+                                                       "materials.grain_membrane.normal_stiffness=1.5MN/m"});
+  const tx::sim::RunSummary r = tx::sim::run_simulation(s, o);
+  EXPECT_EQ(r.steps, 300);
+  EXPECT_THAT(r.critical_pair, HasSubstr("2/omega of a pair of smallest grains"));
+  // the critical time 2/omega, omega = sqrt(k_n / m*), m* = m_min / 2, or a shorter one
+  tx::RunReader reader(o.output.string() + ".partial");
+  const tx::Frame f = reader.frame(0);
+  const double mmin = f.grains.mass.minCoeff();
+  EXPECT_LE(r.critical_timestep, 2 / std::sqrt(1e6 / (mmin / 2)) * (1 + 1e-12));
+  EXPECT_NEAR(r.timestep, 0.25 * r.critical_timestep, 1e-12 * r.timestep);
+  fs::remove(o.output.string() + ".partial");
+}
 }  // namespace

@@ -5,10 +5,11 @@
 
 #include <cmath>
 #include <random>
+#include <map>
 
 #include "sim/dem_system.hpp"
 #include "sim/driver.hpp"
-#include "sim/generation_control.hpp"
+#include "sim/driver/generation_control.hpp"
 #include "sim/rigid_cylinder.hpp"
 
 namespace {
@@ -140,8 +141,11 @@ TEST(GenerationControl, RestartStateContinuesTheSameArithmetic) {
   std::vector<PackingSample> s;
   for (int k = 0; k < 3000; ++k) s.push_back(sample(u(rng), 0.7, k % 100 == 0 ? 6.2 : -1));
   for (int k = 0; k < 1500; ++k) a.update(s[k], -1);
+  std::map<std::string, double> saved;
+  a.save(saved);
+  EXPECT_EQ(saved.count("generation.radius_factor"), 1u);
   GenerationControl b(settings());
-  b.unpack(a.pack());
+  ASSERT_TRUE(b.load(saved, "test"));
   for (int k = 1500; k < 3000; ++k) {
     ASSERT_EQ(a.update(s[k], -1), b.update(s[k], -1));
     ASSERT_EQ(a.radius_factor(), b.radius_factor());
@@ -177,7 +181,7 @@ struct Lattice {
   Lattice(int n, const std::vector<Eigen::Vector3d>& extra_centres, const std::vector<double>& extra_radii, int skip = -1) {
     const double r = 0.85e-3, a = 2 * r * (1 - 1e-4);  // slight overlap
     tx::sim::DemSystem::Config c;
-    c.grain_grain = tx::sim::PairLaw::make(70e9, 0.2, 70e9, 0.2, 0.0, 1.0);
+    c.grain_grain = tx::sim::contact::HertzMindlin::make(70e9, 0.2, 70e9, 0.2, 0.0, 1.0);
     c.grain_platen = c.grain_grain;
     c.skin = 0.2 * r;
     c.bottom_platen = c.top_platen = false;
@@ -203,7 +207,7 @@ struct Lattice {
     dem.compute_forces(1e-8, true);
     tx::sim::RigidCylinderParams p;
     p.radius = 1.0;  // far away: no wall contacts
-    wall = std::make_unique<tx::sim::RigidServoCylinder>(p, tx::sim::BoundaryContactParams{210e9, 0.3, 70e9, 0.2, 0});
+    wall = std::make_unique<tx::sim::RigidServoCylinder>(p, tx::sim::contact::HertzMindlin::make(70e9, 0.2, 210e9, 0.3, 0, 1.0));
   }
   double zm() const { return tx::sim::mechanical_coordination(dem, *wall); }
   double a() const { return 2 * 0.85e-3 * (1 - 1e-4); }

@@ -19,24 +19,19 @@
 ///      packing carries nothing (e0 reached on a loose packing: the consolidation compresses
 ///      it to p), or after a bounded time. The consolidation then ramps from the stress the
 ///      packing carries.
-/// The driver owns the grains and the container; it applies radius_factor() to the final radii
-/// before each step and calls update() after it.
+/// The driver (sim/driver/generation.cpp) owns the grains and the container; it applies
+/// radius_factor() to the final radii before each step and calls update() after it.
 #include <Eigen/Core>
 #include <cstdint>
+#include <map>
 #include <string>
+#include <vector>
 
 namespace tx::sim {
 
 class DemSystem;
 class LateralBoundary;
 struct Scene;
-
-/// Mean stress (Pa) on the container: (2 sigma_rr + sigma_zz) / 3, sigma_rr from the lateral
-/// boundary's "wall_pressure" diagnostic (else `lateral_pressure`, e.g. the applied p of a
-/// membrane), sigma_zz the mean of the two platen forces over the cross-section.
-double container_mean_stress(const DemSystem& dem, const LateralBoundary& boundary, double lateral_pressure = 0);
-/// Void ratio of the grains in the boundary's mean radius between the platens.
-double container_void_ratio(const DemSystem& dem, const LateralBoundary& boundary);
 
 /// Densest void ratio a random packing of frictionless spheres of this PSD reaches by this
 /// generation in a rigid cylinder (d x h): the bulk random close packing of the PSD, loosened
@@ -81,8 +76,6 @@ struct PackingSample {
 
 /// mechanical_coordination of PackingSample from the contacts of the last recorded step.
 double mechanical_coordination(const DemSystem& dem, const LateralBoundary& boundary);
-/// Samples the packing after a step (`recorded`: the step recorded its contacts).
-PackingSample sample_packing(const DemSystem& dem, const LateralBoundary& boundary, bool recorded);
 
 class GenerationControl {
  public:
@@ -115,14 +108,25 @@ class GenerationControl {
   /// Void ratio when the generation ended.
   double final_void_ratio() const { return final_e_; }
 
-  /// Restart state (resume continues the same arithmetic).
-  Eigen::MatrixXd pack() const;
-  void unpack(const Eigen::MatrixXd& m);
+  /// Restart state as named attributes ("generation.phase", "generation.radius_factor", ...):
+  /// a resumed run continues the same arithmetic.
+  void save(std::map<std::string, double>& attributes) const;
+  /// Reads them back; false if the frame has none (a run written before this controller).
+  /// `where` names the file in an error.
+  bool load(const std::map<std::string, double>& attributes, const std::string& where);
   /// A run saved before this controller existed: only the growth factor and whether its
   /// growth had stopped are known.
   void restore_legacy(double factor, bool growth_stopped);
 
  private:
+  /// The restart fields: attribute name, read, write (generation_control.cpp).
+  struct Field {
+    const char* name;
+    double (*get)(const GenerationControl&);
+    void (*set)(GenerationControl&, double);
+  };
+  static const std::vector<Field>& fields();
+
   void grow();
   void decompress(const PackingSample& s);
   void end_window(const PackingSample& s);

@@ -1,9 +1,9 @@
-#include "sim/generation_control.hpp"
+#include "sim/driver/generation_control.hpp"
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <cstdio>
+#include <map>
 #include <vector>
 
 #include "core/error.hpp"
@@ -36,24 +36,7 @@ constexpr double kUnloadRate = 0.05;
 // a final void ratio within this of e0 counts as reached
 constexpr double kReachedTolerance = 0.005;
 constexpr std::int64_t kUnloadSteps = 10;  // longest unloading, x settle_steps
-constexpr Eigen::Index kStateSize = 20;  // doubles in pack()
 }  // namespace
-
-double container_mean_stress(const DemSystem& dem, const LateralBoundary& boundary, double lateral_pressure) {
-  std::map<std::string, double> diag;
-  boundary.diagnostics(diag);
-  const auto it = diag.find("wall_pressure");
-  const double lateral = it != diag.end() ? it->second : lateral_pressure;
-  const double r = boundary.mean_radius(), area = M_PI * r * r;
-  const double axial = (dem.top_force.z() + boundary.platen_force_z(1) - dem.bottom_force.z() - boundary.platen_force_z(0)) / (2 * area);
-  return (2 * lateral + axial) / 3;
-}
-
-double container_void_ratio(const DemSystem& dem, const LateralBoundary& boundary) {
-  const double r = boundary.mean_radius();
-  const double vs = (4.0 / 3.0 * M_PI * dem.radius.array().cube()).sum();
-  return M_PI * r * r * (dem.top_z - dem.bottom_z) / vs - 1;
-}
 
 namespace {
 // E[d], E[d^2], E[d^3] of the PSD's number distribution, pdf c d^-3 on [d_min, d_max]
@@ -153,21 +136,6 @@ double mechanical_coordination(const DemSystem& dem, const LateralBoundary& boun
     if (!removed[i]) kept += 1, ends += count[i];
   for (std::int64_t i : wall_body) walls += !removed[static_cast<std::size_t>(i)];
   return kept > 0 ? (ends + walls) / kept : 0;
-}
-
-PackingSample sample_packing(const DemSystem& dem, const LateralBoundary& boundary, bool recorded) {
-  PackingSample s;
-  s.mean_stress = container_mean_stress(dem, boundary);
-  s.void_ratio = container_void_ratio(dem, boundary);
-  const double r = boundary.mean_radius(), volume = M_PI * r * r * (dem.top_z - dem.bottom_z);
-  double mv2 = 0;
-  for (Eigen::Index i = 0; i < dem.velocity.cols(); ++i) mv2 += dem.mass[i] * dem.velocity.col(i).squaredNorm();
-  s.kinetic_stress = mv2 / (3 * volume);
-  if (recorded) {
-    s.coordination = 2.0 * static_cast<double>(dem.contact_count()) / static_cast<double>(dem.size());
-    s.mechanical_coordination = mechanical_coordination(dem, boundary);
-  }
-  return s;
 }
 
 GenerationSettings GenerationSettings::from_scene(const Scene& s) {
@@ -348,38 +316,52 @@ std::string GenerationControl::outcome_warning(const Scene& s) const {
          "): the sample keeps e = " + fmt(final_e_) + ". " + what_to_change(est);
 }
 
-Eigen::MatrixXd GenerationControl::pack() const {
-  const std::vector<double> v = {static_cast<double>(phase_), jammed_ ? 1.0 : 0.0, factor_, fast_stress_,
-                                 static_cast<double>(step_), static_cast<double>(window_start_),
-                                 static_cast<double>(phase_start_), window_e0_, sum_stress_, sum_kinetic_, samples_,
-                                 probe_stress_, probe_samples_, last_z_, last_zm_, jam_e_, jam_stress_, jam_zm_, final_e_,
-                                 unloaded_ ? 1.0 : 0.0};
-  return Eigen::Map<const Eigen::MatrixXd>(v.data(), 1, static_cast<Eigen::Index>(v.size()));
+const std::vector<GenerationControl::Field>& GenerationControl::fields() {
+  // Integers, enums and flags are stored as float64 (exact below 2^53).
+  using G = GenerationControl;
+  static const std::vector<Field> f = {
+      {"generation.phase", [](const G& g) { return static_cast<double>(g.phase_); },
+       [](G& g, double v) { g.phase_ = static_cast<Phase>(static_cast<int>(v)); }},
+      {"generation.jammed", [](const G& g) { return g.jammed_ ? 1.0 : 0.0; }, [](G& g, double v) { g.jammed_ = v != 0; }},
+      {"generation.unloaded", [](const G& g) { return g.unloaded_ ? 1.0 : 0.0; }, [](G& g, double v) { g.unloaded_ = v != 0; }},
+      {"generation.radius_factor", [](const G& g) { return g.factor_; }, [](G& g, double v) { g.factor_ = v; }},
+      {"generation.control_stress", [](const G& g) { return g.fast_stress_; }, [](G& g, double v) { g.fast_stress_ = v; }},
+      {"generation.step", [](const G& g) { return static_cast<double>(g.step_); }, [](G& g, double v) { g.step_ = static_cast<std::int64_t>(v); }},
+      {"generation.window_start", [](const G& g) { return static_cast<double>(g.window_start_); },
+       [](G& g, double v) { g.window_start_ = static_cast<std::int64_t>(v); }},
+      {"generation.phase_start", [](const G& g) { return static_cast<double>(g.phase_start_); },
+       [](G& g, double v) { g.phase_start_ = static_cast<std::int64_t>(v); }},
+      {"generation.window_void_ratio", [](const G& g) { return g.window_e0_; }, [](G& g, double v) { g.window_e0_ = v; }},
+      {"generation.window_stress_sum", [](const G& g) { return g.sum_stress_; }, [](G& g, double v) { g.sum_stress_ = v; }},
+      {"generation.window_kinetic_sum", [](const G& g) { return g.sum_kinetic_; }, [](G& g, double v) { g.sum_kinetic_ = v; }},
+      {"generation.window_samples", [](const G& g) { return g.samples_; }, [](G& g, double v) { g.samples_ = v; }},
+      {"generation.probe_stress_sum", [](const G& g) { return g.probe_stress_; }, [](G& g, double v) { g.probe_stress_ = v; }},
+      {"generation.probe_samples", [](const G& g) { return g.probe_samples_; }, [](G& g, double v) { g.probe_samples_ = v; }},
+      {"generation.coordination", [](const G& g) { return g.last_z_; }, [](G& g, double v) { g.last_z_ = v; }},
+      {"generation.mechanical_coordination", [](const G& g) { return g.last_zm_; }, [](G& g, double v) { g.last_zm_ = v; }},
+      {"generation.jam_void_ratio", [](const G& g) { return g.jam_e_; }, [](G& g, double v) { g.jam_e_ = v; }},
+      {"generation.jam_stress", [](const G& g) { return g.jam_stress_; }, [](G& g, double v) { g.jam_stress_ = v; }},
+      {"generation.jam_mechanical_coordination", [](const G& g) { return g.jam_zm_; }, [](G& g, double v) { g.jam_zm_ = v; }},
+      {"generation.final_void_ratio", [](const G& g) { return g.final_e_; }, [](G& g, double v) { g.final_e_ = v; }},
+  };
+  return f;
 }
 
-void GenerationControl::unpack(const Eigen::MatrixXd& m) {
-  if (m.size() != kStateSize) throw InputError("", "restart: generation_control has the wrong size");
-  auto i64 = [&](int k) { return static_cast<std::int64_t>(m(k)); };
-  phase_ = static_cast<Phase>(static_cast<int>(m(0)));
-  jammed_ = m(1) != 0;
-  factor_ = m(2);
-  fast_stress_ = m(3);
-  step_ = i64(4);
-  window_start_ = i64(5);
-  phase_start_ = i64(6);
-  window_e0_ = m(7);
-  sum_stress_ = m(8);
-  sum_kinetic_ = m(9);
-  samples_ = m(10);
-  probe_stress_ = m(11);
-  probe_samples_ = m(12);
-  last_z_ = m(13);
-  last_zm_ = m(14);
-  jam_e_ = m(15);
-  jam_stress_ = m(16);
-  jam_zm_ = m(17);
-  final_e_ = m(18);
-  unloaded_ = m(19) != 0;
+void GenerationControl::save(std::map<std::string, double>& attributes) const {
+  for (const Field& f : fields()) attributes[f.name] = f.get(*this);
+}
+
+bool GenerationControl::load(const std::map<std::string, double>& attributes, const std::string& where) {
+  if (!attributes.count("generation.phase")) return false;
+  for (const Field& f : fields()) {
+    const auto it = attributes.find(f.name);
+    if (it == attributes.end()) throw InputError(where, std::string("resume: the last frame's restart state has no attribute ") + f.name);
+    f.set(*this, it->second);
+  }
+  const int phase = static_cast<int>(phase_);
+  if (phase < 0 || phase > static_cast<int>(Phase::done) || !(factor_ >= set_.placement_scale && factor_ <= 1) || step_ < 0)
+    throw InputError(where, "resume: the last frame's generation restart state is out of range (corrupt?)");
+  return true;
 }
 
 void GenerationControl::restore_legacy(double factor, bool growth_stopped) {
