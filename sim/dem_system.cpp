@@ -533,7 +533,7 @@ double DemSystem::reduce_and_platen_forces(const Law& law, double dt, bool recor
                                    delta,
                                    {velocity(0, i) - li * (angular_velocity(1, i) * nz), velocity(1, i) + li * (angular_velocity(0, i) * nz),
                                     velocity(2, i) - vp}};
-        const contact::ContactForce cf = law.force(g, law.pair_constants(radius[i], mass[i]), h, dt, ld);
+        const contact::ContactForce cf = contact::plane_force(law, g, radius[i], mass[i], h, dt, ld);
         (side == 0 ? lkb : lkt) += cf.stiffness;
         ph[0] = h[0], ph[1] = h[1], ph[2] = h[3];  // (no normal component on a plane)
         const double ft0 = cf.t[0], ft1 = cf.t[1];

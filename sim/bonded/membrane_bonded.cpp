@@ -421,10 +421,10 @@ void BondedMembrane::self_contact_forces(double& viscous) {
     if (overlap <= 0) continue;
     const Eigen::Vector3d n = d / dist;
     const Eigen::Vector3d vrel = v_.col(i) - v_.col(j);
-    const contact::PairConstants pc = self_.pair_constants(lattice_.radius(i) * lattice_.radius(j) / (lattice_.radius(i) + lattice_.radius(j)),
-                                                           mass_(i) * mass_(j) / (mass_(i) + mass_(j)));
     const contact::ContactForce cf =
-        self_.force({{n.x(), n.y(), n.z()}, overlap, {vrel.x(), vrel.y(), vrel.z()}}, pc, history, last_dt_, viscous);
+        self_.force_on_sphere({{n.x(), n.y(), n.z()}, overlap, {vrel.x(), vrel.y(), vrel.z()}},
+                              lattice_.radius(i) * lattice_.radius(j) / (lattice_.radius(i) + lattice_.radius(j)),
+                              mass_(i) * mass_(j) / (mass_(i) + mass_(j)), history, last_dt_, viscous);
     force_.col(i) += cf.normal * n;
     force_.col(j) -= cf.normal * n;
     sphere_contacts_.push_back({i, j, cf.normal * n});
@@ -444,8 +444,8 @@ void BondedMembrane::grain_contact_forces(const Law& law, GrainsRef& grains, dou
     const Eigen::Vector3d n = d / dist;  // sphere -> grain
     const Eigen::Vector3d vrel = grains.velocity.col(g) - v_.col(s);
     // Damping mass: the membrane sphere (grains are far heavier, and the driver keeps their masses).
-    const contact::PairConstants pc = law.pair_constants(rg * rs / (rg + rs), mass_(s));
-    const contact::ContactForce cf = law.force({{n.x(), n.y(), n.z()}, overlap, {vrel.x(), vrel.y(), vrel.z()}}, pc, history, last_dt_, viscous);
+    const contact::ContactForce cf = contact::sphere_force(law, {{n.x(), n.y(), n.z()}, overlap, {vrel.x(), vrel.y(), vrel.z()}},
+                                                          rg * rs / (rg + rs), mass_(s), history, last_dt_, viscous);
     const Eigen::Vector3d f = cf.normal * n;
     grains.force.col(g) += f;
     force_.col(s) -= f;
@@ -637,9 +637,13 @@ double BondedMembrane::critical_timestep(double min_grain_mass, double min_grain
   double s_grain = 0;
   if (min_grain_radius > 0) {
     const double rstar = rs * min_grain_radius / (rs + min_grain_radius);
-    s_grain = std::visit([&](const auto& law) { return law.normal_stiffness_at_overlap(rstar, 0.1 * std::min(rs, min_grain_radius)); }, contact_);
+    // at an overlap of 0.1 of the smaller radius; the arguments grouped as (R* 0.1) (min r), the
+    // product R* delta in the order this bound had before the seam (bit for bit; Hertz depends
+    // on R* delta only, a linear law on neither)
+    s_grain = std::visit([&](const auto& law) { return law.normal_stiffness_at_overlap(rstar * 0.1, std::min(rs, min_grain_radius)); },
+                         contact_);
   }
-  const double s_self = self_.normal_stiffness_at_overlap(0.5 * rs, 0.1 * rs);
+  const double s_self = self_.normal_stiffness_at_overlap(0.5 * rs * 0.1, rs);  // R* = rs/2, delta = 0.1 rs (as above)
   double omega2 = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     if (lattice_.ring[static_cast<std::size_t>(i)] >= 0) continue;

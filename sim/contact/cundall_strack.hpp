@@ -13,9 +13,15 @@ namespace tx::sim::contact {
 /// Doubles of history per contact.
 inline constexpr int kCundallStrackHistory = 4;
 
+/// How the sliding spring is reset to the capped force, xi = -F_t / k_t: grain pairs multiply
+/// by 1/k_t, the platens divide (the two operation orders the sites had before the contact-law
+/// seam; kept so that results stay bit for bit).
+enum class SlipReset { reciprocal, divide };
+
 /// Tangential force t (N) on this body of a contact with tangential spring stiffness `kt`
 /// (N/m), tangential damping `gt` (N s/m) and Coulomb cap `cap` = mu F_n (N); updates the
 /// history h (xi, k_t) and books the dissipated energy (J) in `dissipated`. `vn` = v . n.
+template <SlipReset kReset = SlipReset::reciprocal>
 inline void cundall_strack(const ContactGeometry& g, double vn, double kt, double gt, double cap, double* h, double dt,
                            double& dissipated, double t[3]) noexcept {
   const double n0 = g.n[0], n1 = g.n[1], n2 = g.n[2];
@@ -50,8 +56,12 @@ inline void cundall_strack(const ContactGeometry& g, double vn, double kt, doubl
     // grazing Hertz contact, k_t ~ a and gamma_t ~ sqrt(a), that spring stretches as
     // 1/sqrt(a), tens of microns on a nm overlap, and its energy jumps a thousandfold when
     // the overlap grows.)
-    const double ikt = 1.0 / kt;
-    h0 = -ft0 * ikt; h1 = -ft1 * ikt; h2 = -ft2 * ikt;
+    if constexpr (kReset == SlipReset::divide) {
+      h0 = -ft0 / kt; h1 = -ft1 / kt; h2 = -ft2 / kt;
+    } else {
+      const double ikt = 1.0 / kt;
+      h0 = -ft0 * ikt; h1 = -ft1 * ikt; h2 = -ft2 * ikt;
+    }
     gv = 0;
   }
   // dissipated: viscous gamma_t |v_t|^2 dt while sticking, plus the spring's: the work of its

@@ -64,6 +64,11 @@ struct HertzMindlin {
   double damping = 0;
   /// gamma_t / gamma_n = sqrt(S_t/S_n) = sqrt(4 G*/E*).
   double tangential_damping_ratio = 0;
+  /// 2 zeta, zeta = -beta (>= 0): the membranes' grain contacts (force_on_facet, force_on_sphere)
+  /// are damped by gamma_n = 2 zeta sqrt(S_n m*), the fraction-of-critical form they had before
+  /// the seam: 1/sqrt(5/6) = 1.095 times the `damping` of the other contacts for the same
+  /// restitution. A known inconsistency, kept so that results stay the same (for a later issue).
+  double membrane_damping = 0;
   double grain_youngs = 0, grain_poisson = 0;  ///< the grains' E (Pa), nu: Rayleigh time
 
   /// From the two materials (E, nu of each side; i = the grains), friction and restitution e.
@@ -74,6 +79,7 @@ struct HertzMindlin {
     p.friction = friction;
     p.damping = -2.0 * std::sqrt(5.0 / 6.0) * restitution_beta(restitution);
     p.tangential_damping_ratio = std::sqrt(4.0 * p.g_star / p.e_star);
+    p.membrane_damping = 2 * -restitution_beta(restitution);
     p.grain_youngs = e_i;
     p.grain_poisson = nu_i;
     return p;
@@ -88,22 +94,66 @@ struct HertzMindlin {
     return {r_star, damping * std::sqrt(2 * e_star) * std::sqrt(m_star)};
   }
 
+  /// The normal part of one contact as its site computes it: contact radius a = sqrt(R* delta)
+  /// (m), elastic force F_ne (N), tangent stiffness S_n (N/m), damping coefficient gamma_n (N s/m).
+  struct Normal {
+    double a, elastic, stiffness, damping;
+  };
+  /// Grain pairs and the rigid cylinder: gamma_n = damping sqrt(2 E*) sqrt(m*) sqrt(a).
+  Normal normal(const PairConstants& pc, double delta) const noexcept {
+    const double a = std::sqrt(pc.r_star * delta);
+    return {a, 4.0 / 3.0 * e_star * a * delta, 2 * e_star * a, pc.damping * std::sqrt(a)};
+  }
+
   /// The force kernel: forces of one contact (normal, tangential), its history h updated,
   /// the energy it dissipated this step (damping, slip, spring bookkeeping) added to `dissipated`.
   ContactForce force(const ContactGeometry& g, const PairConstants& pc, double* h, double dt, double& dissipated) const noexcept {
-    ContactForce out;
+    return resolve(g, normal(pc, g.overlap), h, dt, dissipated);
+  }
+
+  // The other sites (sim/contact/sites.hpp) with the operation orders each had before the
+  // seam, so that results stayed bit for bit: the same formulas, rounded differently.
+  /// A grain of radius R and mass m on a platen (R* = R, m* = m).
+  ContactForce force_on_plane(const ContactGeometry& g, double radius, double mass, double* h, double dt,
+                              double& dissipated) const noexcept {
+    const double a = std::sqrt(radius * g.overlap);
+    const Normal nn{a, 4.0 / 3.0 * e_star * a * g.overlap, 2 * e_star * a, damping * std::sqrt(2 * e_star * a * mass)};
+    return resolve<SlipReset::divide>(g, nn, h, dt, dissipated);
+  }
+  /// A grain of radius R on a membrane facet of effective mass 1/inv_mass at the contact point
+  /// (inv_mass = 1/m_grain + sum l_a^2 / m_a; 0: no damping). The membranes' damping.
+  ContactForce force_on_facet(const ContactGeometry& g, double radius, double inv_mass, double* h, double dt,
+                              double& dissipated) const noexcept {
     const double delta = g.overlap;
-    const double a = std::sqrt(pc.r_star * delta);
+    const double fe = 4.0 / 3.0 * e_star * std::sqrt(radius) * delta * std::sqrt(delta);
+    const double kn = 2 * e_star * std::sqrt(radius * delta);
+    const double gn = membrane_damping > 0 && inv_mass > 0 ? membrane_damping * std::sqrt(kn / inv_mass) : 0.0;
+    return resolve(g, {std::sqrt(radius * delta), fe, kn, gn}, h, dt, dissipated);
+  }
+  /// A body on a membrane sphere (grain or another sphere): effective radius R*, damping mass
+  /// m (the sphere's, or m* of two spheres). The membranes' damping.
+  ContactForce force_on_sphere(const ContactGeometry& g, double r_star, double mass, double* h, double dt,
+                               double& dissipated) const noexcept {
+    const double delta = g.overlap;
+    const double fe = 4.0 / 3.0 * e_star * std::sqrt(r_star) * std::pow(delta, 1.5);
+    const double sn = 2 * e_star * std::sqrt(r_star * delta);
+    return resolve(g, {std::sqrt(r_star * delta), fe, sn, membrane_damping * std::sqrt(sn * mass)}, h, dt, dissipated);
+  }
+
+  /// The kernel on a site's normal part: clamped normal force, damping work, Cundall-Strack.
+  template <SlipReset kReset = SlipReset::reciprocal>
+  ContactForce resolve(const ContactGeometry& g, const Normal& nn, double* h, double dt, double& dissipated) const noexcept {
+    ContactForce out;
     const double vn = g.v[0] * g.n[0] + g.v[1] * g.n[1] + g.v[2] * g.n[2];
-    const double gn = pc.damping * std::sqrt(a);
-    const double fne = 4.0 / 3.0 * e_star * a * delta;
-    double fn = fne - gn * vn;
+    const double fne = nn.elastic;
+    double fn = fne - nn.damping * vn;
     if (fn < 0) fn = 0;  // no attraction (LIGGGHTS limitForce)
     dissipated += (fne - fn) * vn * dt;  // work of the (clamped) damping force
     out.normal = fn;
     out.elastic = fne;
-    out.stiffness = 2 * e_star * a;
-    if (friction > 0) cundall_strack(g, vn, 8 * g_star * a, gn * tangential_damping_ratio, friction * fn, h, dt, dissipated, out.t);
+    out.stiffness = nn.stiffness;
+    if (friction > 0)
+      cundall_strack<kReset>(g, vn, 8 * g_star * nn.a, nn.damping * tangential_damping_ratio, friction * fn, h, dt, dissipated, out.t);
     return out;
   }
   /// The contact opened: history released (the spring's energy booked as dissipated).

@@ -7,7 +7,8 @@
 /// A law is a value type (see hertz_mindlin.hpp for the members a law has: key, summary,
 /// keys, history_size, make/from_config, pair_constants, force, release, add_stored_energy,
 /// normal_energy, tangential_stiffness, frequency, critical_time, critical_time_note,
-/// describe, friction). The grain system dispatches on the variant once per force evaluation,
+/// describe, friction; the site kernels force_on_plane / _facet / _sphere are optional,
+/// sites.hpp). The grain system dispatches on the variant once per force evaluation,
 /// never per contact: the kernels inline into its loops.
 #include <algorithm>
 #include <optional>
@@ -19,6 +20,7 @@
 
 #include "sim/contact/hertz_mindlin.hpp"
 #include "sim/contact/linear_spring_dashpot.hpp"
+#include "sim/contact/sites.hpp"
 
 namespace tx::sim::contact {
 

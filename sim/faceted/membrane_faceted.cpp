@@ -363,7 +363,7 @@ void FacetedMembrane::contact_forces(GrainsRef& grains) {
     // or vertex of a flat patch is counted by each facet sharing it (docs/membrane-faceted.md).
     std::visit([&](const auto& law) { apply_contacts(law, grains, g, local, viscous); }, contact_);
   }
-  dissipated_energy_ += viscous;
+  dissipated_energy_ += viscous * last_dt_;
 }
 
 std::size_t FacetedMembrane::touched_facets(const GrainsRef& grains, std::size_t s, std::vector<FacetContact>& local) const {
@@ -420,8 +420,9 @@ void FacetedMembrane::apply_contacts(const Law& law, GrainsRef& grains, std::int
     const double inv_m = inv_mf + inv_mg;
     const Eigen::Vector3d vrel = grains.velocity.col(g) - vq;
     const contact::ContactGeometry geo{{c.normal.x(), c.normal.y(), c.normal.z()}, c.overlap, {vrel.x(), vrel.y(), vrel.z()}};
-    // a flat facet: R* = r; no damping without a mass
-    const contact::ContactForce cf = law.force(geo, law.pair_constants(r, inv_m > 0 ? 1 / inv_m : 0.0), history, last_dt_, viscous);
+    // a flat facet: R* = r; no damping without a mass. dt = 1: the sum of (F_ne - F_n) v_n
+    // is multiplied by the step once (frictionless, so the kernel uses dt for nothing else)
+    const contact::ContactForce cf = contact::facet_force(law, geo, r, inv_m, history, 1.0, viscous);
     max_contact_stiffness_ = std::max(max_contact_stiffness_, cf.stiffness);
     contact_energy_ += Law::normal_energy(cf.elastic, c.overlap);
     const Eigen::Vector3d fg = cf.normal * c.normal;

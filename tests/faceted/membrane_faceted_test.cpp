@@ -37,10 +37,10 @@ const MembraneGeometry kSand{0.019, 0.0, 0.076};
 ContactLaw contact_params(double youngs = 1.4e6, double poisson = 0.3, double restitution = 1) {
   return HertzMindlin::make(70e9, 0.2, youngs, poisson, 0, restitution);
 }
-/// The restitution whose Hertz damping gamma_n = -2 sqrt(5/6) beta sqrt(S_n m*) equals
-/// 2 zeta sqrt(S_n m*) (a damping ratio zeta of the contact's tangent stiffness).
+/// The restitution whose membrane contact damping gamma_n = 2 zeta sqrt(S_n m*), zeta = -beta(e),
+/// has the damping ratio zeta.
 double restitution_of_damping_ratio(double zeta) {
-  const double beta = -zeta / std::sqrt(5.0 / 6.0);
+  const double beta = -zeta;
   return std::exp(beta * std::numbers::pi / std::sqrt(1 - beta * beta));
 }
 

@@ -39,9 +39,8 @@ TEST_P(MembraneStability, SettlesOnFixedSpheresAndClosesTheMembraneBalance) {
   par.layers = 12;
   par.nodes_per_layer = 20;
   par.local_damping = 0.3;
-  // grain-membrane contact damping 2 zeta sqrt(S_n m*), zeta = 0.3: restitution with
-  // -sqrt(5/6) beta = zeta (Hertz law)
-  const double beta = -0.3 / std::sqrt(5.0 / 6.0);
+  // grain-membrane contact damping 2 zeta sqrt(S_n m*), zeta = -beta(e) = 0.3
+  const double beta = -0.3;
   const tx::sim::contact::ContactLaw con = tx::sim::contact::HertzMindlin::make(
       70e9, 0.2, c.youngs_modulus, 0.3, 0, std::exp(beta * std::numbers::pi / std::sqrt(1 - beta * beta)));
   FacetedMembrane m(par, tx::sim::MembraneGeometry{r0, 0, h}, con);
