@@ -566,7 +566,9 @@ TEST_F(CliLiggghtsCell, RadiusAndPressureGivePiR2HPerFrameAndEveryColumn) {
   for (const char* c : {"sigma_rad_meas", "q_meas", "p_meas", "q_over_p_meas", "phi_meas", "delta_q", "delta_p"})
     for (double v : t.find(c)->values) {
       EXPECT_TRUE(std::isfinite(v) && v != 0) << c;
-      if (std::string(c) == "phi_meas") EXPECT_LT(v, 60) << c;
+      if (std::string(c) == "phi_meas") {
+        EXPECT_LT(v, 60) << c;
+      }
     }
   EXPECT_EQ(t.find("sigma_rad_meas")->values[0], 60e3);
   EXPECT_THAT(t.find("height_source")->unit, HasSubstr("walls.txt"));
