@@ -112,9 +112,9 @@ TEST(Layers, EveryIncludeIsAllowedByItsLayer) {
 
 TEST(Layers, NoModelSeesTheDriver) {
   // the arrow issue 17 removed: the bonded membrane included sim/driver.hpp for an exception
-  for (const std::string& model : {"sim/bonded/membrane_bonded.hpp", "sim/faceted/membrane_faceted.cpp", "sim/rigid_cylinder.cpp",
+  for (const std::string model : {"sim/bonded/membrane_bonded.hpp", "sim/faceted/membrane_faceted.cpp", "sim/rigid_cylinder.cpp",
                                    "sim/contact/hertz_mindlin.hpp", "sim/lateral_boundary.hpp"}) {
-    for (const std::string& driver : {"sim/driver.hpp", "sim/driver/simulation.hpp", "sim/scene.hpp", "sim/dem_system.hpp"})
+    for (const std::string driver : {"sim/driver.hpp", "sim/driver/simulation.hpp", "sim/scene.hpp", "sim/dem_system.hpp"})
       EXPECT_THAT(check_include(model, driver), ::testing::HasSubstr("includes " + driver)) << model;
     EXPECT_EQ(check_include(model, "sim/errors.hpp"), "") << model;
   }
