@@ -4,15 +4,20 @@
 // Sample runs:
 //   triaxkit analyze run.h5                          (-> run_analysis.csv and /analysis in run.h5)
 //   triaxkit analyze atoms.lammpstrj --pairs contacts.local -o pack_analysis.csv
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <vector>
 
 #include "cli/options.hpp"
 #include "cli/source.hpp"
 #include "core/error.hpp"
+#include "core/output_path.hpp"
 #include "corrections/analysis.hpp"
 
 namespace tx::cli {
@@ -50,14 +55,23 @@ int cmd_analyze(const Args& args) {
   ao.decomposition.boundary_at_contact_points = vm.count("contact-points") > 0;
   ao.geometry.check_self_intersection = vm.count("no-self-intersection-check") == 0;
   ao.source_name = inputs.front();
-  auto src = open_source(inputs, ro);
-  const corrections::AnalysisReport rep = corrections::analyze_run_report(*src, ao);
-  src.reset();  // HDF5 will not reopen the run for writing while it is open for reading
   if (out.empty()) {
     std::filesystem::path p(inputs.front());
     out = (p.parent_path() / (p.stem().string() + "_analysis.csv")).string();
   }
+  // The output is checked before the (possibly long) analysis, and never replaces an input.
+  check_output_file(out, "-o");
+  std::vector<std::filesystem::path> read(inputs.begin(), inputs.end());
+  read.insert(read.end(), ro.pair_files.begin(), ro.pair_files.end());
+  read.insert(read.end(), ro.wall_files.begin(), ro.wall_files.end());
+  check_not_an_input(out, read, "-o");
   const bool store = !vm.count("no-store") && inputs.size() == 1 && ro.format.empty() && is_run_file(inputs.front());
+  if (store && ::access(inputs.front().c_str(), W_OK) != 0)
+    throw InputError(inputs.front(), std::string("cannot store the analysis into the run: ") + std::strerror(errno) +
+                                         " (a read-only file); give --no-store to write the CSV only");
+  auto src = open_source(inputs, ro);
+  const corrections::AnalysisReport rep = corrections::analyze_run_report(*src, ao);
+  src.reset();  // HDF5 will not reopen the run for writing while it is open for reading
   corrections::write_analysis(rep.table, out, store ? std::filesystem::path(inputs.front()) : std::filesystem::path());
   std::cerr << out << ": " << rep.table.rows() << " frames, " << rep.table.columns().size() << " columns"
             << (store ? " (also stored in " + inputs.front() + ":/analysis/decomposition)" : "") << "\n";

@@ -9,6 +9,7 @@
 #include "cli/source.hpp"
 #include "cli/xdmf.hpp"
 #include "core/error.hpp"
+#include "core/output_path.hpp"
 #include "readers/registry.hpp"
 
 namespace tx::cli {
@@ -31,6 +32,15 @@ int cmd_convert(const Args& args) {
     return 0;
   if (inputs.empty()) throw InputError("", "triaxkit convert: no input given (see --help)");
   std::vector<std::filesystem::path> p(inputs.begin(), inputs.end());
+  // Before reading anything: the output (and the .xdmf beside it) never replaces an input.
+  std::vector<std::filesystem::path> read = p;
+  read.insert(read.end(), ro.pair_files.begin(), ro.pair_files.end());
+  read.insert(read.end(), ro.wall_files.begin(), ro.wall_files.end());
+  check_output_file(out, "-o");
+  check_not_an_input(out, read, "-o");
+  if (!vm.count("no-xdmf")) check_not_an_input(std::filesystem::path(out).replace_extension(".xdmf"), read, "-o (its .xdmf)");
+  if (std::filesystem::exists(out) && !vm.count("overwrite"))
+    throw InputError(out, "output exists; choose another name or allow overwriting (--overwrite)");
   auto src = readers::open(p, ro);
   RunWriterOptions wo;
   wo.overwrite = vm.count("overwrite") > 0;

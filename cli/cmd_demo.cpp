@@ -18,6 +18,7 @@
 #include "cli/xdmf.hpp"
 #include "core/error.hpp"
 #include "core/error.hpp"
+#include "core/output_path.hpp"
 #include "core/run_io.hpp"
 #include "corrections/analysis.hpp"
 #include "corrections/correction_table.hpp"
@@ -100,6 +101,7 @@ int cmd_demo(const Args& args) {
   if (!parse_options("demo", args, opts, {}, vm, "[--out folder] [--with-bonded]", "  triaxkit demo --out out/demo\n"))
     return 0;
   const std::filesystem::path dir = out;
+  check_output_dir(dir, "--out");
   std::filesystem::create_directories(dir);
   const std::filesystem::path scene_path = scene.empty() ? default_scene() : std::filesystem::path(scene);
   const bool quiet = vm.count("quiet") > 0;

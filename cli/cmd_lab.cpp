@@ -17,6 +17,7 @@
 #include "cli/options.hpp"
 #include "cli/plots.hpp"
 #include "core/error.hpp"
+#include "core/output_path.hpp"
 #include "core/units.hpp"
 #include "corrections/compare.hpp"
 #include "corrections/correction_table.hpp"
@@ -30,7 +31,7 @@ using Vec = std::vector<double>;
 
 const Vec& need(const AnalysedRun& r, const std::string& name) {
   const Column* c = r.table.find(name);
-  if (!c) throw InputError(r.name, "analysis column '" + name + "' is missing (is this an analysis of a triaxkit run?)");
+  if (!c) throw InputError(r.source.empty() ? r.name : r.source, "analysis column '" + name + "' is missing (is this an analysis of a triaxkit run?)");
   return c->values;
 }
 
@@ -38,7 +39,7 @@ std::vector<double> parse_list(const std::string& text, Dim dim, const std::stri
   std::vector<double> v;
   std::stringstream ss(text);
   std::string item;
-  while (std::getline(ss, item, ',')) v.push_back(parse_quantity(item, dim, "--" + option));
+  while (std::getline(ss, item, ',')) v.push_back(parse_quantity(item, dim, "--" + option, true));
   if (v.empty()) throw InputError("--" + option, "expected a comma-separated list");
   return v;
 }
@@ -46,6 +47,29 @@ std::vector<double> parse_list(const std::string& text, Dim dim, const std::stri
 struct MembraneArgs {
   std::string e, t, nu = "0.5";
 };
+/// E_m, t_m and nu_m from the options, each checked under its option's name.
+struct MembraneValues {
+  double e = 0, t = 0, nu = 0.5;
+};
+MembraneValues parse_membrane(const MembraneArgs& m) {
+  MembraneValues v;
+  v.e = parse_quantity(m.e, Dim::pressure, "--membrane-E", true);
+  v.t = parse_quantity(m.t, Dim::length, "--membrane-t", true);
+  v.nu = parse_quantity(m.nu, Dim::dimensionless, "--membrane-nu");
+  if (!(v.e > 0)) throw InputError("--membrane-E", "'" + m.e + "': must be > 0");
+  if (!(v.t > 0)) throw InputError("--membrane-t", "'" + m.t + "': must be > 0");
+  if (!(v.nu >= 0 && v.nu <= 0.5)) throw InputError("--membrane-nu", "'" + m.nu + "': must be in [0, 0.5]");
+  return v;
+}
+
+/// The output and its companions are checked before any work; none may replace an input.
+void check_outputs(const std::vector<std::filesystem::path>& outs, const std::vector<std::filesystem::path>& inputs) {
+  for (const auto& o : outs) {
+    check_output_file(o, "-o");
+    check_not_an_input(o, inputs, "-o");
+  }
+}
+
 void add_membrane_options(po::options_description& opts, MembraneArgs& m) {
   opts.add_options()("membrane-E", po::value(&m.e), "membrane Young's modulus E_m, e.g. 1.4MPa")(
       "membrane-t", po::value(&m.t), "membrane thickness t_m, e.g. 0.3mm")(
@@ -70,6 +94,10 @@ int cmd_fit(const Args& args) {
                      "  triaxkit fit run60.h5 run300.h5 --eps-max 0.1 -o eq7_fit.csv\n"))
     return 0;
   if (inputs.empty()) throw InputError("", "triaxkit fit: no input given (see --help)");
+  if (!(eps_min < eps_max))
+    throw InputError("--eps-min", std::to_string(eps_min) + " is not below --eps-max " + std::to_string(eps_max) +
+                                      ": the strain range is empty");
+  if (!out.empty()) check_outputs({out}, {inputs.begin(), inputs.end()});
   corrections::StrainRange range{eps_min, eps_max};
   std::vector<corrections::Eq7Data> data;
   for (const auto& i : inputs) data.push_back(eq7_data(load_analysed_run(i)));
@@ -133,13 +161,25 @@ int cmd_table(const Args& args) {
   if (diameter.empty() || height.empty() || cells.empty())
     throw InputError("", "triaxkit table: --diameter, --height and --cells are required");
   corrections::CorrectionTableSpec spec;
-  spec.youngs_modulus = parse_quantity(mem.e, Dim::pressure, "--membrane-E", true);
-  spec.thickness = parse_quantity(mem.t, Dim::length, "--membrane-t", true);
-  spec.poisson_ratio = parse_quantity(mem.nu, Dim::dimensionless, "--membrane-nu");
+  const MembraneValues mv = parse_membrane(mem);
+  spec.youngs_modulus = mv.e;
+  spec.thickness = mv.t;
+  spec.poisson_ratio = mv.nu;
   spec.diameter = parse_quantity(diameter, Dim::length, "--diameter", true);
   spec.height = parse_quantity(height, Dim::length, "--height", true);
+  if (!(spec.diameter > 0)) throw InputError("--diameter", "'" + diameter + "': must be > 0");
+  if (!(spec.height > 0)) throw InputError("--height", "'" + height + "': must be > 0");
   spec.cell_pressures = parse_list(cells, Dim::pressure, "cells");
+  {
+    std::filesystem::path md_out = out;
+    md_out.replace_extension(".md");
+    std::vector<std::filesystem::path> in;
+    if (!run.empty()) in.push_back(run);
+    if (!lab.file.empty()) in.push_back(lab.file);
+    check_outputs({out, md_out}, in);
+  }
   spec.eps_a_steps = parse_list(steps, Dim::dimensionless, "steps");
+  if (!(std::isfinite(k) && k >= 0)) throw InputError("--k", std::to_string(k) + ": must be >= 0 (Eq. 7 constant, paper 1.8)");
   spec.k = k;
   Vec eps_a, eps_v;
   if (!run.empty()) {
@@ -197,6 +237,7 @@ int cmd_correct(const Args& args) {
                      "     --volume 3:cm3 --volume-sign expansion --cell 100kPa --height 200mm --diameter 100mm \\\n"
                      "     --membrane-E 1.4MPa --membrane-t 0.3mm\n"))
     return 0;
+  if (!lab.file.empty()) check_outputs({out}, {lab.file});
   const corrections::LabTest t = read_lab(lab);
   corrections::CorrectionOptions co;
   if (model == "thin_shell") co.membrane = corrections::MembraneModel::thin_shell;
@@ -210,9 +251,10 @@ int cmd_correct(const Args& args) {
   else throw InputError("--curvature", "'" + curvature + "': expected none, eq7 or closed_form");
   if (co.membrane != corrections::MembraneModel::none) {
     if (mem.e.empty() || mem.t.empty()) throw InputError("", "triaxkit correct: --membrane-E and --membrane-t are required");
-    co.youngs_modulus = parse_quantity(mem.e, Dim::pressure, "--membrane-E", true);
-    co.thickness = parse_quantity(mem.t, Dim::length, "--membrane-t", true);
-    co.poisson_ratio = parse_quantity(mem.nu, Dim::dimensionless, "--membrane-nu");
+    const MembraneValues mv = parse_membrane(mem);
+    co.youngs_modulus = mv.e;
+    co.thickness = mv.t;
+    co.poisson_ratio = mv.nu;
   }
   co.diameter_c = t.diameter_c;
   const corrections::StressPath sp = corrections::stress_path(t);
@@ -273,6 +315,11 @@ int cmd_compare(const Args& args) {
     return 0;
   if (runs.empty()) throw InputError("", "triaxkit compare: give at least one DEM run");
   if (dem_stress != "meas" && dem_stress != "int") throw InputError("--dem-stress", "expected meas or int");
+  {
+    std::vector<std::filesystem::path> in(runs.begin(), runs.end());
+    if (!lab.file.empty()) in.push_back(lab.file);
+    check_outputs({out}, in);
+  }
   const corrections::LabTest t = read_lab(lab);
   const corrections::TestCurves ref = corrections::curves_from_lab(t);
   std::vector<corrections::TestComparison> rows;

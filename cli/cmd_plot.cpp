@@ -8,6 +8,7 @@
 #include "cli/options.hpp"
 #include "cli/plots.hpp"
 #include "core/error.hpp"
+#include "core/output_path.hpp"
 
 namespace tx::cli {
 
@@ -24,6 +25,7 @@ int cmd_plot(const Args& args) {
                      "  triaxkit plot run.h5 -o figures/\n  triaxkit plot faceted.h5 bonded.h5 -o compare/\n"))
     return 0;
   if (inputs.empty()) throw InputError("", "triaxkit plot: no input given (see --help)");
+  check_output_dir(out, "-o");
   std::vector<AnalysedRun> runs;
   for (const auto& i : inputs) runs.push_back(load_analysed_run(i));
   const PlotResult r = make_figures(runs, out);

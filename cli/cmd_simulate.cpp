@@ -11,6 +11,7 @@
 #include "cli/options.hpp"
 #include "cli/xdmf.hpp"
 #include "core/error.hpp"
+#include "core/output_path.hpp"
 #include "sim/driver.hpp"
 #include "sim/scene.hpp"
 
@@ -25,7 +26,9 @@ int cmd_simulate(const Args& args) {
       "set", po::value(&sets)->composing(), "override a scene key: --set section.key=value (repeatable)")(
       "resume", "continue <out>.partial from its last complete frame")("overwrite", "replace an existing run file")(
       "quiet,q", "no progress bar or warnings")("no-xdmf", "do not write the ParaView .xdmf beside the run")(
-      "print-schema", "list every scene key with its unit, range, default and doc, then exit");
+      "print-schema", "list every scene key with its unit, range, default and doc, then exit")(
+      "max-memory", po::value<std::string>(),
+      "refuse a scene whose estimated memory exceeds this, e.g. 4GB (default: the memory free on the machine)");
   po::positional_options_description pos;
   pos.add("scene", 1);
   po::variables_map vm;
@@ -41,11 +44,20 @@ int cmd_simulate(const Args& args) {
   if (scene_path.empty()) throw InputError("", "triaxkit simulate: a scene file is required (see --help)");
   const sim::Scene scene = sim::load_scene(scene_path, sets);
   if (out.empty()) out = (scene.name.empty() ? std::string("run") : scene.name) + ".h5";
+  check_output_file(out, "-o");
+  check_not_an_input(out, {scene_path}, "-o");
+  if (!vm.count("no-xdmf") && std::filesystem::path(out).extension() == ".xdmf")
+    throw InputError("-o " + out, "the run's ParaView file would be the run itself; name the run .h5");
+  if (!vm.count("resume") && !vm.count("overwrite") && std::filesystem::exists(out))
+    throw InputError(out, "output exists; choose another name or allow overwriting (--overwrite)");
+  if (vm.count("resume") && !std::filesystem::exists(out + ".partial"))
+    throw InputError(out + ".partial", "no interrupted run to resume (file does not exist); start without --resume");
   sim::SimulationOptions so;
   so.output = out;
   so.resume = vm.count("resume") > 0;
   so.overwrite = vm.count("overwrite") > 0;
   so.quiet = vm.count("quiet") > 0;
+  if (vm.count("max-memory")) so.max_memory_bytes = parse_bytes(vm["max-memory"].as<std::string>(), "--max-memory");
   sim::RunSummary s;
   try {
     s = sim::run_simulation(scene, so);

@@ -31,6 +31,7 @@
 #include "cli/options.hpp"
 #include "cli/plots.hpp"
 #include "core/error.hpp"
+#include "core/output_path.hpp"
 #include "core/run_io.hpp"
 #include "corrections/analysis.hpp"
 #include "corrections/compare.hpp"
@@ -292,7 +293,7 @@ int cmd_study(const Args& args) {
     vary.push_back(v);
   }
   const std::filesystem::path dir = out;
-  std::filesystem::create_directories(dir);
+  check_output_dir(dir, "-o");
   std::vector<StudyRun> runs;
   for (const auto& v : vary) {
     const auto eq = v.find('=');
@@ -316,8 +317,14 @@ int cmd_study(const Args& args) {
   for (const auto& r : runs) {
     std::vector<std::string> s = sets;
     s.push_back(r.key + "=" + r.value);
-    canon.push_back(sim::load_scene(scene, s).canonical);
+    try {
+      canon.push_back(sim::load_scene(scene, s).canonical);
+    } catch (const InputError& e) {
+      if (e.location().rfind("--set", 0) != 0) throw;
+      throw InputError("--vary " + r.key + "=" + r.value, e.message());  // the user wrote --vary
+    }
   }
+  std::filesystem::create_directories(dir);  // after every check: a refused study leaves no folder
   for (std::size_t i = 0; i < runs.size(); ++i)
     for (std::size_t j = 0; j < i && runs[i].same_as < 0; ++j)
       if (canon[j] == canon[i] && runs[j].same_as < 0) runs[i].same_as = static_cast<int>(j);

@@ -35,9 +35,10 @@ corrections::ColumnRef column_ref(const std::string& text, const std::string& op
   corrections::ColumnRef c;
   const std::string left = text.substr(0, colon);
   c.unit = text.substr(colon + 1);
-  if (!left.empty() && left.find_first_not_of("0123456789") == std::string::npos)
+  if (!left.empty() && left.find_first_not_of("0123456789") == std::string::npos) {
+    if (left.size() > 6) throw InputError("--" + option, "'" + text + "': column index " + left + " is too large");
     c.index = std::stoi(left);
-  else
+  } else
     c.name = left;
   return c;
 }
@@ -75,13 +76,18 @@ corrections::LabTest read_lab(const LabArgs& a) {
   else if (a.volume_sign == "expansion") m.volume_sign = corrections::VolumeSign::expansion_positive;
   else throw InputError("--volume-sign", "'" + a.volume_sign + "': expected contraction or expansion");
   if (!a.cell_column.empty()) m.cell_pressure = column_ref(a.cell_column, "cell-column");
-  else if (!a.cell.empty()) m.cell_pressure_value = parse_quantity(a.cell, Dim::pressure, "--cell", true);
+  else if (!a.cell.empty()) {
+    m.cell_pressure_value = parse_quantity(a.cell, Dim::pressure, "--cell", true);
+    if (!(m.cell_pressure_value >= 0)) throw InputError("--cell", "'" + a.cell + "': must be >= 0");
+  }
   else throw InputError("--cell", "give the cell pressure (--cell 100kPa or --cell-column)");
   if (!a.pore_column.empty()) m.pore_pressure = column_ref(a.pore_column, "pore-column");
   if (a.height.empty() || a.diameter.empty())
     throw InputError(a.file, "give the sample size after consolidation: --height and --diameter");
   m.height = parse_quantity(a.height, Dim::length, "--height", true);
   m.diameter = parse_quantity(a.diameter, Dim::length, "--diameter", true);
+  if (!(m.height > 0)) throw InputError("--height", "'" + a.height + "': must be > 0");
+  if (!(m.diameter > 0)) throw InputError("--diameter", "'" + a.diameter + "': must be > 0");
   m.has_header = !a.no_header;
   if (a.delimiter.size() != 1) throw InputError("--delimiter", "expected one character");
   m.delimiter = a.delimiter[0];

@@ -8,6 +8,7 @@
 //
 // Exit codes: 0 ok, 2 bad input (one line on stderr), 1 internal error.
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <string_view>
 
@@ -46,9 +47,13 @@ void print_usage(std::ostream& out) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
-    print_usage(argc < 2 ? std::cerr : std::cout);
-    return argc < 2 ? 2 : 0;
+  if (argc < 2) {  // one line, as every error (the list is one --help away)
+    std::cerr << "error: no command given (run 'triaxkit --help' for the list)\n";
+    return 2;
+  }
+  if (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
+    print_usage(std::cout);
+    return 0;
   }
   const std::string_view name = argv[1];
   for (const auto& c : kCommands) {
@@ -58,6 +63,11 @@ int main(int argc, char** argv) {
       return c.run(args);
     } catch (const tx::InputError& e) {
       std::cerr << "error: " << tx::cli::one_line(e.what()) << "\n";
+      return 2;
+    } catch (const std::filesystem::filesystem_error& e) {
+      // A path the user gave that cannot be created, read or replaced: bad input, path first.
+      std::cerr << "error: " << e.path1().string() << ": " << tx::cli::one_line(e.code().message()) << " ("
+                << tx::cli::one_line(e.what()) << ")\n";
       return 2;
     } catch (const std::exception& e) {
       std::cerr << "internal error: " << tx::cli::one_line(e.what()) << " (please report this)\n";

@@ -20,4 +20,8 @@ bool parse_options(const std::string& command, const Args& args, po::options_des
 /// Writes the CLI error format: "triaxkit <cmd>: <message>" on one line.
 std::string one_line(std::string s);
 
+/// A memory size with its unit: "512MB", "2 GB", "1.5GiB", "800kB" (decimal and binary
+/// prefixes); throws InputError naming `option` otherwise.
+double parse_bytes(const std::string& text, const std::string& option);
+
 }  // namespace tx::cli

@@ -84,7 +84,7 @@ corrections::Eq7Data eq7_data(const AnalysedRun& r) {
   auto need = [&](const std::string& name) -> const Vec& {
     const Column* c = r.table.find(name);
     if (!c)
-      throw InputError(r.name, "analysis column '" + name + "' is missing (is this an analysis of a triaxkit run?)");
+      throw InputError(r.source.empty() ? r.name : r.source, "analysis column '" + name + "' is missing (is this an analysis of a triaxkit run?)");
     return c->values;
   };
   auto maybe = [&](const std::string& name) -> const Vec* {
@@ -102,10 +102,10 @@ corrections::Eq7Data eq7_data(const AnalysedRun& r) {
   const Vec& g5 = need("sigma_g5_ax");
   bool any = false;
   for (double v : g5) any = any || !std::isnan(v);
-  if (!any) throw InputError(r.name, "group (5) fluid_membrane is absent: Eq. 7 needs a run with a membrane");
+  if (!any) throw InputError(r.source.empty() ? r.name : r.source, "group (5) fluid_membrane is absent: Eq. 7 needs a run with a membrane");
   d.sigma_zz_app_lat = g5;
   d.p.assign(d.eps_a.size(), r.meta.confining_pressure);
-  if (const Vec* t = maybe("sigma_int_zz")) d.sigma_zz_total = *t;
+  d.sigma_zz_total = need("sigma_int_zz");  // Eq. 7 fits the total stress: required
   if (const Vec* h = maybe("height")) d.height = *h;
   if (const Vec* a = maybe("a_end")) d.end_area = *a;
   if (const Vec* v = maybe("volume")) d.volume = *v;
@@ -115,6 +115,7 @@ corrections::Eq7Data eq7_data(const AnalysedRun& r) {
 AnalysedRun load_analysed_run(const std::filesystem::path& path) {
   AnalysedRun r;
   r.name = path.stem().string();
+  r.source = path.string();
   if (is_run_file(path)) {
     RunReader reader(path);
     r.meta = reader.meta();

@@ -13,6 +13,7 @@ namespace tx::cli {
 /// One analysed run: its name, metadata and analysis table (corrections/analysis.hpp columns).
 struct AnalysedRun {
   std::string name;
+  std::string source;  ///< the file it was loaded from (error locations)
   RunMeta meta;
   Table table;
 };

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/output_path.hpp"
 #include "core/run_io.hpp"
 
 namespace tx::cli {
@@ -22,9 +23,11 @@ std::string item(const std::string& file, const std::string& path, std::size_t r
 }  // namespace
 
 std::filesystem::path write_xdmf(const std::filesystem::path& run, const std::filesystem::path& out_arg) {
-  RunReader reader(run);
   std::filesystem::path out = out_arg;
   if (out.empty()) out = std::filesystem::path(run).replace_extension(".xdmf");
+  check_output_file(out, "-o");
+  check_not_an_input(out, {run}, "-o");  // `xdmf run.xdmf` or `-o run.h5` would replace the run
+  RunReader reader(run);
   // Dataset paths are relative to the XDMF file's folder, so the pair can be moved together.
   const std::string h5 = std::filesystem::relative(std::filesystem::absolute(run),
                                                    std::filesystem::absolute(out).parent_path())
@@ -86,7 +89,13 @@ std::filesystem::path write_xdmf(const std::filesystem::path& run, const std::fi
     o << x.str();
     if (!o) throw InputError(out.string(), "write failed");
   }
-  std::filesystem::rename(tmp, out);
+  std::error_code ec;
+  std::filesystem::rename(tmp, out, ec);
+  if (ec) {
+    const std::string why = ec.message();
+    std::filesystem::remove(tmp, ec);
+    throw InputError(out.string(), "cannot write the XDMF file: " + why);
+  }
   return out;
 }
 

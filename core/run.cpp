@@ -94,6 +94,15 @@ void validate_frame(const Frame& f, const std::string& loc) {
     if (!(g.mass[k] > 0))
       throw InputError(loc, "grains/mass: mass " + std::to_string(g.mass[k]) + " of grain " + std::to_string(k) +
                                 " must be > 0");
+  if (f.platens) {
+    const PlatenState& p = *f.platens;
+    const Eigen::Vector2d z(p.bottom_z, p.top_z), v(p.bottom_velocity, p.top_velocity);
+    Eigen::Matrix<double, 3, 2> force;
+    force << p.bottom_force, p.top_force;
+    require_finite(z, loc, "platens/z");
+    require_finite(v, loc, "platens/velocity");
+    require_finite(force, loc, "platens/force");
+  }
   if (f.grain_resultant) {
     require_cols(f.grain_resultant->cols(), n, loc, "grain_resultant");
     require_finite(*f.grain_resultant, loc, "grain_resultant");

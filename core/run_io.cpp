@@ -8,7 +8,9 @@
 #include "core/run_io.hpp"
 
 #include <hdf5.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -187,7 +189,27 @@ hsize_t open_checked(hid_t g, const Where& w, const std::string& name, hsize_t c
   return dims[0];
 }
 
+const char* class_name(H5T_class_t c) {
+  switch (c) {
+    case H5T_INTEGER: return "integer";
+    case H5T_FLOAT: return "floating-point";
+    case H5T_STRING: return "string";
+    case H5T_COMPOUND: return "compound";
+    case H5T_ENUM: return "enum";
+    case H5T_ARRAY: return "array";
+    default: return "non-numeric";
+  }
+}
+
 void read_into(const Hid& ds, const Where& w, hid_t mem_type, void* buf, hsize_t count) {
+  // The schema fixes each dataset's class (float64 values, int64 indices): HDF5 would convert
+  // an integer radius silently and fail on strings with "cannot read".
+  const H5T_class_t want = H5Tget_class(mem_type);
+  Hid ft(H5Dget_type(ds.get()), H5Tclose);
+  const H5T_class_t got = ft.ok() ? H5Tget_class(ft.get()) : H5T_NO_CLASS;
+  if (got != want)
+    w.fail(std::string("expected ") + class_name(want) + " values (" + (want == H5T_FLOAT ? "float64" : H5Tget_size(mem_type) == 1 ? "int8" : "int64") +
+           " in the run format), got a dataset of " + class_name(got) + " type");
   if (count == 0) return;
   if (H5Dread(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
     w.fail("cannot read data (truncated or corrupt file?)");
@@ -229,6 +251,10 @@ template <class T>
 T read_attr_num(hid_t obj, const Where& w, const char* name, hid_t mem_type) {
   if (!has_attr(obj, name)) w.fail(std::string("missing attribute '") + name + "'");
   Hid a(H5Aopen(obj, name, H5P_DEFAULT), H5Aclose);
+  Hid ft(a.ok() ? H5Aget_type(a.get()) : -1, H5Tclose);
+  if (ft.ok() && H5Tget_class(ft.get()) != H5Tget_class(mem_type))
+    w.fail(std::string("attribute '") + name + "': expected " + class_name(H5Tget_class(mem_type)) + " value, got " +
+           class_name(H5Tget_class(ft.get())));
   T v{};
   if (!a.ok() || H5Aread(a.get(), mem_type, &v) < 0) w.fail(std::string("cannot read attribute '") + name + "'");
   return v;
@@ -247,6 +273,7 @@ std::string attr_str(hid_t obj, const Where& w, const char* name) {
     w.fail(std::string("attribute '") + name + "' is not a string");
   if (H5Tis_variable_str(ft.get()) > 0) {
     Hid t = vl_string_type();
+    H5Tset_cset(t.get(), H5Tget_cset(ft.get()));  // ASCII or UTF-8 as stored (HDF5 does not convert)
     char* p = nullptr;
     if (H5Aread(a.get(), t.get(), &p) < 0) w.fail(std::string("cannot read attribute '") + name + "'");
     std::string s = p ? p : "";
@@ -264,7 +291,11 @@ std::string attr_str(hid_t obj, const Where& w, const char* name) {
 std::string read_string_dataset(hid_t g, const Where& w, const std::string& name) {
   Hid ds(H5Dopen2(g, name.c_str(), H5P_DEFAULT), H5Dclose);
   if (!ds.ok()) w.sub(name).fail("cannot open dataset");
+  Hid ft(H5Dget_type(ds.get()), H5Tclose);
+  if (!ft.ok() || H5Tget_class(ft.get()) != H5T_STRING || H5Tis_variable_str(ft.get()) <= 0)
+    w.sub(name).fail("expected a variable-length string");
   Hid t = vl_string_type();
+  H5Tset_cset(t.get(), H5Tget_cset(ft.get()));
   char* p = nullptr;
   if (H5Dread(ds.get(), t.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &p) < 0) w.sub(name).fail("cannot read string");
   std::string s = p ? p : "";
@@ -487,6 +518,7 @@ Frame read_frame(hid_t frames, const Where& wf, std::size_t k) {
     const Where wg = w.sub("grains");
     f.grains.position = read_m3(gg.get(), wg, "position");
     const auto n = static_cast<long long>(f.grains.position.cols());
+    if (n == 0) wg.sub("position").fail("the frame has no grains (0 rows): nothing to analyse");
     if (exists(gg.get(), "velocity")) f.grains.velocity = read_m3(gg.get(), wg, "velocity", n);
     if (exists(gg.get(), "angular_velocity")) f.grains.angular_velocity = read_m3(gg.get(), wg, "angular_velocity", n);
     f.grains.radius = read_vec(gg.get(), wg, "radius", n);
@@ -596,8 +628,17 @@ Frame read_frame(hid_t frames, const Where& wf, std::size_t k) {
 Hid open_file(const std::filesystem::path& path, unsigned flags) {
   quiet_hdf5();
   if (!std::filesystem::exists(path)) throw InputError(path.string(), "no such file");
+  if (std::filesystem::is_directory(path)) throw InputError(path.string(), "is a directory, expected an HDF5 run file");
+  // Name the real cause before HDF5 can only say "not HDF5": permissions, then the signature.
+  if (::access(path.c_str(), R_OK) != 0)
+    throw InputError(path.string(), std::string("cannot read the file: ") + std::strerror(errno));
+  if (flags != H5F_ACC_RDONLY && ::access(path.c_str(), W_OK) != 0)
+    throw InputError(path.string(), std::string("cannot open the file for writing: ") + std::strerror(errno) +
+                                        " (a read-only file or folder)");
   if (H5Fis_hdf5(path.string().c_str()) <= 0)
-    throw InputError(path.string(), "not a readable HDF5 file (truncated, corrupt or not HDF5)");
+    throw InputError(path.string(), std::filesystem::file_size(path) == 0
+                                        ? "empty file (0 bytes), expected an HDF5 run"
+                                        : "not a readable HDF5 file (truncated, corrupt or not HDF5)");
   // Readers do not take HDF5's file lock, so a run can be inspected while its writer is still
   // appending (frames count only once their `complete` attribute is written).
   Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
@@ -638,9 +679,18 @@ RunWriter::RunWriter(const std::filesystem::path& path, const RunMeta& meta, Run
   impl_->opts = opts;
   if (std::filesystem::exists(path) && !opts.overwrite)
     throw InputError(path.string(), "output exists; choose another name or allow overwriting (--overwrite)");
-  if (std::filesystem::exists(impl_->partial))
-    throw InputError(impl_->partial.string(),
-                     "exists (an interrupted run?): continue it with --resume, or delete it to start over");
+  if (std::filesystem::exists(impl_->partial)) {
+    if (!opts.resumable && opts.overwrite) {
+      std::error_code ec;
+      std::filesystem::remove(impl_->partial, ec);
+      if (ec) throw InputError(impl_->partial.string(), "cannot replace the leftover: " + ec.message());
+    } else if (!opts.resumable) {
+      throw InputError(impl_->partial.string(), "exists (left by an interrupted run): delete it, or replace it with --overwrite");
+    } else {
+      throw InputError(impl_->partial.string(),
+                       "exists (an interrupted run?): continue it with --resume, or delete it to start over");
+    }
+  }
   hid_t f = H5Fcreate(impl_->partial.string().c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT);
   if (f < 0) throw InputError(impl_->partial.string(), "cannot create file");
   impl_->file = Hid(f, H5Fclose);

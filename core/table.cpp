@@ -1,8 +1,10 @@
 #include "core/table.hpp"
 
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -32,11 +34,12 @@ void Table::write_csv(const std::filesystem::path& path) const {
     if (c.values.size() != n)
       throw InternalError("Table::write_csv: column '" + c.name + "' has " + std::to_string(c.values.size()) +
                           " rows, expected " + std::to_string(n));
+  if (std::filesystem::is_directory(path)) throw InputError(path.string(), "is a directory, expected a file name");
   std::filesystem::path tmp = path;
   tmp += ".partial";
   {
     std::ofstream out(tmp);
-    if (!out) throw InputError(path.string(), "cannot open for writing");
+    if (!out) throw InputError(path.string(), "cannot open " + tmp.string() + " for writing (folder missing or not writable?)");
     for (std::size_t k = 0; k < columns_.size(); ++k)
       out << (k ? "," : "") << columns_[k].name << " [" << columns_[k].unit << "]";
     out << '\n';
@@ -51,14 +54,25 @@ void Table::write_csv(const std::filesystem::path& path) const {
       }
       out << '\n';
     }
-    if (!out) throw InputError(path.string(), "write failed");
+    if (!out) {
+      std::filesystem::remove(tmp);
+      throw InputError(path.string(), "write failed (disk full?)");
+    }
   }
-  std::filesystem::rename(tmp, path);
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    const std::string why = ec.message();
+    std::filesystem::remove(tmp, ec);  // no temporary left behind
+    throw InputError(path.string(), "cannot replace it: " + why);
+  }
 }
 
 Table Table::read_csv(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) throw InputError(path.string(), "no such file");
+  if (std::filesystem::is_directory(path)) throw InputError(path.string(), "is a directory, expected a CSV file");
   std::ifstream in(path);
-  if (!in) throw InputError(path.string(), "cannot open for reading");
+  if (!in) throw InputError(path.string(), std::string("cannot read: ") + std::strerror(errno));
   Table t;
   std::string line;
   if (!std::getline(in, line)) throw InputError(path.string() + ":1", "empty file, expected a header line");

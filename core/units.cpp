@@ -75,12 +75,14 @@ double parse_quantity(std::string_view text, Dim dim, const std::string& locatio
   const char* end = s.data() + s.size();
   auto [ptr, ec] = std::from_chars(s.data(), end, value);
   if (ec != std::errc() || ptr == s.data())
-    throw InputError(location, "'" + std::string(text) + "': expected a number with a unit of " +
-                                   std::string(dim_name(dim)) + " (e.g. 1.0 " + std::string(si_unit(dim)) + ")");
+    throw InputError(location, "'" + std::string(text) + "': " +
+                                   (dim == Dim::dimensionless ? std::string("expected a number (e.g. 0.5 or 50 %)")
+                                                              : "expected a number with a unit of " + std::string(dim_name(dim)) +
+                                                                    " (e.g. 1.0 " + std::string(si_unit(dim)) + ")"));
   if (!std::isfinite(value)) throw InputError(location, "'" + std::string(text) + "': not a finite number");
   const std::string_view unit = trim(std::string_view(ptr, static_cast<size_t>(end - ptr)));
   if (unit.empty()) {
-    if (require_unit && dim != Dim::dimensionless)
+    if (require_unit && dim != Dim::dimensionless && value != 0)  // 0 is 0 in every unit
       throw InputError(location, "'" + std::string(text) + "': a unit of " + std::string(dim_name(dim)) +
                                      " is required (e.g. " + std::string(si_unit(dim)) + ")");
     return value;

@@ -148,6 +148,8 @@ AnalysisReport analyze_run_report(FrameSource& source, const AnalysisOptions& op
     ++k;
   }
   w.end();
+  if (k == 0)
+    throw InputError(options.source_name, "no complete frame: nothing to analyse (a run interrupted before its first frame?)");
 
   // Strains against the reference state.
   if (k > 0) {

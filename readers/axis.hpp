@@ -17,7 +17,7 @@ class AxisPermutation {
     if (axis.empty() || axis == "z") shift_ = 0;
     else if (axis == "y") shift_ = 1;
     else if (axis == "x") shift_ = 2;
-    else throw InputError(location, "axial_axis: expected x, y or z, got '" + std::string(axis) + "'");
+    else throw InputError(location, "expected x, y or z, got '" + std::string(axis) + "'");
   }
   /// new component k = old component src(k).
   int src(int k) const { return (k + 2 * shift_) % 3; }

@@ -38,7 +38,14 @@ bool DumpReader::open_next_file() {
   return true;
 }
 
-bool DumpReader::next_line(std::string_view& line) { return in_ && in_->next(line); }
+bool DumpReader::next_line(std::string_view& line) {
+  if (has_pending_) {
+    has_pending_ = false;
+    line = pending_;
+    return true;
+  }
+  return in_ && in_->next(line);
+}
 
 namespace {
 bool starts_with(std::string_view s, std::string_view p) { return s.substr(0, p.size()) == p; }
@@ -69,6 +76,7 @@ bool DumpReader::next(DumpFrame& f) {
   f.header_line = in_->line_number();
   bool have_step = false, have_count = false, have_box = false;
   std::int64_t count = 0;
+  long count_line = 0;
   auto need_line = [&](const char* what) -> std::string_view {
     std::string_view l;
     if (!next_line(l))
@@ -97,6 +105,7 @@ bool DumpReader::next(DumpFrame& f) {
       if (what != "ATOMS" && what != "ENTRIES")
         throw InputError(in_->location(), "unknown item 'NUMBER OF " + std::string(what) + "'");
       count = parse_int(need_line("the row count"), what, in_->location());
+      count_line = in_->line_number();
       if (count < 0) throw InputError(in_->location(), "column 'NUMBER OF " + std::string(what) + "': negative count");
       have_count = true;
     } else if (starts_with(item, "BOX BOUNDS")) {
@@ -190,6 +199,21 @@ bool DumpReader::next(DumpFrame& f) {
       if (!try_parse_double(fields_[c], v)) v = parse_double(fields_[c], f.columns[c], in_->location());
       f.values.push_back(v);
     }
+  }
+  // A header that declares fewer rows than follow is the cause of what goes wrong next (a
+  // contact dump naming atoms this frame lacks): name it here. The next line is kept for the
+  // next frame.
+  std::string_view l;
+  while (in_ && in_->next(l)) {
+    if (trim(l).empty()) continue;
+    if (!starts_with(trim(l), "ITEM:"))
+      throw InputError(in_->location(), "expected 'ITEM: TIMESTEP' after the " + std::to_string(f.rows) + " " + kind +
+                                            " that the frame of step " + std::to_string(f.step) + " declares (line " +
+                                            std::to_string(count_line) + "), got a data row: more rows than its NUMBER OF " +
+                                            (f.local ? "ENTRIES" : "ATOMS") + " says?");
+    pending_.assign(l.data(), l.size());
+    has_pending_ = true;
+    break;
   }
   return true;
 }

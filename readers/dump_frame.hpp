@@ -67,6 +67,8 @@ class DumpReader {
   std::unique_ptr<LineReader> in_;
   std::uint64_t bytes_done_ = 0;
   std::string units_;  // sticky ITEM: UNITS
+  std::string pending_;       // first line of the next frame, read ahead at the end of a frame
+  bool has_pending_ = false;
   std::vector<std::string_view> fields_;
 };
 

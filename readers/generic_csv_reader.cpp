@@ -193,6 +193,7 @@ struct GenericCsvSource::Impl {
         if (grp == ForceGroup::grain_grain) {
           auto jt = index.find(oid);
           if (jt == index.end()) throw InputError(c.location(), "column 'other': grain " + std::to_string(oid) + " not in step " + std::to_string(f.step));
+          if (oid == bid) throw InputError(c.location(), "column 'other': contact of grain " + std::to_string(bid) + " with itself");
           oi = jt->second;
         } else if (grp == ForceGroup::platen_grain && oid != 0 && oid != 1) {
           throw InputError(c.location(), "column 'other': platen must be 0 (bottom) or 1 (top), got " + std::to_string(oid));

@@ -137,6 +137,7 @@ void atoms_to_frame(const DumpFrame& d, const ReaderOptions& opts, Frame& out) {
     throw InputError(d.header_location(), "expected an atom dump (ITEM: ATOMS), got a local dump (ITEM: ENTRIES)");
   const UnitSystem u = units_for(d, opts);
   const std::size_t n = d.rows;
+  if (n == 0) throw InputError(d.header_location(), "ITEM: NUMBER OF ATOMS is 0: a frame without grains");
   const int cid = require(d, {"id"}, "atom ids");
   int cx[3];
   double scale_lo[3] = {0, 0, 0}, scale_len[3] = {1, 1, 1};
@@ -222,7 +223,10 @@ struct LammpsDumpSource::Impl {
                                                             std::to_string(last_step) + ": frames out of order");
           if (!pending.local)
             throw InputError(pending.header_location(), option + ": expected a local dump (ITEM: ENTRIES), got an atom dump");
-          if (!started) layout = parse_layout(layout_spec, pending, option);
+          if (!started) {
+            layout = parse_layout(layout_spec, pending, option);
+            first_step = pending.step;
+          }
           else if (pending.columns.size() != static_cast<std::size_t>(layout_cols))
             throw InputError(pending.header_location(), option + ": the column count changed between frames");
           started = true;
@@ -235,10 +239,21 @@ struct LammpsDumpSource::Impl {
         }
         if (pending.step > step) return nullptr;
         has_pending = false;
+        ++matched;
         return &pending;
       }
     }
     int layout_cols = 0;
+    std::size_t matched = 0;  ///< frames that met an atom frame of their step
+    /// At the end of the atom frames: a series given but never used is an error, not silence.
+    void require_used(const char* option) const {
+      if (!reader || matched > 0) return;
+      const std::string where = reader->files().empty() ? std::string(option) : reader->files().front().string();
+      if (!started) throw InputError(where, std::string(option) + ": no frame (empty file?)");
+      throw InputError(where, std::string(option) + ": no frame has the step of an atom dump frame (first local frame: step " +
+                                  std::to_string(first_step) + "); were the dumps written by the same run?");
+    }
+    std::int64_t first_step = 0;
   };
 
   ReaderOptions opts;
@@ -519,7 +534,11 @@ struct LammpsDumpSource::Impl {
 
   std::optional<Frame> next() {
     if (!have_atom_frame) {
-      if (!atoms.next(atom_frame)) return std::nullopt;
+      if (!atoms.next(atom_frame)) {
+        pairs.require_used("pair dump");
+        walls.require_used("wall dump");
+        return std::nullopt;
+      }
     }
     have_atom_frame = false;
     if (atoms_started && atom_frame.step <= last_step)

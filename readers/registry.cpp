@@ -1,6 +1,11 @@
 #include "readers/registry.hpp"
 
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <functional>
+#include <memory>
 
 #include "core/error.hpp"
 #include "readers/generic_csv_reader.hpp"
@@ -120,12 +125,23 @@ std::vector<FormatInfo> known_formats() {
   return v;
 }
 
-std::string sniff_format(const fs::path& path) {
+/// Exists and can be read: the reason named before any sniffer reads it.
+static void require_readable(const fs::path& path) {
+  if (path.empty()) throw InputError("input", "an empty file name");
   if (!fs::exists(path)) throw InputError(path.string(), "no such file or directory");
+  if (::access(path.c_str(), fs::is_directory(path) ? R_OK | X_OK : R_OK) != 0)
+    throw InputError(path.string(), std::string("cannot read: ") + std::strerror(errno));
+}
+
+std::string sniff_format(const fs::path& path) {
+  require_readable(path);
+  if (fs::is_regular_file(path) && fs::file_size(path) == 0) throw InputError(path.string(), "empty file");
   for (const Entry& e : registry())
     if (e.sniff(path)) return std::string(e.info.name);
+  if (fs::is_directory(path))
+    throw InputError(path.string(), "a folder without a known export (grains.csv: generic_csv; <tag>_yade.json: yade_csv)");
   throw InputError(path.string(), "cannot tell the format from the header (known formats: " + format_list() +
-                                      "); give format=<name>");
+                                      "); give the format (--format)");
 }
 
 std::unique_ptr<FrameSource> open(const std::vector<fs::path>& paths, const ReaderOptions& opts) {
@@ -133,18 +149,30 @@ std::unique_ptr<FrameSource> open(const std::vector<fs::path>& paths, const Read
   std::string fmt = opts.format.empty() ? sniff_format(paths.front()) : opts.format;
   for (const Entry& e : registry())
     if (e.info.name == fmt) {
-      for (const fs::path& p : paths)
-        if (!fs::exists(p)) throw InputError(p.string(), "no such file or directory");
+      for (const fs::path& p : paths) require_readable(p);
+      for (const fs::path& p : opts.pair_files) require_readable(p);
+      for (const fs::path& p : opts.wall_files) require_readable(p);
       return e.open(paths, opts);
     }
   throw InputError("format", "unknown format '" + fmt + "' (known formats: " + format_list() + ")");
 }
 
 std::size_t convert(FrameSource& src, const fs::path& out, const RunWriterOptions& wopts) {
-  RunWriter w(out, src.meta(), wopts);
-  while (std::optional<Frame> f = src.next()) w.append(*f);
-  std::size_t n = w.frame_count();
-  w.finish();
+  RunWriterOptions o = wopts;
+  o.resumable = false;  // a conversion is redone, not continued
+  auto w = std::make_unique<RunWriter>(out, src.meta(), o);
+  try {
+    while (std::optional<Frame> f = src.next()) w->append(*f);
+  } catch (...) {
+    // A failed conversion leaves nothing behind that would block the next one.
+    const fs::path partial = w->partial_path();
+    w.reset();
+    std::error_code ec;
+    fs::remove(partial, ec);
+    throw;
+  }
+  const std::size_t n = w->frame_count();
+  w->finish();
   return n;
 }
 

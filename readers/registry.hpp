@@ -40,7 +40,8 @@ std::string sniff_format(const std::filesystem::path& path);
 std::unique_ptr<FrameSource> open(const std::vector<std::filesystem::path>& paths, const ReaderOptions& opts = {});
 
 /// Streams every frame of `src` into a new HDF5 run at `out` (one frame in memory at a time);
-/// returns the number of frames written.
+/// returns the number of frames written. On a failure nothing is left (no `.partial`); a
+/// `.partial` left by an interrupted conversion is replaced when `wopts.overwrite` is set.
 std::size_t convert(FrameSource& src, const std::filesystem::path& out, const RunWriterOptions& wopts = {});
 
 }  // namespace tx::readers

@@ -31,6 +31,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/// A number under `key`, or false if the key is absent; the key with any other value is an error
+/// (a quoted or cut value must not become "unknown" silently).
+bool json_number_checked(const std::string& text, const std::string& key, double& value, const std::string& file) {
+  if (json_number(text, key, value)) return true;
+  if (text.find("\"" + key + "\"") != std::string::npos)
+    throw InputError(file, "key \"" + key + "\": expected a number");
+  return false;
+}
+
 struct FrameFiles {
   fs::path dir;
   std::string tag;
@@ -136,7 +145,10 @@ struct YadeCsvSource::Impl {
       fs::path js = dir / (tag + "_yade.json");
       if (!fs::exists(js)) throw InputError(js.string(), "missing the frame's JSON (iter, time, dt, platen ids)");
       ff.json = read_text(js);
-      if (!json_number(ff.json, "iter", ff.iter)) throw InputError(js.string(), "no \"iter\" key");
+      const std::size_t a = ff.json.find_first_not_of(" \t\r\n"), b = ff.json.find_last_not_of(" \t\r\n");
+      if (a == std::string::npos || ff.json[a] != '{' || ff.json[b] != '}')
+        throw InputError(js.string(), "not a JSON object (empty, cut or not JSON)");
+      if (!json_number_checked(ff.json, "iter", ff.iter, js.string())) throw InputError(js.string(), "no \"iter\" key");
       frames.push_back(std::move(ff));
     };
     for (const fs::path& p : paths) {
@@ -182,9 +194,9 @@ struct YadeCsvSource::Impl {
     const bool membrane = j.find("\"membrane\"") != std::string::npos;
     meta.producer = "yade";
     meta.name = frames.front().dir.filename().string();
-    if (json_number(j, "dt", v)) meta.timestep = v;
+    if (json_number_checked(j, "dt", v, jname)) meta.timestep = v;
     meta.lateral_boundary = periodic != 0 ? "periodic" : membrane ? "bonded_membrane" : has_tsc ? "walls" : "unknown";
-    if (json_number(j, "conf", v)) meta.confining_pressure = std::fabs(v);
+    if (json_number_checked(j, "conf", v, jname)) meta.confining_pressure = std::fabs(v);
     if (membrane) {
       MembraneParams mp;
       mp.model = "yade_gridnode_pfacet";
@@ -232,7 +244,7 @@ struct YadeCsvSource::Impl {
     Frame f;
     f.step = static_cast<std::int64_t>(ff.iter);
     double v = 0;
-    if (json_number(ff.json, "time", v)) f.time = v;
+    if (json_number_checked(ff.json, "time", v, (ff.dir / (ff.tag + "_yade.json")).string())) f.time = v;
     f.stage = ff.tag == "iso" ? Stage::consolidation : ff.tag.rfind("ax", 0) == 0 ? Stage::shear : Stage::unknown;
     if (json_number(ff.json, "axial_strain_eng", v)) f.scalars["axial_strain_eng"] = v;
     if (json_number(ff.json, "unbalancedForce", v)) f.scalars["unbalanced_force_ratio"] = v;

@@ -2,6 +2,7 @@
 target_sources(tx_sim PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/dem_system.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/scene.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/scene_estimate.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/rigid_cylinder.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/driver.cpp)
 # sqrt without errno handling in the contact kernel (no other fast-math: results stay IEEE)

@@ -18,6 +18,7 @@
 #include "core/run_io.hpp"
 #include "sim/membrane_factory.hpp"
 #include "sim/rigid_cylinder.hpp"
+#include "sim/scene_estimate.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -630,6 +631,9 @@ RunSummary Simulation::run() {
     omp_set_num_threads(static_cast<int>(st_.threads));
 #endif
   } else {
+    // the scene's size before anything proportional to it is allocated
+    const SceneEstimate estimate = estimate_scene(sc_);
+    check_scene_estimate(sc_, estimate, opt_.max_memory_bytes);
     st_.threads = static_cast<double>(choose_threads());
     // fail fast on a boundary that cannot be built (e.g. a membrane not compiled in)
     dem_.bottom_z = 0;
@@ -649,6 +653,8 @@ RunSummary Simulation::run() {
     }
     st_.stage = static_cast<double>(Stage::generation);
     st_.dt = dt_;
+    // after the last check of the scene, so that a refused scene prints its one error line
+    if (!opt_.quiet) std::cerr << sc_.source << ": " << estimate.describe() << "\n";
     RunWriterOptions wo;
     wo.overwrite = opt_.overwrite;
     writer_ = std::make_unique<RunWriter>(opt_.output, meta(), wo);

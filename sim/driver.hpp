@@ -48,6 +48,7 @@ struct SimulationOptions {
   std::function<void(const Progress&)> progress;       ///< optional
   std::function<void(std::size_t frames)> on_frame;    ///< after each appended frame (tests)
   std::int64_t max_steps = -1;        ///< stop (without finishing the file) after this step; -1 = no limit
+  double max_memory_bytes = 0;        ///< refuse a scene estimated above this (0 = the machine's free memory)
 };
 
 struct RunSummary {
@@ -95,8 +96,9 @@ std::pair<double, double> psd_bounds(double d50, double cu);
 void check_stability(const DemSystem& dem, std::int64_t step, double dt, double speed_limit,
                      const std::string& hint);
 
-/// Runs (or resumes) the scene. Throws InputError for bad input, SimulationError when the run
-/// becomes unstable.
+/// Runs (or resumes) the scene. Throws InputError for bad input (also a scene too large for
+/// the memory, checked before anything is allocated: sim/scene_estimate.hpp), SimulationError
+/// when the run becomes unstable.
 RunSummary run_simulation(const Scene& scene, const SimulationOptions& options);
 
 }  // namespace tx::sim

@@ -1,6 +1,8 @@
 #include "sim/scene.hpp"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -237,7 +239,10 @@ Value convert(const Key& k, const Raw& r) {
     }
     case Kind::quantity:
       if (r.boolean) throw InputError(r.location, field + ": expected a number");
-      v.number = r.number ? *r.number : parse_quantity(r.text, k.dim, r.location + ": " + std::string(k.name));
+      // A TOML number is SI (documented); a string is what the user typed, and "60" for a
+      // pressure is ambiguous (Pa? kPa?): a string needs its unit, as on the command line.
+      v.number = r.number ? *r.number
+                          : parse_quantity(r.text, k.dim, r.location + ": " + std::string(k.name), r.is_string);
       break;
   }
   const bool below = k.lo_open ? !(v.number > k.lo) : !(v.number >= k.lo);
@@ -394,10 +399,15 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::v
 }
 
 Scene load_scene(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(path.string(), "no such scene file");
+  if (std::filesystem::is_directory(path, ec)) throw InputError(path.string(), "is a directory, expected a scene file (TOML)");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), "cannot open scene file");
+  if (!in) throw InputError(path.string(), std::string("cannot read the scene file: ") + std::strerror(errno));
   std::stringstream ss;
   ss << in.rdbuf();
+  if (ss.str().find_first_not_of(" \t\r\n") == std::string::npos)
+    throw InputError(path.string(), "empty scene file (triaxkit simulate --print-schema lists the keys)");
   return parse_scene(ss.str(), path.string(), overrides);
 }
 

@@ -1,4 +1,4 @@
-# One test executable per area; labels: unit (CI), slow (not in CI), extreme (not in CI).
+# One test executable per area; labels: unit (CI), corpus (CI: the bad-input corpus), slow (not in CI), extreme (not in CI).
 include(GoogleTest)
 function(tx_add_test_exe name)
   add_executable(${name} ${ARGN})
@@ -6,7 +6,7 @@ function(tx_add_test_exe name)
   target_compile_definitions(${name} PRIVATE
     TX_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TX_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 endfunction()
-foreach(area core decomposition lab sim faceted bonded readers cli)
+foreach(area core decomposition lab sim faceted bonded readers cli corpus)
   add_subdirectory(${area})
 endforeach()
 # The stiff/extreme suite (issue 10): minutes, label `extreme` (not run by CI).

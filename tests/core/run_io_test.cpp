@@ -266,6 +266,101 @@ TEST(RunIo, NanInDatasetIsRejectedNamingTheField) {
   }
 }
 
+/// Replaces dataset `path` of run `p` by one of `type` holding `n` values `value`.
+void replace_dataset(const fs::path& p, const char* path, hid_t type, hid_t mem, hsize_t n, const void* data) {
+  hid_t f = H5Fopen(p.string().c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  ASSERT_GE(H5Ldelete(f, path, H5P_DEFAULT), 0);
+  hid_t s = H5Screate_simple(1, &n, nullptr);
+  hid_t d = H5Dcreate2(f, path, type, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (n) H5Dwrite(d, mem, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
+  H5Dclose(d);
+  H5Sclose(s);
+  H5Fclose(f);
+}
+
+std::string frame_error(const fs::path& p, std::size_t k) {
+  try {
+    RunReader r(p);
+    (void)r.frame(k);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(RunIo, DatasetsOfTheWrongTypeAreRefusedNotConverted) {
+  const fs::path dir = temp_dir("types");
+  const fs::path p = write_random_run(dir, 1, nullptr);
+  // integer radii: HDF5 would convert them silently (issue 16)
+  const std::vector<long long> ints(40, 1);
+  replace_dataset(p, "/frames/0/grains/radius", H5T_STD_I64LE, H5T_NATIVE_LLONG, 40, ints.data());
+  EXPECT_EQ(frame_error(p, 0), p.string() + ": /frames/0/grains/radius: expected floating-point values (float64 in the "
+                                            "run format), got a dataset of integer type");
+  // positions as strings: named as such, not "truncated or corrupt"
+  const fs::path q = write_random_run(temp_dir("strings"), 1, nullptr);
+  {
+    hid_t f = H5Fopen(q.string().c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    H5Ldelete(f, "/frames/0/grains/position", H5P_DEFAULT);
+    hsize_t dims[2] = {40, 3};
+    hid_t s = H5Screate_simple(2, dims, nullptr), t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, 8);
+    const std::string text(40 * 3 * 8, '1');
+    hid_t d = H5Dcreate2(f, "/frames/0/grains/position", t, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Dwrite(d, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.data());
+    H5Dclose(d);
+    H5Tclose(t);
+    H5Sclose(s);
+    H5Fclose(f);
+  }
+  EXPECT_THAT(frame_error(q, 0), HasSubstr("/frames/0/grains/position: expected floating-point values"));
+  EXPECT_THAT(frame_error(q, 0), HasSubstr("got a dataset of string type"));
+}
+
+TEST(RunIo, AFrameWithoutGrainsIsRefused) {
+  const fs::path p = write_random_run(temp_dir("zero"), 1, nullptr);
+  {
+    hid_t f = H5Fopen(p.string().c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    H5Ldelete(f, "/frames/0/grains/position", H5P_DEFAULT);
+    hsize_t dims[2] = {0, 3};
+    hid_t s = H5Screate_simple(2, dims, nullptr);
+    hid_t d = H5Dcreate2(f, "/frames/0/grains/position", H5T_IEEE_F64LE, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Dclose(d);
+    H5Sclose(s);
+    H5Fclose(f);
+  }
+  EXPECT_EQ(frame_error(p, 0), p.string() + ": /frames/0/grains/position: the frame has no grains (0 rows): nothing to analyse");
+}
+
+TEST(RunIo, NonFinitePlatenStateIsRejectedLikeEveryDataset) {
+  std::mt19937 rng(3);
+  Frame f = testing::random_full_frame(rng, 10, 4, 0);
+  ASSERT_TRUE(f.platens);
+  f.platens->top_force.x() = std::nan("");
+  EXPECT_THAT([&] { validate_frame(f, "run.h5: /frames/0"); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("run.h5: /frames/0: platens/force: value nan at element 3")));
+  f.platens->top_force.x() = 0;
+  f.platens->bottom_z = INFINITY;
+  EXPECT_THAT([&] { validate_frame(f, "x"); }, ::testing::ThrowsMessage<InputError>(HasSubstr("platens/z")));
+}
+
+TEST(RunIo, ALeftoverOfANonResumableWriterIsReplacedOnlyWhenAsked) {
+  const fs::path dir = temp_dir("leftover");
+  const fs::path q = dir / "c.h5";
+  std::ofstream(dir / "c.h5.partial") << "leftover";
+  RunWriterOptions o;
+  o.resumable = false;
+  EXPECT_THAT([&] { RunWriter w(q, testing::full_meta(), o); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("delete it, or replace it with --overwrite")));
+  o.overwrite = true;
+  {
+    RunWriter w(q, testing::full_meta(), o);
+    w.finish();
+  }
+  EXPECT_TRUE(fs::exists(q));
+  EXPECT_FALSE(fs::exists(dir / "c.h5.partial"));
+}
+
 TEST(RunIo, RejectsWrongSchemaAndForeignFiles) {
   const fs::path dir = temp_dir("schema");
   const fs::path p = write_random_run(dir, 1, nullptr);

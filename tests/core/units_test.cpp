@@ -26,6 +26,8 @@ TEST(ParseQuantity, RejectsWrongDimensionUnknownUnitAndGarbage) {
   EXPECT_THROW(parse_quantity("nan mm", Dim::length), InputError);
   EXPECT_THAT([] { parse_quantity("60", Dim::pressure, "--set", true); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("a unit of pressure is required")));
+  EXPECT_EQ(parse_quantity("0", Dim::time, "--set", true), 0.0);  // 0 is 0 in every unit
+  EXPECT_EQ(parse_quantity("0.5", Dim::dimensionless, "--set", true), 0.5);
 }
 
 }  // namespace

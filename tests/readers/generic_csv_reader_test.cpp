@@ -79,6 +79,8 @@ TEST(GenericCsvReader, ErrorsNameLineAndColumn) {
   EXPECT_THAT(error_of(head + "1,1,0,0,0,1\n", chead + "1,3,1,7,0,0,0,0,0,0\n"),
               HasSubstr("contacts.csv:2: column 'other': grain 7 not in step 1"));
   EXPECT_THAT(error_of(head + "1,1,0,0,0,1\n", chead + "1,9,1,0,0,0,0,0,0,0\n"), HasSubstr("contacts.csv:2: column 'group'"));
+  EXPECT_THAT(error_of(head + "1,1,0,0,0,1\n1,2,1,0,0,1\n", chead + "1,3,2,2,0,0,0,0,0,0\n"),
+              HasSubstr("contacts.csv:2: column 'other': contact of grain 2 with itself"));
   EXPECT_THAT(error_of(head + "1,1,0,0,0,1\n", chead + "1,1,1,5,0,0,0,0,0,0\n"), HasSubstr("platen must be 0 (bottom) or 1 (top)"));
   EXPECT_THAT(error_of(head + "1,1,0,0,0,1\n", chead + "1,1,1,0,0,0,nan,0,0,0\n"), HasSubstr("contacts.csv:2: column 'fz': not a finite number"));
 }

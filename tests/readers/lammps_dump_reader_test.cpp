@@ -238,6 +238,28 @@ TEST_F(LammpsDumpReaderErrors, HeaderThatLiesAboutTheCount) {
   EXPECT_THAT(error_of(write(l), {}), HasSubstr(loc(4) + ": column 'NUMBER OF ATOMS': negative count"));
 }
 
+TEST_F(LammpsDumpReaderErrors, FewerAtomsDeclaredThanRowsIsNamedBeforeTheContactsBlameThePairDump) {
+  // issue 16: the pair dump names an atom the shortened frame lacks; the atom dump is the cause
+  std::vector<std::string> l = lines_;
+  l[3] = "400";
+  ReaderOptions o;
+  o.pair_files = {test::sample("lammps/contacts_2frames.local.gz")};
+  EXPECT_THAT(error_of(write(l), o), HasSubstr(loc(410) + ": expected 'ITEM: TIMESTEP' after the 400 atoms that the frame of "
+                                                          "step 2000 declares (line 4), got a data row"));
+}
+
+TEST_F(LammpsDumpReaderErrors, APairDumpOfAnotherRunIsAnErrorNotSilence) {
+  std::vector<std::string> c = test::lines(test::slurp(test::sample("lammps/contacts_2frames.local.gz")));
+  for (std::size_t k = 0; k + 1 < c.size(); ++k)
+    if (c[k] == "ITEM: TIMESTEP") c[k + 1] = std::to_string(std::stoll(c[k + 1]) + 1);  // steps no atom frame has
+  ReaderOptions o;
+  o.pair_files = {test::write_file(dir_ / "other.local", test::join(c))};
+  EXPECT_THAT(error_of(test::sample("lammps/atoms_2frames.lammpstrj.gz"), o),
+              HasSubstr("other.local: pair dump: no frame has the step of an atom dump frame (first local frame: step 2001)"));
+  o.pair_files = {test::write_file(dir_ / "empty.local", "")};
+  EXPECT_THAT(error_of(test::sample("lammps/atoms_2frames.lammpstrj.gz"), o), HasSubstr("empty.local: pair dump: no frame"));
+}
+
 TEST_F(LammpsDumpReaderErrors, ContactWithAnUnknownAtomAndWrongLayout) {
   std::vector<std::string> c = test::lines(test::slurp(test::sample("lammps/contacts_2frames.local.gz")));
   c[9] = "2 9999" + c[9].substr(c[9].find(' ', 2));

@@ -1,6 +1,6 @@
 # tests for sim (owned by its area)
 tx_add_test_exe(tx_sim_tests
-  hertz_mindlin_test.cpp dem_system_test.cpp scene_test.cpp rigid_cylinder_test.cpp driver_test.cpp)
+  hertz_mindlin_test.cpp dem_system_test.cpp scene_test.cpp scene_estimate_test.cpp rigid_cylinder_test.cpp driver_test.cpp)
 target_link_libraries(tx_sim_tests PRIVATE tx::sim tx::core GTest::gmock)
 gtest_discover_tests(tx_sim_tests PROPERTIES LABELS unit)
 

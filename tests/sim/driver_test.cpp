@@ -43,7 +43,7 @@ TEST(Driver, PsdHasRequestedD50AndCu) {
 }
 
 TEST(Driver, TimestepAboveCriticalIsRefused) {
-  const tx::sim::Scene s = tx::sim::load_scene(kTiny, {"numerics.timestep=5e-6"});
+  const tx::sim::Scene s = tx::sim::load_scene(kTiny, {"numerics.timestep=5e-6 s"});
   tx::sim::SimulationOptions o;
   o.output = temp_run("dt");
   o.quiet = true;

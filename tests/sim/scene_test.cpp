@@ -1,6 +1,10 @@
 // Scene files: schema errors carry file:line, --set overrides, defaults and units.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 
 #include "core/error.hpp"
 #include "sim/scene.hpp"
@@ -127,3 +131,35 @@ TEST(Scene, FacetedLayersDoNotSetTheBondedRings) {
   EXPECT_EQ(tx::sim::load_scene(path, {"membrane.rings=9"}).membrane.layers, 12);  // faceted ignores it
 }
 }  // namespace
+
+// Issue 16: a quantity string without a unit is ambiguous ("60" kPa or Pa?) and refused, in
+// the file and in --set; a TOML number stays SI (documented) and 0 needs no unit.
+TEST(Scene, AQuantityStringWithoutAUnitIsRefused) {
+  std::string text = kScene;
+  text.replace(text.find("\"60kPa\""), 7, "\"60\"");
+  EXPECT_THAT(error_of(text), HasSubstr("s.toml:15: loading.confining_pressure: '60': a unit of pressure is required"));
+  EXPECT_THAT(error_of(kScene, {"loading.shear_velocity=0.05"}),
+              HasSubstr("--set: loading.shear_velocity: '0.05': a unit of velocity is required"));
+  EXPECT_EQ(parse_scene(kScene, "s.toml", {"numerics.timestep=0", "loading.target_axial_strain=0.2"}).target_axial_strain, 0.2);
+  std::string number = kScene;
+  number.replace(number.find("\"60kPa\""), 7, "60000");
+  EXPECT_EQ(parse_scene(number, "s.toml").confining_pressure, 60000.0);
+}
+
+TEST(Scene, AFolderOrAnEmptyFileIsNamedAsSuch) {
+  const std::filesystem::path d = std::filesystem::temp_directory_path() / ("tx_scene_dir_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(d);
+  auto load_error = [](const std::filesystem::path& p) {
+    try {
+      tx::sim::load_scene(p);
+    } catch (const tx::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(load_error(d), d.string() + ": is a directory, expected a scene file (TOML)");
+  std::ofstream(d / "empty.toml") << "\n  \n";
+  EXPECT_THAT(load_error(d / "empty.toml"), HasSubstr("empty.toml: empty scene file"));
+  EXPECT_THAT(load_error(d / "missing.toml"), HasSubstr("missing.toml: no such scene file"));
+  std::filesystem::remove_all(d);
+}
