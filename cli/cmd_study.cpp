@@ -8,7 +8,7 @@
 //
 // Sample runs:
 //   triaxkit study sample_data/scenes/default_sand.toml -o study/
-//     --vary numerics.timestep_safety=0.1,0.2,0.3,0.4 --vary loading.shear_velocity=0.02,0.05,0.1,0.2
+//     --vary numerics.timestep_safety=0.1,0.2,0.3,0.4 --vary loading.shear_velocity=0.02m/s,0.05m/s,0.1m/s,0.2m/s
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
