@@ -5,15 +5,20 @@
 //   triaxkit analyze run.h5                          (-> run_analysis.csv and /analysis in run.h5)
 //   triaxkit analyze atoms.lammpstrj --pairs contacts.local -o pack_analysis.csv
 //   triaxkit analyze atoms.liggghts --pairs pairs.local --walls walls.local --radius 5.5mm --confining-pressure 60kPa
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 #include <vector>
 
 #include "cli/options.hpp"
 #include "cli/source.hpp"
 #include "core/error.hpp"
+#include "core/output_path.hpp"
 #include "corrections/analysis.hpp"
 
 namespace tx::cli {
@@ -48,6 +53,13 @@ int cmd_analyze(const Args& args) {
                      " --volume, --mesh or --volume-from hull; see docs/reanalysis.md)\n"))
     return 0;
   if (inputs.empty()) throw InputError("", "triaxkit analyze: no input given (see --help)");
+  if (out.empty()) {
+    std::filesystem::path p(inputs.front());
+    out = (p.parent_path() / (p.stem().string() + "_analysis.csv")).string();
+  }
+  // The output is checked before anything is read, and never replaces an input.
+  check_output_file(out, "-o");
+  check_not_an_input(out, input_files(inputs, so), "-o");
   corrections::AnalysisOptions ao = analysis_options(so, inputs.front());
   if (reference == "first_shear")
     ao.strain_reference = corrections::StrainReference::first_shear_frame;
@@ -63,14 +75,13 @@ int cmd_analyze(const Args& args) {
   else if (transfer != "auto")
     throw InputError("--transfer-point", "'" + transfer + "': expected auto or contact");
   ao.geometry.check_self_intersection = vm.count("no-self-intersection-check") == 0;
+  const bool store = !vm.count("no-store") && inputs.size() == 1 && ro.format.empty() && is_run_file(inputs.front());
+  if (store && ::access(inputs.front().c_str(), W_OK) != 0)
+    throw InputError(inputs.front(), std::string("cannot store the analysis into the run: ") + std::strerror(errno) +
+                                         " (a read-only file); give --no-store to write the CSV only");
   auto src = open_source(inputs, so);
   const corrections::AnalysisReport rep = corrections::analyze_run_report(*src, ao);
   src.reset();  // HDF5 will not reopen the run for writing while it is open for reading
-  if (out.empty()) {
-    std::filesystem::path p(inputs.front());
-    out = (p.parent_path() / (p.stem().string() + "_analysis.csv")).string();
-  }
-  const bool store = !vm.count("no-store") && inputs.size() == 1 && ro.format.empty() && is_run_file(inputs.front());
   corrections::write_analysis(rep.table, out, store ? std::filesystem::path(inputs.front()) : std::filesystem::path());
   std::cerr << out << ": " << rep.table.rows() << " frames, " << rep.table.columns().size() << " columns"
             << (store ? " (also stored in " + inputs.front() + ":/analysis/decomposition)" : "") << "\n";

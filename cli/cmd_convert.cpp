@@ -11,6 +11,7 @@
 #include "cli/source.hpp"
 #include "cli/xdmf.hpp"
 #include "core/error.hpp"
+#include "core/output_path.hpp"
 #include "corrections/geometry.hpp"
 #include "readers/registry.hpp"
 
@@ -77,6 +78,13 @@ int cmd_convert(const Args& args) {
   if (inputs.empty()) throw InputError("", "triaxkit convert: no input given (see --help)");
   if (so.reader.format.empty() && inputs.size() == 1 && is_run_file(inputs.front()))
     throw InputError(inputs.front(), "already a triaxkit run (convert reads LIGGGHTS/LAMMPS/YADE/generic CSV output)");
+  // Before reading anything: the output (and the .xdmf beside it) never replaces an input.
+  const std::vector<std::filesystem::path> read = input_files(inputs, so);
+  check_output_file(out, "-o");
+  check_not_an_input(out, read, "-o");
+  if (!vm.count("no-xdmf")) check_not_an_input(std::filesystem::path(out).replace_extension(".xdmf"), read, "-o (its .xdmf)");
+  if (std::filesystem::exists(out) && !vm.count("overwrite"))
+    throw InputError(out, "output exists; choose another name or allow overwriting (--overwrite)");
   std::unique_ptr<FrameSource> src = open_source(inputs, so);
   corrections::GeometryOptions geo;
   geo.sample = sample_geometry(so);

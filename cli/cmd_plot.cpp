@@ -9,6 +9,7 @@
 #include "cli/options.hpp"
 #include "cli/plots.hpp"
 #include "core/error.hpp"
+#include "core/output_path.hpp"
 
 namespace tx::cli {
 
@@ -31,12 +32,13 @@ int cmd_plot(const Args& args) {
                      "                --confining-pressure 60kPa -o cell_figures/\n"))
     return 0;
   if (inputs.empty()) throw InputError("", "triaxkit plot: no input given (see --help)");
+  check_output_dir(out, "-o");
   std::vector<AnalysedRun> runs;
-  for (const auto& i : inputs) {
-    runs.push_back(load_analysed_run(i, so));
-    if (const std::string l = sample_line(runs.back()); !l.empty()) std::cerr << l << "\n";
-  }
+  for (const auto& i : inputs) runs.push_back(load_analysed_run(i, so));
   const PlotResult r = make_figures(runs, out);
+  // the sources once the figures are made: a failure prints its one error line
+  for (const auto& run : runs)
+    if (const std::string l = sample_line(run); !l.empty()) std::cerr << l << "\n";
   for (const auto& s : r.skipped) std::cerr << "skipped " << s << "\n";
   for (const auto& p : r.figures) std::cout << p.string() << "\n";
   return 0;

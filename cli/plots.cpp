@@ -90,7 +90,7 @@ corrections::Eq7Data eq7_data(const AnalysedRun& r) {
   auto need = [&](const std::string& name) -> const Vec& {
     const Column* c = r.table.find(name);
     if (!c)
-      throw InputError(r.name, "analysis column '" + name + "' is missing (is this an analysis of a triaxkit run?)");
+      throw InputError(r.source.empty() ? r.name : r.source, "analysis column '" + name + "' is missing (is this an analysis of a triaxkit run?)");
     return c->values;
   };
   auto maybe = [&](const std::string& name) -> const Vec* {
@@ -108,7 +108,7 @@ corrections::Eq7Data eq7_data(const AnalysedRun& r) {
   const Vec& g5 = need("sigma_g5_ax");
   bool any = false;
   for (double v : g5) any = any || !std::isnan(v);
-  if (!any) throw InputError(r.name, "group (5) fluid_membrane is absent: Eq. 7 needs a run with a membrane");
+  if (!any) throw InputError(r.source.empty() ? r.name : r.source, "group (5) fluid_membrane is absent: Eq. 7 needs a run with a membrane");
   d.sigma_zz_app_lat = g5;
   // p of the analysis (its column states the source); runs analysed before issue 15: the meta.
   if (const Vec* pc = maybe("confining_pressure")) {
@@ -119,8 +119,9 @@ corrections::Eq7Data eq7_data(const AnalysedRun& r) {
   bool any_p = false;
   for (double v : d.p) any_p = any_p || v > 0;
   if (!any_p)
-    throw InputError(r.name, "confining pressure unknown: Eq. 7 needs p (analyse the run with --confining-pressure)");
-  if (const Vec* t = maybe("sigma_int_zz")) d.sigma_zz_total = *t;
+    throw InputError(r.source.empty() ? r.name : r.source,
+                     "confining pressure unknown: Eq. 7 needs p (analyse the run with --confining-pressure)");
+  d.sigma_zz_total = need("sigma_int_zz");  // Eq. 7 fits the total stress: required
   if (const Vec* h = maybe("height")) d.height = *h;
   if (const Vec* a = maybe("a_end")) d.end_area = *a;
   if (const Vec* v = maybe("volume")) d.volume = *v;
@@ -136,6 +137,7 @@ std::string sample_line(const AnalysedRun& r) {
 AnalysedRun load_analysed_run(const std::filesystem::path& path, const RunSourceOptions& options) {
   AnalysedRun r;
   r.name = path.stem().string();
+  r.source = path.string();
   const bool fresh = options.sample_given();
   if (options.reader.format.empty() && is_analysis_csv(path)) {
     if (fresh)

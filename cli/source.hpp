@@ -34,6 +34,9 @@ void add_reader_options(po::options_description& opts, readers::ReaderOptions& r
 /// `lab_clashes` (commands that also describe a lab sample: compare) the run's --diameter,
 /// --height and --volume are named --run-diameter, --run-height and --run-volume.
 void add_run_source_options(po::options_description& opts, RunSourceOptions& o, bool lab_clashes = false);
+/// Every file the command reads: the inputs, --pairs, --walls, --mesh and --platens files (an
+/// output must not be one of them).
+std::vector<std::filesystem::path> input_files(const std::vector<std::string>& paths, const RunSourceOptions& o);
 /// True if `path` is a triaxkit HDF5 run file.
 bool is_run_file(const std::filesystem::path& path);
 /// True if `path` is an analysis table written by `triaxkit analyze` (CSV, first column step [1]).

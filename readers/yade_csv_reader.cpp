@@ -31,6 +31,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/// A number under `key`, or false if the key is absent; the key with any other value is an error
+/// (a quoted or cut value must not become "unknown" silently).
+bool json_number_checked(const std::string& text, const std::string& key, double& value, const std::string& file) {
+  if (json_number(text, key, value)) return true;
+  if (text.find("\"" + key + "\"") != std::string::npos)
+    throw InputError(file, "key \"" + key + "\": expected a number");
+  return false;
+}
+
 struct FrameFiles {
   fs::path dir;
   std::string tag;
@@ -136,7 +145,10 @@ struct YadeCsvSource::Impl {
       fs::path js = dir / (tag + "_yade.json");
       if (!fs::exists(js)) throw InputError(js.string(), "missing the frame's JSON (iter, time, dt, platen ids)");
       ff.json = read_text(js);
-      if (!json_number(ff.json, "iter", ff.iter)) throw InputError(js.string(), "no \"iter\" key");
+      const std::size_t a = ff.json.find_first_not_of(" \t\r\n"), b = ff.json.find_last_not_of(" \t\r\n");
+      if (a == std::string::npos || ff.json[a] != '{' || ff.json[b] != '}')
+        throw InputError(js.string(), "not a JSON object (empty, cut or not JSON)");
+      if (!json_number_checked(ff.json, "iter", ff.iter, js.string())) throw InputError(js.string(), "no \"iter\" key");
       frames.push_back(std::move(ff));
     };
     for (const fs::path& p : paths) {
@@ -164,6 +176,7 @@ struct YadeCsvSource::Impl {
         throw InputError((frames[k].dir / (frames[k].tag + "_yade.json")).string(),
                          "iter " + std::to_string(static_cast<long long>(frames[k].iter)) + " also in frame '" + frames[k - 1].tag + "'");
     const std::string& j = frames.front().json;
+    const std::string jname = (frames.front().dir / (frames.front().tag + "_yade.json")).string();
     double periodic = 0, v = 0;
     json_number(j, "periodic", periodic);
     const bool has_tsc = j.find("\"tsc\"") != std::string::npos;
@@ -182,7 +195,7 @@ struct YadeCsvSource::Impl {
     const bool membrane = j.find("\"membrane\"") != std::string::npos;
     meta.producer = "yade";
     meta.name = frames.front().dir.filename().string();
-    if (json_number(j, "dt", v)) meta.timestep = v;
+    if (json_number_checked(j, "dt", v, jname)) meta.timestep = v;
     // A GridNode/GridConnection/PFacet membrane is faceted: its PFacets are the facets
     // (contacts name them), the GridConnections its links (group 6).
     meta.lateral_boundary = periodic != 0 ? "periodic" : membrane ? "faceted_membrane" : has_tsc ? "walls" : "unknown";
@@ -250,7 +263,7 @@ struct YadeCsvSource::Impl {
     Frame f;
     f.step = static_cast<std::int64_t>(ff.iter);
     double v = 0;
-    if (json_number(ff.json, "time", v)) f.time = v;
+    if (json_number_checked(ff.json, "time", v, (ff.dir / (ff.tag + "_yade.json")).string())) f.time = v;
     f.stage = ff.tag == "iso" ? Stage::consolidation : ff.tag.rfind("ax", 0) == 0 ? Stage::shear : Stage::unknown;
     if (json_number(ff.json, "axial_strain_eng", v)) f.scalars["axial_strain_eng"] = v;
     if (json_number(ff.json, "unbalancedForce", v)) f.scalars["unbalanced_force_ratio"] = v;

@@ -101,9 +101,14 @@ Lattice make_cylinder_lattice(const CylinderLatticeSpec& spec) {
   const double ideal_dz = hex ? chord * std::sqrt(3.0) / 2 : chord;
   int rings = spec.rings;
   if (rings == 0) rings = static_cast<int>(std::floor(height / ideal_dz + 1e-9)) + 1;
-  if (rings < 3)
+  if (rings < 3) {
+    if (spec.rings == 0)  // derived: the user wrote the sphere size, not the ring count
+      throw ParameterError("membrane.sphere_radius", "membrane.sphere_radius = " + num(r) + " m: only " + std::to_string(rings) +
+                                                         " rings fit along the height " + num(height) +
+                                                         " m; need at least 3 (two attached to the platens and one free): smaller spheres");
     throw ParameterError("membrane.rings", "membrane.rings = " + std::to_string(rings) +
                                     ": need at least 3 rings (two attached to the platens and one free)");
+  }
   const double dz = height / (rings - 1);
   // Shortest inter-ring bond: vertical (square) or diagonal (hexagonal, half-angle chord).
   const double half_chord = 2 * rm * std::sin(pi / (2 * n));

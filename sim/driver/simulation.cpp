@@ -1,4 +1,5 @@
 #include "sim/driver/simulation.hpp"
+#include "sim/scene_estimate.hpp"
 
 #include <unistd.h>
 
@@ -457,6 +458,9 @@ void Simulation::resume() {
 }
 
 void Simulation::start() {
+  // the scene's size before anything proportional to it is allocated
+  const SceneEstimate estimate = estimate_scene(scene);
+  check_scene_estimate(scene, estimate, options.max_memory_bytes);
   state.threads = choose_threads();
   // fail fast on a boundary that cannot be built (e.g. a membrane not compiled in)
   dem.bottom_z = 0;
@@ -475,6 +479,8 @@ void Simulation::start() {
   }
   state.stage = Stage::generation;
   state.dt = dt;
+  // after the last check of the scene, so that a refused scene prints its one error line
+  if (!options.quiet) std::cerr << scene.source << ": " << estimate.describe() << "\n";
   RunWriterOptions wo;
   wo.overwrite = options.overwrite;
   writer_ = std::make_unique<RunWriter>(options.output, meta(), wo);

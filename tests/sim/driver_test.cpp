@@ -45,7 +45,7 @@ TEST(Driver, PsdHasRequestedD50AndCu) {
 }
 
 TEST(Driver, TimestepAboveCriticalIsRefused) {
-  const tx::sim::Scene s = tx::sim::load_scene(kTiny, {"numerics.timestep=5e-6"});
+  const tx::sim::Scene s = tx::sim::load_scene(kTiny, {"numerics.timestep=5e-6 s"});
   tx::sim::SimulationOptions o;
   o.output = temp_run("dt");
   o.quiet = true;
@@ -447,8 +447,9 @@ TEST(Driver, ContactLawIsSelectedByKeyAndItsKeysAreRequired) {
     (void)tx::sim::run_simulation(tx::sim::load_scene(kTiny, {"contact.law=linear_spring_dashpot"}), o);
     FAIL() << "linear law without its stiffness accepted";
   } catch (const tx::InputError& e) {
-    // the first table the run builds a law for (the lateral boundary's, checked before the grains are placed)
-    EXPECT_THAT(std::string(e.what()), ::testing::StartsWith(kTiny + ": materials.grain_membrane.normal_stiffness: required by contact.law = "
+    // the first table the run builds a law for: the grains' (the scene's size and timestep
+    // estimate, made before anything is allocated)
+    EXPECT_THAT(std::string(e.what()), ::testing::StartsWith(kTiny + ": materials.grain_grain.normal_stiffness: required by contact.law = "
                                                                      "linear_spring_dashpot"));
   }
   EXPECT_THAT(std::string([&] {
