@@ -13,14 +13,18 @@
 #include <iostream>
 #include <sstream>
 
+#include "cli/lab_figures.hpp"
 #include "cli/lab_options.hpp"
 #include "cli/options.hpp"
 #include "cli/plots.hpp"
+#include "cli/source.hpp"
 #include "core/error.hpp"
 #include "core/units.hpp"
 #include "corrections/compare.hpp"
 #include "corrections/correction_table.hpp"
 #include "corrections/eq7_fit.hpp"
+#include "corrections/formulas.hpp"
+#include "corrections/lab_dem.hpp"
 #include "corrections/lab_corrections.hpp"
 
 namespace tx::cli {
@@ -128,6 +132,9 @@ int cmd_table(const Args& args) {
                      "                 --cells 60kPa,300kPa --run run.h5 -o corrections.csv\n"))
     return 0;
   if (mem.e.empty() || mem.t.empty()) throw InputError("", "triaxkit table: --membrane-E and --membrane-t are required");
+  if (!run.empty() && !lab.files.empty())
+    throw InputError("--run", "'" + run + "' contradicts --lab '" + lab.files.front() +
+                                  "': both give the strain path; give one");
   const std::string& diameter = lab.diameter;
   const std::string& height = lab.height;
   if (diameter.empty() || height.empty() || cells.empty())
@@ -150,7 +157,7 @@ int cmd_table(const Args& args) {
         eps_a.push_back(a[i]);
         eps_v.push_back(v[i]);
       }
-  } else if (!lab.file.empty()) {
+  } else if (!lab.files.empty()) {
     const corrections::LabTest t = read_lab(lab);
     for (std::size_t i = 0; i < t.size(); ++i)
       if (eps_a.empty() || t.eps_a[i] > eps_a.back()) {
@@ -180,123 +187,319 @@ int cmd_table(const Args& args) {
   return 0;
 }
 
+namespace {
+
+/// --membrane-E/-t/-nu as SI values (NaN where not given).
+struct MembraneValues {
+  double e = NAN, t = NAN, nu = 0.5;
+};
+MembraneValues membrane_values(const MembraneArgs& m) {
+  MembraneValues v;
+  if (!m.e.empty()) v.e = parse_quantity(m.e, Dim::pressure, "--membrane-E", true);
+  if (!m.t.empty()) v.t = parse_quantity(m.t, Dim::length, "--membrane-t", true);
+  v.nu = parse_quantity(m.nu, Dim::dimensionless, "--membrane-nu");
+  if (std::isnan(v.e) != std::isnan(v.t))
+    throw InputError(std::isnan(v.e) ? "--membrane-t" : "--membrane-E",
+                     "given without " + std::string(std::isnan(v.e) ? "--membrane-E" : "--membrane-t") +
+                         ": the membrane corrections need both");
+  return v;
+}
+
+corrections::CurvatureTerm curvature_term(const std::string& c) {
+  if (c == "none") return corrections::CurvatureTerm::none;
+  if (c == "eq7") return corrections::CurvatureTerm::eq7;
+  if (c == "closed_form") return corrections::CurvatureTerm::closed_form;
+  throw InputError("--curvature", "'" + c + "': expected none, eq7 or closed_form");
+}
+
+/// Options every command that draws lab figures takes.
+struct FigureArgs {
+  std::string dir;
+  bool none = false;
+  double cs_window = 0.05;
+};
+void add_figure_options(po::options_description& opts, FigureArgs& f) {
+  opts.add_options()("figures", po::value(&f.dir),
+                     "folder of the figures (q, q/p, phi, eps_v against eps_a; PNG, SVG, CSV, .gp); default: beside the "
+                     "CSV, <stem>_figures")(
+      "no-figures", po::bool_switch(&f.none), "write no figures")(
+      "cs-window", po::value(&f.cs_window)->default_value(0.05),
+      "critical state: mean over the last CS_WINDOW of axial strain (fraction)");
+}
+
+std::filesystem::path figure_dir(const FigureArgs& f, const std::filesystem::path& out) {
+  if (!f.dir.empty()) return f.dir;
+  return out.parent_path() / (out.stem().string() + "_figures");
+}
+
+/// The note that the lab's axial stress already contains the geometric term (physics notes),
+/// with its size along the lab's strain path.
+void note_geometric_term(const corrections::LabTest& t) {
+  double top = 0, at = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const double g = corrections::closed_form_sigma_zz_eps_r(t.cell_pressure[i], corrections::radial_strain(t.eps_a[i], t.eps_v[i]));
+    if (std::abs(g) > std::abs(top)) {
+      top = g;
+      at = t.eps_a[i];
+    }
+  }
+  std::fprintf(stderr,
+               "note: %s: sigma_ax = sigma_3 + F/A with A = V/H already contains the geometric term of the cell "
+               "pressure, p (1 - A_c/A) (up to %.3g kPa, at eps_a %.3g %%); --curvature closed_form adds it for a lab "
+               "area other than V/H\n",
+               t.name.c_str(), top / 1e3, 100 * at);
+}
+
+/// The part of a curve at eps_a <= eps_max.
+corrections::TestCurves cut(const corrections::TestCurves& c, double eps_max) {
+  corrections::TestCurves o;
+  o.name = c.name;
+  o.sigma_3c = c.sigma_3c;
+  for (std::size_t i = 0; i < c.eps_a.size(); ++i)
+    if (c.eps_a[i] <= eps_max) {
+      o.eps_a.push_back(c.eps_a[i]);
+      o.q.push_back(c.q[i]);
+      o.p.push_back(c.p[i]);
+      o.eps_v.push_back(c.eps_v[i]);
+      o.phi.push_back(c.phi[i]);
+    }
+  return o;
+}
+
+double end_of(const corrections::TestCurves& c) {
+  double m = -INFINITY;
+  for (double e : c.eps_a)
+    if (std::isfinite(e)) m = std::max(m, e);
+  return m;
+}
+
+constexpr double kDeg = 180 / M_PI;
+
+}  // namespace
+
 int cmd_correct(const Args& args) {
   po::options_description opts("correct options");
   MembraneArgs mem;
   LabArgs lab;
+  FigureArgs fig;
   std::string model = "thin_shell", curvature = "none", out = "corrected.csv";
   add_membrane_options(opts, mem);
   opts.add_options()("model", po::value(&model)->default_value(model), "membrane model: thin_shell, astm, hoop, none")(
       "curvature", po::value(&curvature)->default_value(curvature),
       "geometric term: none (lab q from A = V/H already has it), eq7, closed_form")(
-      "out,o", po::value(&out)->default_value(out), "CSV of the corrected path");
+      "out,o", po::value(&out)->default_value(out),
+      "CSV of the corrected path (several --lab: <stem>_<lab name>.csv each)");
   add_lab_options(opts, lab);
+  add_figure_options(opts, fig);
   po::variables_map vm;
-  if (!parse_options("correct", args, opts, {}, vm, "--lab FILE [mapping] --membrane-E E --membrane-t t [-o out.csv]",
+  if (!parse_options("correct", args, opts, {}, vm, "--lab FILE [--lab FILE...] [mapping] --membrane-E E --membrane-t t [-o out.csv]",
                      "  triaxkit correct --lab sample_data/lab/CD_100kPa.csv --no-header --axial 1:mm --load 2:kN \\\n"
                      "     --volume 3:cm3 --volume-sign expansion --cell 100kPa --height 200mm --diameter 100mm \\\n"
                      "     --membrane-E 1.4MPa --membrane-t 0.3mm\n"))
     return 0;
-  const corrections::LabTest t = read_lab(lab);
+  const std::vector<corrections::LabTest> tests = read_labs(lab);
   corrections::CorrectionOptions co;
   if (model == "thin_shell") co.membrane = corrections::MembraneModel::thin_shell;
   else if (model == "astm") co.membrane = corrections::MembraneModel::astm;
   else if (model == "hoop") co.membrane = corrections::MembraneModel::hoop_tension;
   else if (model == "none") co.membrane = corrections::MembraneModel::none;
   else throw InputError("--model", "'" + model + "': expected thin_shell, astm, hoop or none");
-  if (curvature == "none") co.curvature = corrections::CurvatureTerm::none;
-  else if (curvature == "eq7") co.curvature = corrections::CurvatureTerm::eq7;
-  else if (curvature == "closed_form") co.curvature = corrections::CurvatureTerm::closed_form;
-  else throw InputError("--curvature", "'" + curvature + "': expected none, eq7 or closed_form");
+  co.curvature = curvature_term(curvature);
+  const MembraneValues mv = membrane_values(mem);
   if (co.membrane != corrections::MembraneModel::none) {
-    if (mem.e.empty() || mem.t.empty()) throw InputError("", "triaxkit correct: --membrane-E and --membrane-t are required");
-    co.youngs_modulus = parse_quantity(mem.e, Dim::pressure, "--membrane-E", true);
-    co.thickness = parse_quantity(mem.t, Dim::length, "--membrane-t", true);
-    co.poisson_ratio = parse_quantity(mem.nu, Dim::dimensionless, "--membrane-nu");
+    if (std::isnan(mv.e)) throw InputError("", "triaxkit correct: --membrane-E and --membrane-t are required");
+    co.youngs_modulus = mv.e;
+    co.thickness = mv.t;
+    co.poisson_ratio = mv.nu;
   }
-  co.diameter_c = t.diameter_c;
-  const corrections::StressPath sp = corrections::stress_path(t);
-  const corrections::CorrectedPath cp = corrections::correct_stress_path(sp, t.cell_pressure, co);
-  Table o;
-  o.add("eps_a", "1").values = sp.eps_a;
-  o.add("eps_v", "1").values = sp.eps_v;
-  o.add("sigma_ax_meas", "Pa").values = sp.sigma_ax;
-  o.add("sigma_rad_meas", "Pa").values = sp.sigma_rad;
-  o.add("d_sigma_ax_membrane", "Pa").values = cp.d_sigma_ax_membrane;
-  o.add("d_sigma_rad_membrane", "Pa").values = cp.d_sigma_rad_membrane;
-  o.add("d_sigma_ax_curvature", "Pa").values = cp.d_sigma_ax_curvature;
-  o.add("sigma_ax_true", "Pa").values = cp.sigma_ax;
-  o.add("sigma_rad_true", "Pa").values = cp.sigma_rad;
-  o.add("q_meas", "Pa").values = cp.measured.q;
-  o.add("p_meas", "Pa").values = cp.measured.p;
-  o.add("q_true", "Pa").values = cp.corrected.q;
-  o.add("p_true", "Pa").values = cp.corrected.p;
-  o.add("delta_q", "Pa").values = cp.delta_q;
-  o.add("delta_p", "Pa").values = cp.delta_p;
-  Vec dphi(cp.delta_phi.size());
-  for (std::size_t i = 0; i < dphi.size(); ++i) dphi[i] = cp.delta_phi[i] * 180 / M_PI;
-  o.add("delta_phi", "deg").values = dphi;
-  // Drop the columns of terms that were not applied (empty vectors).
-  auto& cols = o.columns();
-  for (auto it = cols.begin(); it != cols.end();)
-    it = it->values.empty() ? cols.erase(it) : it + 1;
-  o.write_csv(out);
-  const corrections::CorrectionSummary s = corrections::summarise(sp.eps_a, cp);
-  std::printf("%s: %zu readings, D_c = %.1f mm, H_c = %.1f mm\n", t.name.c_str(), t.size(), t.diameter_c * 1e3,
-              t.height_c * 1e3);
-  std::printf("peak:           q %.2f -> %.2f kPa (Delta q %.3f kPa), phi %.2f -> %.2f deg\n",
-              s.measured.peak.q / 1e3, s.corrected.peak.q / 1e3, s.delta_q_peak / 1e3, s.measured.peak.phi * 180 / M_PI,
-              s.corrected.peak.phi * 180 / M_PI);
-  std::printf("critical state: q %.2f -> %.2f kPa (Delta q %.3f kPa), phi %.2f -> %.2f deg\n",
-              s.measured.critical.q / 1e3, s.corrected.critical.q / 1e3, s.delta_q_cs / 1e3,
-              s.measured.critical.phi * 180 / M_PI, s.corrected.critical.phi * 180 / M_PI);
-  std::cout << out << "\n";
+  std::vector<LabCurveSet> sets;
+  for (const corrections::LabTest& t : tests) {
+    std::filesystem::path path = out;
+    if (tests.size() > 1) path.replace_filename(path.stem().string() + "_" + t.name + path.extension().string());
+    co.diameter_c = t.diameter_c;
+    const corrections::StressPath sp = corrections::stress_path(t);
+    const corrections::CorrectedPath cp = corrections::correct_stress_path(sp, t.cell_pressure, co);
+    Table o;
+    o.add("eps_a", "1").values = sp.eps_a;
+    o.add("eps_v", "1").values = sp.eps_v;
+    o.add("sigma_ax_meas", "Pa").values = sp.sigma_ax;
+    o.add("sigma_rad_meas", "Pa").values = sp.sigma_rad;
+    o.add("d_sigma_ax_membrane", "Pa").values = cp.d_sigma_ax_membrane;
+    o.add("d_sigma_rad_membrane", "Pa").values = cp.d_sigma_rad_membrane;
+    o.add("d_sigma_ax_curvature", "Pa").values = cp.d_sigma_ax_curvature;
+    o.add("sigma_ax_true", "Pa").values = cp.sigma_ax;
+    o.add("sigma_rad_true", "Pa").values = cp.sigma_rad;
+    o.add("q_meas", "Pa").values = cp.measured.q;
+    o.add("p_meas", "Pa").values = cp.measured.p;
+    o.add("q_true", "Pa").values = cp.corrected.q;
+    o.add("p_true", "Pa").values = cp.corrected.p;
+    o.add("delta_q", "Pa").values = cp.delta_q;
+    o.add("delta_p", "Pa").values = cp.delta_p;
+    Vec dphi(cp.delta_phi.size());
+    for (std::size_t i = 0; i < dphi.size(); ++i) dphi[i] = cp.delta_phi[i] * kDeg;
+    o.add("delta_phi", "deg").values = dphi;
+    // Drop the columns of terms that were not applied (empty vectors).
+    auto& cols = o.columns();
+    for (auto it = cols.begin(); it != cols.end();)
+      it = it->values.empty() ? cols.erase(it) : it + 1;
+    o.write_csv(path);
+    const corrections::CorrectionSummary s = corrections::summarise(sp.eps_a, cp, corrections::StateOptions{fig.cs_window});
+    std::printf("%s: %zu readings, D_c = %.1f mm, H_c = %.1f mm\n", t.name.c_str(), t.size(), t.diameter_c * 1e3,
+                t.height_c * 1e3);
+    std::printf("peak:           q %.2f -> %.2f kPa (Delta q %.3f kPa), phi %.2f -> %.2f deg\n",
+                s.measured.peak.q / 1e3, s.corrected.peak.q / 1e3, s.delta_q_peak / 1e3, s.measured.peak.phi * kDeg,
+                s.corrected.peak.phi * kDeg);
+    std::printf("critical state: q %.2f -> %.2f kPa (Delta q %.3f kPa), phi %.2f -> %.2f deg\n",
+                s.measured.critical.q / 1e3, s.corrected.critical.q / 1e3, s.delta_q_cs / 1e3,
+                s.measured.critical.phi * kDeg, s.corrected.critical.phi * kDeg);
+    std::cout << path.string() << "\n";
+    if (co.curvature == corrections::CurvatureTerm::none) note_geometric_term(t);
+    if (!fig.none) {
+      LabCurveSet set = lab_curve_set(t, mv.e, mv.t, mv.nu, co.curvature);
+      if (co.membrane == corrections::MembraneModel::hoop_tension) {  // the chosen model, beside the two standard ones
+        corrections::StressPath h = sp;
+        h.sigma_ax = cp.sigma_ax;
+        h.sigma_rad = cp.sigma_rad;
+        set.corrected.emplace_back("hoop tension", corrections::curves_from_path(t.name, h));
+        set.corrected.back().second.sigma_3c = set.measured.sigma_3c;
+      }
+      sets.push_back(std::move(set));
+    }
+  }
+  if (!fig.none) {
+    LabFigureOptions fo;
+    fo.prefix = "correct";
+    fo.states.cs_window = fig.cs_window;
+    for (std::size_t i = 1; i < tests.size(); ++i)
+      fo.normalise_q = fo.normalise_q || corrections::cell_pressures_differ(sets[0].measured.sigma_3c, sets[i].measured.sigma_3c);
+    if (fo.normalise_q) std::cerr << "note: the lab tests' cell pressures differ: the q figure shows q / sigma_3c\n";
+    for (const auto& p : lab_figures(sets, {}, fo, figure_dir(fig, out))) std::cout << p.string() << "\n";
+  }
   return 0;
 }
 
 int cmd_compare(const Args& args) {
   po::options_description opts("compare options");
   LabArgs lab;
+  MembraneArgs mem;
+  FigureArgs fig;
+  readers::ReaderOptions ro;
   std::vector<std::string> runs;
-  std::string out = "comparison.csv", dem_stress = "meas";
-  opts.add_options()("run", po::value(&runs)->multitoken(), "analysed DEM runs (.h5) or analysis CSVs")(
+  std::string out = "comparison.csv", dem_stress = "lab", normalise = "auto", curvature = "none";
+  bool strict = false;
+  opts.add_options()("run", po::value(&runs)->multitoken(), "DEM runs (.h5) or analysis CSVs, or one run of another code")(
       "dem-stress", po::value(&dem_stress)->default_value(dem_stress),
-      "DEM stresses to compare: meas (as a lab would measure: platens, A = V/H) or int (Love-Weber)")(
-      "out,o", po::value(&out)->default_value(out), "CSV with one row per DEM run");
+      "DEM stresses of the RMSE table: lab (as a lab would measure: piston load over A = V/H, membrane and the cell "
+      "pressure's geometric term included), meas (platen contacts over V/H only) or int (Love-Weber)")(
+      "normalise", po::value(&normalise)->default_value(normalise),
+      "compare q as q / sigma_3c: auto (when the cell pressures differ), on, off")(
+      "strict", po::bool_switch(&strict), "consistency warnings are errors (exit 2)")(
+      "curvature", po::value(&curvature)->default_value(curvature),
+      "also draw the lab's thin-shell curve plus this geometric term: none (A = V/H has it), eq7, closed_form")(
+      "out,o", po::value(&out)->default_value(out), "CSV with one row per lab test and DEM run");
+  add_membrane_options(opts, mem);
   add_lab_options(opts, lab);
+  add_figure_options(opts, fig);
+  add_reader_options(opts, ro);
   po::positional_options_description pos;
   pos.add("run", -1);
   po::variables_map vm;
-  if (!parse_options("compare", args, opts, pos, vm, "--lab FILE [mapping] <run.h5>... [-o comparison.csv]",
+  if (!parse_options("compare", args, opts, pos, vm, "--lab FILE [--lab FILE...] [mapping] <run.h5>... [-o comparison.csv]",
                      "  triaxkit compare --lab sample_data/lab/CD_100kPa.csv --no-header --axial 1:mm --load 2:kN \\\n"
-                     "     --volume 3:cm3 --volume-sign expansion --cell 100kPa --height 200mm --diameter 100mm run.h5\n"))
+                     "     --volume 3:cm3 --volume-sign expansion --cell 100kPa --height 200mm --diameter 100mm \\\n"
+                     "     --membrane-E 1.4MPa --membrane-t 0.3mm run.h5\n"))
     return 0;
   if (runs.empty()) throw InputError("", "triaxkit compare: give at least one DEM run");
-  if (dem_stress != "meas" && dem_stress != "int") throw InputError("--dem-stress", "expected meas or int");
-  const corrections::LabTest t = read_lab(lab);
-  const corrections::TestCurves ref = corrections::curves_from_lab(t);
-  std::vector<corrections::TestComparison> rows;
-  for (const auto& r : runs) {
-    const AnalysedRun a = load_analysed_run(r);
-    corrections::StressPath sp = corrections::stress_path_from_table(a.table, dem_stress, r);
-    // Shear part only, monotonic in eps_a.
-    corrections::StressPath m;
-    for (std::size_t i : shear_path_rows(a.table)) {
-      m.eps_a.push_back(sp.eps_a[i]);
-      m.eps_v.push_back(sp.eps_v[i]);
-      m.sigma_ax.push_back(sp.sigma_ax[i]);
-      m.sigma_rad.push_back(sp.sigma_rad[i]);
-      if (!sp.eps_r.empty()) m.eps_r.push_back(sp.eps_r[i]);
+  if (dem_stress != "lab" && dem_stress != "meas" && dem_stress != "int")
+    throw InputError("--dem-stress", "'" + dem_stress + "': expected lab, meas or int");
+  if (normalise != "auto" && normalise != "on" && normalise != "off")
+    throw InputError("--normalise", "'" + normalise + "': expected auto, on or off");
+  const MembraneValues mv = membrane_values(mem);
+  const corrections::CurvatureTerm curv = curvature_term(curvature);
+  const std::vector<corrections::LabTest> tests = read_labs(lab);
+  const std::vector<AnalysedRun> analysed = load_analysed_runs(runs, ro);
+  std::vector<std::string> notes;
+  std::vector<DemCurveSet> dem;
+  for (const auto& a : analysed) dem.push_back(dem_curve_set(a, &notes));
+  // Consistency before comparing.
+  std::vector<corrections::ConsistencyWarning> warnings;
+  double eps_max = INFINITY;
+  bool differ = false;
+  std::vector<double> cells;
+  for (const auto& t : tests) {
+    const corrections::TestDescription l = corrections::describe_lab(t, mv.e, mv.t);
+    eps_max = std::min(eps_max, l.eps_a_max);
+    cells.push_back(l.cell_pressure);
+    for (std::size_t j = 0; j < analysed.size(); ++j) {
+      const corrections::TestDescription d = corrections::describe_run(analysed[j].name, analysed[j].meta, dem[j].lab_like);
+      for (auto& w : corrections::check_consistency(l, d)) warnings.push_back(std::move(w));
     }
-    rows.push_back(corrections::compare_tests(ref, corrections::curves_from_path(a.name, m)));
-    const auto& c = rows.back();
-    std::printf("%s vs %s: q RMSE %.2f kPa (max %.2f at eps_a %.2f %%), eps_v RMSE %.3f %%, phi RMSE %.2f deg over %zu "
-                "points\n",
-                c.other.c_str(), c.reference.c_str(), c.q.rmse / 1e3, c.q.max_abs / 1e3, 100 * c.q.x_at_max,
-                100 * c.eps_v.rmse, c.phi.rmse * 180 / M_PI, c.q.n);
+  }
+  for (std::size_t j = 0; j < dem.size(); ++j) {
+    eps_max = std::min(eps_max, end_of(dem[j].lab_like));
+    cells.push_back(dem[j].lab_like.sigma_3c);
+  }
+  for (std::size_t a = 0; a < cells.size(); ++a)
+    for (std::size_t b = 0; b < a; ++b) differ = differ || corrections::cell_pressures_differ(cells[a], cells[b]);
+  if (strict && !warnings.empty())
+    throw InputError("--strict", std::to_string(warnings.size()) + " consistency warning" +
+                                     (warnings.size() > 1 ? "s" : "") + ", the first: " + warnings.front().message);
+  for (const auto& w : warnings) std::cerr << "warning: " << w.message << "\n";
+  for (const auto& n : notes) std::cerr << "note: " << n << "\n";
+  const bool norm = normalise == "on" || (normalise == "auto" && differ);
+  if (norm)
+    std::cerr << "note: q is compared as q / sigma_3c" << (normalise == "on" ? " (--normalise on)" : " (the cell pressures differ; --normalise off for q in kPa)")
+              << "; phi, q/p and eps_v as they are\n";
+  if (curv == corrections::CurvatureTerm::none)
+    for (const auto& t : tests) note_geometric_term(t);
+  // The RMSE table: lab as measured against the chosen DEM stress, in the common strain range.
+  const corrections::StateOptions so{fig.cs_window};
+  std::vector<corrections::TestComparison> rows;
+  for (const auto& t : tests) {
+    const corrections::TestCurves ref = cut(corrections::curves_from_lab(t), eps_max);
+    for (std::size_t j = 0; j < analysed.size(); ++j) {
+      corrections::TestCurves other;
+      if (dem_stress == "lab") other = dem[j].lab_like;
+      else if (dem_stress == "int" && !dem[j].internal.eps_a.empty()) other = dem[j].internal;
+      else {
+        corrections::StressPath sp = corrections::stress_path_from_table(analysed[j].table, dem_stress, analysed[j].name);
+        corrections::StressPath m;
+        for (std::size_t i : shear_path_rows(analysed[j].table)) {
+          m.eps_a.push_back(sp.eps_a[i]);
+          m.eps_v.push_back(sp.eps_v[i]);
+          m.sigma_ax.push_back(sp.sigma_ax[i]);
+          m.sigma_rad.push_back(sp.sigma_rad[i]);
+        }
+        other = corrections::curves_from_path(analysed[j].name, m);
+        other.sigma_3c = dem[j].lab_like.sigma_3c;
+      }
+      rows.push_back(corrections::compare_tests(ref, cut(other, eps_max), so));
+      const auto& c = rows.back();
+      char qtext[96];
+      if (norm && c.qn.n)
+        std::snprintf(qtext, sizeof qtext, "q/sigma_3c RMSE %.3f (max %.3f at eps_a %.2f %%)", c.qn.rmse, c.qn.max_abs,
+                      100 * c.qn.x_at_max);
+      else
+        std::snprintf(qtext, sizeof qtext, "q RMSE %.2f kPa (max %.2f at eps_a %.2f %%)", c.q.rmse / 1e3, c.q.max_abs / 1e3,
+                      100 * c.q.x_at_max);
+      std::printf("%s vs %s (DEM %s): %s, q/p RMSE %.3f, eps_v RMSE %.3f %%, phi RMSE %.2f deg over %zu points; peak phi "
+                  "%.2f vs %.2f deg, critical state phi %.2f vs %.2f deg (eps_a <= %.3g %%)\n",
+                  c.other.c_str(), c.reference.c_str(), dem_stress.c_str(), qtext, c.q_over_p.rmse, 100 * c.eps_v.rmse,
+                  c.phi.rmse * kDeg, c.q.n, c.other_states.peak.phi * kDeg, c.reference_states.peak.phi * kDeg,
+                  c.other_states.critical.phi * kDeg, c.reference_states.critical.phi * kDeg, 100 * eps_max);
+    }
   }
   corrections::comparison_table(rows).write_csv(out);
   std::cout << out << "\n";
+  if (!fig.none) {
+    std::vector<LabCurveSet> sets;
+    for (const auto& t : tests) sets.push_back(lab_curve_set(t, mv.e, mv.t, mv.nu, curv));
+    LabFigureOptions fo;
+    fo.normalise_q = norm;
+    fo.eps_max = eps_max;
+    fo.states = so;
+    for (const auto& p : lab_figures(sets, dem, fo, figure_dir(fig, out))) std::cout << p.string() << "\n";
+  }
   return 0;
 }
 

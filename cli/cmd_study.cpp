@@ -9,17 +9,8 @@
 // Sample runs:
 //   triaxkit study sample_data/scenes/default_sand.toml -o study/
 //     --vary numerics.timestep_safety=0.1,0.2,0.3,0.4 --vary loading.shear_velocity=0.02,0.05,0.1,0.2
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
-#include <cstring>
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -30,12 +21,12 @@
 #include "cli/figure.hpp"
 #include "cli/options.hpp"
 #include "cli/plots.hpp"
+#include "cli/scene_runs.hpp"
 #include "core/error.hpp"
 #include "core/run_io.hpp"
 #include "corrections/analysis.hpp"
 #include "corrections/compare.hpp"
 #include "corrections/correction_table.hpp"
-#include "sim/driver.hpp"
 #include "sim/scene.hpp"
 
 namespace tx::cli {
@@ -43,17 +34,16 @@ namespace {
 
 using Vec = std::vector<double>;
 
-struct StudyRun {
+struct StudyRun : SceneRun {
   std::string key, value;
   bool reference = false;
-  double wall_seconds = NAN, timestep = NAN;
+  double timestep = NAN;
   double eq4 = NAN, eq5 = NAN, eq6 = NAN;  ///< mean |residual| / p over quasi-static shear frames
   double eq_max = NAN;                     ///< largest |Eq. 4-6 residual| / p on any quasi-static shear frame
   int same_as = -1;                        ///< the scene equals that earlier run's: its results, not run again
   double energy_error = NAN;               ///< |W - (dE + dK + D)| / |W| between the first and last frames with a budget
   double q_dev = NAN, eps_v_dev = NAN, mem_dev = NAN;  ///< vs the reference run
   double combined = NAN;
-  std::string status = "ok";
   Vec eps_a, q, eps_v, mem;                ///< shear curves
   double p = 0;
 };
@@ -87,124 +77,6 @@ double deviation(const Vec& xa, const Vec& ya, const Vec& xb, const Vec& yb, dou
     ++n;
   }
   return n ? std::sqrt(s / n) / scale : NAN;
-}
-
-std::filesystem::path run_path(const std::filesystem::path& dir, std::size_t index) {
-  return dir / ("run_" + std::to_string(index) + ".h5");
-}
-
-std::filesystem::path time_path(const std::filesystem::path& dir, std::size_t index) {
-  return dir / ("run_" + std::to_string(index) + ".time");
-}
-
-/// Records a finished run's wall time beside it (for --resume), replacing the file whole.
-void write_time(const std::filesystem::path& dir, std::size_t index, double seconds) {
-  const std::filesystem::path p = time_path(dir, index), tmp = p.string() + ".tmp";
-  {
-    std::ofstream o(tmp);
-    o.precision(17);
-    o << seconds << "\n";
-  }
-  std::filesystem::rename(tmp, p);
-}
-
-/// --resume: the wall time of an earlier, complete run of exactly this scene (every resolved
-/// value but the threads, which the study chooses), or NaN if it must run again.
-double reusable_time(const std::filesystem::path& dir, std::size_t index, const std::map<std::string, std::string>& want) {
-  const std::filesystem::path run = run_path(dir, index);
-  std::ifstream t(time_path(dir, index));
-  double seconds = NAN;
-  if (!std::filesystem::exists(run) || !(t >> seconds)) return NAN;
-  try {
-    RunReader reader(run);
-    const auto& prov = reader.meta().provenance;
-    const auto it = prov.find("scene_canonical");
-    if (it == prov.end()) return NAN;
-    std::map<std::string, std::string> got;
-    std::istringstream in(it->second);
-    for (std::string line; std::getline(in, line);)
-      if (const auto eq = line.find(" = "); eq != std::string::npos) got[line.substr(0, eq)] = line.substr(eq + 3);
-    auto a = want;
-    a.erase("numerics.threads");
-    got.erase("numerics.threads");
-    return a == got ? seconds : NAN;
-  } catch (const std::exception&) {  // unreadable or foreign file: run it again
-    return NAN;
-  }
-}
-
-/// Whether the user chose the threads (the varied key or a --set); else the study does.
-bool threads_given(const StudyRun& r, const std::vector<std::string>& base_sets) {
-  if (r.key == "numerics.threads") return true;
-  return std::any_of(base_sets.begin(), base_sets.end(), [](const std::string& x) { return x.rfind("numerics.threads", 0) == 0; });
-}
-
-/// Simulates run `index` in this process (all the threads the driver chooses).
-void simulate_here(const std::filesystem::path& scene_path, const std::vector<std::string>& base_sets, StudyRun& r,
-                   const std::filesystem::path& dir, std::size_t index) {
-  std::vector<std::string> sets = base_sets;
-  sets.push_back(r.key + "=" + r.value);
-  const sim::Scene scene = sim::load_scene(scene_path, sets);
-  const std::filesystem::path out = run_path(dir, index);
-  std::filesystem::remove(out);
-  std::filesystem::remove(out.string() + ".partial");
-  std::filesystem::remove(time_path(dir, index));
-  sim::SimulationOptions so;
-  so.output = out;
-  so.quiet = true;
-  sim::Scene sc = scene;
-  // every run with the same threads: a driver choosing them by the machine's load would
-  // time some runs serial and some parallel
-#ifdef _OPENMP
-  if (!threads_given(r, base_sets)) sc.threads = omp_get_num_procs();
-#endif
-  const auto t0 = std::chrono::steady_clock::now();
-  try {
-    (void)sim::run_simulation(sc, so);
-  } catch (const sim::SimulationError& e) {
-    r.status = std::string("unstable: ") + e.what();
-  } catch (const InputError& e) {
-    r.status = std::string("refused: ") + e.what();
-  }
-  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-/// `triaxkit simulate` of run `index` as a child process, one thread (HDF5 is not
-/// thread-safe, so concurrent runs need processes). Returns the pid.
-pid_t spawn_simulation(const std::filesystem::path& scene_path, const std::vector<std::string>& base_sets, const StudyRun& r,
-                       const std::filesystem::path& dir, std::size_t index) {
-  const std::filesystem::path out = run_path(dir, index);
-  std::filesystem::remove(out);
-  std::filesystem::remove(out.string() + ".partial");
-  std::filesystem::remove(time_path(dir, index));
-  std::vector<std::string> args = {"triaxkit", "simulate", scene_path.string(), "-o", out.string(), "-q", "--no-xdmf"};
-  for (const auto& x : base_sets) args.insert(args.end(), {"--set", x});
-  args.insert(args.end(), {"--set", r.key + "=" + r.value});
-  if (!threads_given(r, base_sets)) args.insert(args.end(), {"--set", "numerics.threads=1"});
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  const std::string err = (dir / ("run_" + std::to_string(index) + ".err")).string();
-  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, "/proc/self/exe", &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw InputError("study", std::string("cannot start a simulation process: ") + std::strerror(rc));
-  return pid;
-}
-
-/// Status of a finished child run from its exit code and the last line of its stderr.
-void collect_simulation(StudyRun& r, const std::filesystem::path& dir, std::size_t index, int wait_status) {
-  if (WIFEXITED(wait_status) && WEXITSTATUS(wait_status) == 0) return;
-  std::ifstream in(dir / ("run_" + std::to_string(index) + ".err"));
-  std::string line, last;
-  while (std::getline(in, line))
-    if (!line.empty() && line.rfind("warning:", 0) != 0) last = line;
-  if (!WIFEXITED(wait_status)) last = "simulation process killed by signal " + std::to_string(WTERMSIG(wait_status));
-  r.status = (last.find("simulation stopped") != std::string::npos ? "unstable: " : "refused: ") + last;
 }
 
 /// Reads run `index` back: closure residuals, energy budget, shear curves.
@@ -327,49 +199,17 @@ int cmd_study(const Args& args) {
     std::fprintf(stderr, "[%zu/%zu] %s = %s: %.1f s, %s%s (study so far %.0f s)\n", i + 1, runs.size(), runs[i].key.c_str(),
                  runs[i].value.c_str(), runs[i].wall_seconds, runs[i].status.c_str(), note, since());
   };
-  auto finished = [&](std::size_t i) {
-    evaluate(runs[i], dir, i);
-    if (runs[i].status == "ok") write_time(dir, i, runs[i].wall_seconds);
-    report(i);
-  };
-  std::vector<bool> reused(runs.size(), false);
-  if (resume)
-    for (std::size_t i = 0; i < runs.size(); ++i)
-      if (runs[i].same_as < 0)
-        if (const double t = reusable_time(dir, i, canon[i]); !std::isnan(t)) {
-          reused[i] = true;
-          runs[i].wall_seconds = t;
-          evaluate(runs[i], dir, i);
-          report(i, " (kept from the earlier study)");
-        }
-  if (jobs <= 1) {
-    for (std::size_t i = 0; i < runs.size(); ++i) {
-      if (runs[i].same_as >= 0 || reused[i]) continue;
-      simulate_here(scene, sets, runs[i], dir, i);
-      finished(i);
-    }
-  } else {
-    // a pool of `jobs` single-threaded child processes; runs are evaluated as they finish
-    std::map<pid_t, std::pair<std::size_t, std::chrono::steady_clock::time_point>> running;
-    std::size_t next = 0;
-    while (next < runs.size() || !running.empty()) {
-      while (running.size() < static_cast<std::size_t>(jobs) && next < runs.size()) {
-        const std::size_t i = next++;
-        if (runs[i].same_as >= 0 || reused[i]) continue;
-        running[spawn_simulation(scene, sets, runs[i], dir, i)] = {i, std::chrono::steady_clock::now()};
-      }
-      if (running.empty()) break;
-      int st = 0;
-      const pid_t pid = ::waitpid(-1, &st, 0);
-      auto it = running.find(pid);
-      if (pid < 0 || it == running.end()) continue;
-      const std::size_t i = it->second.first;
-      runs[i].wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second.second).count();
-      running.erase(it);
-      collect_simulation(runs[i], dir, i, st);
-      finished(i);
-    }
+  std::vector<SceneRun*> distinct;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    runs[i].index = i;
+    runs[i].sets = {runs[i].key + "=" + runs[i].value};
+    if (runs[i].same_as < 0) distinct.push_back(&runs[i]);
   }
+  run_scenes(scene, sets, distinct, dir, jobs, resume, [&](SceneRun& done) {
+    const std::size_t i = done.index;
+    evaluate(runs[i], dir, i);
+    report(i, runs[i].reused ? " (kept from the earlier study)" : "");
+  });
   for (std::size_t i = 0; i < runs.size(); ++i)
     if (const int j = runs[i].same_as; j >= 0) {
       const StudyRun keep = runs[i];

@@ -19,6 +19,7 @@ int cmd_inspect(const Args& args);
 int cmd_plot(const Args& args);
 int cmd_demo(const Args& args);
 int cmd_study(const Args& args);
+int cmd_calibrate(const Args& args);
 int cmd_xdmf(const Args& args);
 
 }  // namespace tx::cli

@@ -1,6 +1,7 @@
 #include "cli/lab_options.hpp"
 
 #include <fstream>
+#include <sstream>
 
 #include "core/error.hpp"
 #include "core/units.hpp"
@@ -8,7 +9,9 @@
 namespace tx::cli {
 
 void add_lab_options(po::options_description& opts, LabArgs& a) {
-  opts.add_options()("lab", po::value(&a.file), "lab test: CSV (with the mapping below) or a GDSLAB export")(
+  opts.add_options()("lab", po::value(&a.files)->composing(),
+                     "lab test: CSV (with the mapping below) or a GDSLAB export (repeat --lab for several tests where the "
+                     "command takes them)")(
       "axial", po::value(&a.axial), "axial column as NAME:UNIT or INDEX:UNIT (1-based), e.g. 1:mm")(
       "axial-kind", po::value(&a.axial_kind)->default_value("displacement"), "displacement or strain")(
       "load", po::value(&a.load), "deviator load/stress column, e.g. 2:kN")(
@@ -16,7 +19,7 @@ void add_lab_options(po::options_description& opts, LabArgs& a) {
       "volume", po::value(&a.volume), "volume change column, e.g. 3:cm3 (absent: undrained)")(
       "volume-sign", po::value(&a.volume_sign)->default_value("contraction"),
       "contraction (positive = sample loses volume) or expansion")(
-      "cell", po::value(&a.cell), "constant cell pressure, e.g. 100kPa")(
+      "cell", po::value(&a.cell), "constant cell pressure, e.g. 100kPa (several --lab: one for all, or a list 100kPa,200kPa)")(
       "cell-column", po::value(&a.cell_column), "cell pressure column, e.g. 'Radial Pressure:kPa'")(
       "pore-column", po::value(&a.pore_column), "pore pressure column")(
       "height", po::value(&a.height), "sample height after consolidation, e.g. 200mm")(
@@ -52,16 +55,23 @@ bool is_gdslab(const std::string& path) {
 
 }  // namespace
 
-corrections::LabTest read_lab(const LabArgs& a) {
-  if (a.file.empty()) throw InputError("--lab", "a lab test file is required");
-  if (is_gdslab(a.file)) {
+namespace {
+
+corrections::LabTest read_one(const LabArgs& a, const std::string& file, const std::string& cell) {
+  if (!a.cell.empty() && !a.cell_column.empty())
+    throw InputError("--cell", "'" + a.cell + "' contradicts --cell-column '" + a.cell_column +
+                                   "': give the cell pressure as a constant or as a column, not both");
+  if (is_gdslab(file)) {
+    if (!a.cell.empty())
+      throw InputError("--cell", "'" + a.cell + "' contradicts the GDSLAB export " + file +
+                                     ", which records its cell pressure (Radial Pressure): leave --cell out");
     corrections::GdsOptions o;
     o.stage = a.gds_stage;
-    return corrections::read_gdslab(a.file, o);
+    return corrections::read_gdslab(file, o);
   }
   corrections::LabCsvMapping m;
   if (a.axial.empty() || a.load.empty())
-    throw InputError(a.file, "not a GDSLAB export: give the column mapping --axial and --load (see --help)");
+    throw InputError(file, "not a GDSLAB export: give the column mapping --axial and --load (see --help)");
   m.axial = column_ref(a.axial, "axial");
   m.load = column_ref(a.load, "load");
   if (a.axial_kind == "displacement") m.axial_kind = corrections::AxialKind::displacement;
@@ -75,17 +85,45 @@ corrections::LabTest read_lab(const LabArgs& a) {
   else if (a.volume_sign == "expansion") m.volume_sign = corrections::VolumeSign::expansion_positive;
   else throw InputError("--volume-sign", "'" + a.volume_sign + "': expected contraction or expansion");
   if (!a.cell_column.empty()) m.cell_pressure = column_ref(a.cell_column, "cell-column");
-  else if (!a.cell.empty()) m.cell_pressure_value = parse_quantity(a.cell, Dim::pressure, "--cell", true);
+  else if (!cell.empty()) m.cell_pressure_value = parse_quantity(cell, Dim::pressure, "--cell", true);
   else throw InputError("--cell", "give the cell pressure (--cell 100kPa or --cell-column)");
   if (!a.pore_column.empty()) m.pore_pressure = column_ref(a.pore_column, "pore-column");
   if (a.height.empty() || a.diameter.empty())
-    throw InputError(a.file, "give the sample size after consolidation: --height and --diameter");
+    throw InputError(file, "give the sample size after consolidation: --height and --diameter");
   m.height = parse_quantity(a.height, Dim::length, "--height", true);
   m.diameter = parse_quantity(a.diameter, Dim::length, "--diameter", true);
   m.has_header = !a.no_header;
   if (a.delimiter.size() != 1) throw InputError("--delimiter", "expected one character");
   m.delimiter = a.delimiter[0];
-  return corrections::read_lab_csv(a.file, m);
+  return corrections::read_lab_csv(file, m);
+}
+
+}  // namespace
+
+corrections::LabTest read_lab(const LabArgs& a) {
+  if (a.files.empty()) throw InputError("--lab", "a lab test file is required");
+  if (a.files.size() > 1)
+    throw InputError("--lab", "given " + std::to_string(a.files.size()) + " times: this command takes one lab test");
+  return read_one(a, a.files.front(), a.cell);
+}
+
+std::vector<corrections::LabTest> read_labs(const LabArgs& a) {
+  if (a.files.empty()) throw InputError("--lab", "a lab test file is required");
+  std::vector<std::string> cells;
+  {
+    std::stringstream ss(a.cell);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+  }
+  if (cells.size() > 1 && cells.size() != a.files.size())
+    throw InputError("--cell", "'" + a.cell + "': " + std::to_string(cells.size()) + " pressures for " +
+                                   std::to_string(a.files.size()) + " --lab files (give one for all, or one per file)");
+  std::vector<corrections::LabTest> out;
+  for (std::size_t k = 0; k < a.files.size(); ++k) {
+    LabArgs one = a;
+    one.cell = cells.size() > 1 ? cells[k] : a.cell;
+    out.push_back(read_one(one, a.files[k], one.cell));
+  }
+  return out;
 }
 
 }  // namespace tx::cli

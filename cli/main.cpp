@@ -36,11 +36,12 @@ constexpr Command kCommands[] = {
     {"plot", tx::cli::cmd_plot, "figures (PNG + SVG, data as CSV) of an analysed run"},
     {"xdmf", tx::cli::cmd_xdmf, "write the ParaView XDMF file beside a run"},
     {"study", tx::cli::cmd_study, "error against run time over settings of a scene"},
+    {"calibrate", tx::cli::cmd_calibrate, "fit scene keys (e.g. friction) to a lab test's phi"},
 };
 
 void print_usage(std::ostream& out) {
   out << "usage: triaxkit <command> [options]   (triaxkit <command> --help for details)\n\ncommands:\n";
-  for (const auto& c : kCommands) out << "  " << c.name << std::string(10 - c.name.size(), ' ') << c.summary << "\n";
+  for (const auto& c : kCommands) out << "  " << c.name << std::string(11 - c.name.size(), ' ') << c.summary << "\n";
 }
 
 }  // namespace

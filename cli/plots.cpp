@@ -1,6 +1,7 @@
 #include "cli/plots.hpp"
 
 #include <cmath>
+#include <fstream>
 #include <map>
 
 #include "cli/figure.hpp"
@@ -130,6 +131,35 @@ AnalysedRun load_analysed_run(const std::filesystem::path& path) {
     r.table = Table::read_csv(path);
   }
   return r;
+}
+
+namespace {
+bool is_analysis_csv(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::string header;
+  std::getline(in, header);
+  return header.find("eps_a") != std::string::npos;
+}
+}  // namespace
+
+std::vector<AnalysedRun> load_analysed_runs(const std::vector<std::string>& inputs, const readers::ReaderOptions& ro) {
+  bool own = ro.format.empty();
+  for (const auto& i : inputs) own = own && (is_run_file(i) || is_analysis_csv(i));
+  std::vector<AnalysedRun> runs;
+  if (own) {
+    for (const auto& i : inputs) runs.push_back(load_analysed_run(i));
+    return runs;
+  }
+  auto src = open_source(inputs, ro);
+  AnalysedRun r;
+  r.name = std::filesystem::path(inputs.front()).stem().string();
+  r.meta = src->meta();
+  if (!r.meta.name.empty()) r.name = r.meta.name;
+  corrections::AnalysisOptions ao;
+  ao.source_name = inputs.front();
+  r.table = corrections::analyze_run(*src, ao);
+  runs.push_back(std::move(r));
+  return runs;
 }
 
 PlotResult make_figures(const std::vector<AnalysedRun>& runs_in, const std::filesystem::path& dir) {

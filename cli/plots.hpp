@@ -7,6 +7,7 @@
 #include "core/run.hpp"
 #include "core/table.hpp"
 #include "corrections/eq7_fit.hpp"
+#include "readers/reader_options.hpp"
 
 namespace tx::cli {
 
@@ -39,5 +40,9 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs, const std::filesys
 /// Loads a run's analysis: `/analysis/decomposition` of an HDF5 run (analysing it first if
 /// absent), or an analysis CSV written by `triaxkit analyze`.
 AnalysedRun load_analysed_run(const std::filesystem::path& path);
+/// The runs of a command taking several: each input an HDF5 run or an analysis CSV (a table
+/// with an eps_a column); otherwise (or with --format) all the inputs together are one run
+/// of another code (dumps, with the reader options' --pairs ...), analysed here.
+std::vector<AnalysedRun> load_analysed_runs(const std::vector<std::string>& inputs, const readers::ReaderOptions& ro);
 
 }  // namespace tx::cli

@@ -72,6 +72,7 @@ TestCurves curves_from_path(const std::string& name, const StressPath& path) {
   c.q = inv.q;
   c.p = inv.p;
   c.phi = inv.phi;
+  if (!path.sigma_rad.empty()) c.sigma_3c = path.sigma_rad.front();
   return c;
 }
 
@@ -85,6 +86,20 @@ TestComparison compare_tests(const TestCurves& ref, const TestCurves& other, con
   c.q = compare_curves(ref.eps_a, ref.q, other.eps_a, other.q, what + ": q");
   c.eps_v = compare_curves(ref.eps_a, ref.eps_v, other.eps_a, other.eps_v, what + ": eps_v");
   c.phi = compare_curves(ref.eps_a, ref.phi, other.eps_a, other.phi, what + ": phi");
+  auto ratio = [](const std::vector<double>& a, const std::vector<double>& b) {
+    std::vector<double> r(a.size());
+    for (std::size_t i = 0; i < a.size(); ++i) r[i] = a[i] / b[i];
+    return r;
+  };
+  c.q_over_p = compare_curves(ref.eps_a, ratio(ref.q, ref.p), other.eps_a, ratio(other.q, other.p), what + ": q/p");
+  if (std::isfinite(ref.sigma_3c) && std::isfinite(other.sigma_3c) && ref.sigma_3c > 0 && other.sigma_3c > 0) {
+    auto scaled = [](std::vector<double> v, double s) {
+      for (double& x : v) x /= s;
+      return v;
+    };
+    c.qn = compare_curves(ref.eps_a, scaled(ref.q, ref.sigma_3c), other.eps_a, scaled(other.q, other.sigma_3c),
+                          what + ": q/sigma_3c");
+  }
   c.reference_states = peak_and_critical(ref.eps_a, InvariantSeries{ref.q, ref.p, ref.phi}, opt);
   c.other_states = peak_and_critical(other.eps_a, InvariantSeries{other.q, other.p, other.phi}, opt);
   return c;
@@ -118,6 +133,8 @@ Table comparison_table(std::span<const TestComparison> rows) {
       {"other_peak_phi", "deg", [](const TestComparison& c) { return c.other_states.peak.phi * 180 / std::numbers::pi; }},
       {"other_cs_q", "Pa", [](const TestComparison& c) { return c.other_states.critical.q; }},
       {"other_cs_phi", "deg", [](const TestComparison& c) { return c.other_states.critical.phi * 180 / std::numbers::pi; }},
+      {"q_over_p_rmse", "1", [](const TestComparison& c) { return c.q_over_p.rmse; }},
+      {"q_norm_rmse", "1", [](const TestComparison& c) { return c.qn.n ? c.qn.rmse : kNaN; }},
   };
   for (const Spec& s : specs) {
     Column& col = t.add(s.name, s.unit);

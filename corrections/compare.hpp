@@ -3,6 +3,7 @@
 /// eps_v(eps_a) and phi(eps_a): the other curve is interpolated linearly on the reference's
 /// eps_a within the overlap of the two strain ranges; RMSE, largest difference, and the peak and
 /// critical-state values of each curve.
+#include <limits>
 #include <span>
 #include <string>
 #include <vector>
@@ -35,6 +36,9 @@ CurveDiff compare_curves(std::span<const double> xa, std::span<const double> ya,
 struct TestCurves {
   std::string name;
   std::vector<double> eps_a, q, p, eps_v, phi;
+  /// Effective radial stress at the start of shear [Pa], the scale of q / sigma_3c
+  /// (curves_from_path: sigma_rad of the first row).
+  double sigma_3c = std::numeric_limits<double>::quiet_NaN();
 };
 /// From a lab test: q, p and phi from stress_path(t) (effective stresses when u is recorded).
 TestCurves curves_from_lab(const LabTest& t);
@@ -45,6 +49,8 @@ TestCurves curves_from_path(const std::string& name, const StressPath& path);
 struct TestComparison {
   std::string reference, other;
   CurveDiff q, eps_v, phi;
+  CurveDiff q_over_p;  ///< q / p
+  CurveDiff qn;        ///< q / sigma_3c of each curve (n = 0 when a sigma_3c is unknown)
   PeakAndCritical reference_states, other_states;
 };
 /// Rows of `other` outside the reference's strain range are ignored. The reference's and the

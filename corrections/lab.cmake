@@ -6,4 +6,5 @@ target_sources(tx_corrections PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/lab_corrections.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/lab_data.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/compare.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/lab_dem.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/correction_table.cpp)

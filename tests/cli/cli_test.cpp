@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +19,7 @@
 #include "core/table.hpp"
 #include "corrections/analysis.hpp"
 #include "corrections/formulas.hpp"
+#include "corrections/lab_dem.hpp"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -213,6 +215,24 @@ TEST(Cli, FitRefusesARunWithoutMembrane) {
   EXPECT_THAT(r.err, HasSubstr("group (5) fluid_membrane is absent"));
 }
 
+/// A figure's CSV: quoted labels, one x/y (x/low/high for a band) column per series; empty
+/// fields (shorter series, absent values) are skipped.
+std::vector<std::pair<std::string, std::vector<double>>> figure_csv(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::pair<std::string, std::vector<double>>> cols;
+  for (std::size_t a = line.find('"'); a != std::string::npos; a = line.find('"', line.find('"', a + 1) + 1))
+    cols.push_back({line.substr(a + 1, line.find('"', a + 1) - a - 1), {}});
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string cell;
+    for (std::size_t k = 0; std::getline(ss, cell, ','); ++k)
+      if (!cell.empty() && k < cols.size()) cols[k].second.push_back(std::stod(cell));
+  }
+  return cols;
+}
+
 const std::string kLabArgs =
     "--lab " + (kSource / "sample_data/lab/CD_100kPa.csv").string() +
     " --no-header --axial 1:mm --load 2:kN --volume 3:cm3 --volume-sign expansion --cell 100kPa --height 200mm --diameter 100mm";
@@ -243,7 +263,94 @@ TEST(Cli, CompareLabWithADemRun) {
   ASSERT_EQ(r.code, 0) << r.err;
   const Table t = Table::read_csv(d / "cmp.csv");
   EXPECT_EQ(t.rows(), 1u);
-  EXPECT_THAT(r.out, HasSubstr("q RMSE"));
+  // The lab ran at 100 kPa, the run at 60 kPa: q is compared normalised, and the output says so.
+  EXPECT_THAT(r.out, HasSubstr("q/sigma_3c RMSE"));
+  EXPECT_THAT(r.err, HasSubstr("warning: lab CD_100kPa vs DEM sample_lattice: cell pressure 100 kPa vs 60 kPa"));
+  EXPECT_THAT(r.err, HasSubstr("note: q is compared as q / sigma_3c (the cell pressures differ"));
+  const Result raw = run_cli("compare " + kLabArgs + " " + kSampleRun.string() + " --normalise off --no-figures -o " +
+                                 (d / "raw.csv").string(), d);
+  ASSERT_EQ(raw.code, 0) << raw.err;
+  EXPECT_THAT(raw.out, HasSubstr("q RMSE"));
+  EXPECT_FALSE(fs::exists(d / "raw_figures"));
+  // --strict: the warnings are errors, one line naming the check and both values.
+  const Result strict = run_cli("compare " + kLabArgs + " " + kSampleRun.string() + " --strict -o " +
+                                    (d / "s.csv").string(), d);
+  EXPECT_EQ(strict.code, 2);
+  EXPECT_EQ(std::count(strict.err.begin(), strict.err.end(), '\n'), 1) << strict.err;
+  EXPECT_THAT(strict.err, HasSubstr("error: --strict: "));
+  EXPECT_THAT(strict.err, HasSubstr("cell pressure 100 kPa vs 60 kPa"));
+  EXPECT_FALSE(fs::exists(d / "s.csv"));
+}
+
+TEST(Cli, CompareDrawsSeveralLabTestsAgainstARun) {
+  const fs::path d = temp_dir("compare_fig");
+  const std::string labs = "--lab " + (kSource / "sample_data/lab/CD_100kPa.csv").string() + " --lab " +
+                           (kSource / "sample_data/lab/CD_400kPa.csv").string() +
+                           " --no-header --axial 1:mm --load 2:kN --volume 3:cm3 --volume-sign expansion "
+                           "--cell 100kPa,400kPa --height 200mm --diameter 100mm";
+  const Result r = run_cli("compare " + labs + " --membrane-E 1.4MPa --membrane-t 0.3mm " + kSampleRun.string() +
+                               " -o cmp.csv", d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(Table::read_csv(d / "cmp.csv").rows(), 2u);  // one row per lab test and run
+  for (const char* f : {"compare_q", "compare_q_over_p", "compare_phi", "compare_eps_v"}) {
+    EXPECT_GT(fs::file_size(d / "cmp_figures" / (std::string(f) + ".png")), 5000u) << f;
+    EXPECT_TRUE(fs::exists(d / "cmp_figures" / (std::string(f) + ".svg"))) << f;
+  }
+  const std::string csv = read_file(d / "cmp_figures/compare_phi.csv");
+  const std::string header = csv.substr(0, csv.find('\n'));
+  for (const char* s : {"CD_100kPa: as measured (y)", "CD_400kPa: thin shell (y)", "CD_400kPa: ASTM (y)",
+                        "CD_100kPa: thin shell correction (shaded) (high)", "sample_lattice: as a lab would measure it (y)",
+                        "sample_lattice: internal (Love-Weber) (y)", "sample_lattice - CD_400kPa: as measured (y)"})
+    EXPECT_THAT(header, HasSubstr(s));
+  const std::string gp = read_file(d / "cmp_figures/compare_q.gp");
+  EXPECT_THAT(gp, HasSubstr("set multiplot"));
+  EXPECT_THAT(gp, HasSubstr("q / sigma_3c [-] (normalised: the cell pressures differ)"));
+  EXPECT_THAT(gp, HasSubstr("filledcurves"));
+  const Result bad = run_cli("compare " + labs.substr(0, labs.find("--cell")) + "--cell 100kPa,200kPa,400kPa --height 200mm "
+                                 "--diameter 100mm " + kSampleRun.string(), d);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("--cell: '100kPa,200kPa,400kPa': 3 pressures for 2 --lab files"));
+}
+
+TEST(Cli, ContradictoryOptionsExitTwoNamingBoth) {
+  const fs::path d = temp_dir("contradict");
+  // issue 16 item 7: the column silently won (phi 30.7 -> 53.4 deg).
+  const Result c = run_cli("correct " + kLabArgs + " --cell-column 3:kPa --membrane-E 1.4MPa --membrane-t 0.3mm -o c.csv", d);
+  EXPECT_EQ(c.code, 2);
+  EXPECT_EQ(std::count(c.err.begin(), c.err.end(), '\n'), 1) << c.err;
+  EXPECT_THAT(c.err, HasSubstr("--cell: '100kPa' contradicts --cell-column '3:kPa'"));
+  EXPECT_FALSE(fs::exists(d / "c.csv"));
+  const Result t = run_cli("table --membrane-E 1.4MPa --membrane-t 0.3mm --cells 60kPa --run " + kSampleRun.string() + " " +
+                               kLabArgs + " -o t.csv", d);
+  EXPECT_EQ(t.code, 2);
+  EXPECT_EQ(std::count(t.err.begin(), t.err.end(), '\n'), 1) << t.err;
+  EXPECT_THAT(t.err, HasSubstr("--run: '" + kSampleRun.string() + "' contradicts --lab"));
+  EXPECT_FALSE(fs::exists(d / "t.csv"));
+  // A GDSLAB export records its cell pressure: a --cell beside it is a contradiction too.
+  const Result g = run_cli("correct --lab " + (kSource / "sample_data/lab/TRIAX10m_Rawdata.csv").string() +
+                               " --cell 100kPa --model none -o g.csv", d);
+  EXPECT_EQ(g.code, 2);
+  EXPECT_THAT(g.err, HasSubstr("--cell: '100kPa' contradicts the GDSLAB export"));
+  const Result m = run_cli("correct " + kLabArgs + " --membrane-E 1.4MPa -o m.csv", d);
+  EXPECT_EQ(m.code, 2);
+  EXPECT_THAT(m.err, HasSubstr("--membrane-E: given without --membrane-t"));
+}
+
+TEST(Cli, CorrectDrawsMeasuredAndCorrectedCurves) {
+  const fs::path d = temp_dir("correct_fig");
+  const Result r = run_cli("correct " + kLabArgs + " --membrane-E 1.4MPa --membrane-t 0.3mm -o c.csv", d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("already contains the geometric term"));
+  // The lower panel's thin shell - measured in q is -4 E t eps_a / D_c (kPa; the q correction
+  // of the thin shell is ASTM's for any eps_v, literature.md 1.2(e)).
+  const auto cols = figure_csv(d / "c_figures/correct_q.csv");
+  std::size_t k = 0;
+  while (k < cols.size() && cols[k].first != "CD_100kPa: thin shell - measured (y)") ++k;
+  ASSERT_LT(k, cols.size());
+  const std::vector<double>&dq = cols[k].second, &ea = cols[k - 1].second;
+  ASSERT_GT(dq.size(), 10u);
+  for (std::size_t i = 0; i < dq.size(); ++i)
+    EXPECT_NEAR(dq[i], -1e-3 * corrections::astm_delta_q(1.4e6, 0.3e-3, ea[i] / 100, 0.1), 1e-9) << i;
 }
 
 }  // namespace
@@ -347,6 +454,34 @@ TEST_F(CliMembraneRun, AnalyzeFindsThePressureIdentityOnEveryFrame) {
   EXPECT_GT(n, 5);
 }
 
+TEST_F(CliMembraneRun, LabLikeStressIsWhatALabComputesFromThePistonLoad) {
+  // A lab computes sigma_ax = p + F_dev / A, A = V/H, with F_dev the piston load net of the
+  // cell pressure on the cap: F_top (grains + membrane on the top platen) - p A_end.
+  // lab_like_stress_path builds it from the force groups (1) + (4) + (5) instead; the two agree
+  // to the frames' equilibrium (measured: 0.07 % of p at most).
+  RunReader reader(*dir_ / "tiny_faceted.h5");
+  const double p = reader.meta().confining_pressure;
+  corrections::AnalysisOptions ao;
+  const Table t = corrections::analyze_run(reader, ao);
+  const corrections::StressPath sp = corrections::lab_like_stress_path(t);
+  const auto &h = t.find("height")->values, &v = t.find("volume")->values, &a = t.find("a_end")->values,
+             &stage = t.find("stage")->values, &res = t.find("eq5_static_res_frac")->values;
+  int n = 0;
+  double worst = 0;
+  for (std::size_t k = 0; k < reader.frame_count(); ++k) {
+    if (stage[k] != static_cast<double>(Stage::shear)) continue;
+    const Frame f = reader.frame(k);
+    ASSERT_TRUE(f.platens);
+    const double lab = p + (f.platens->top_force.z() - p * a[k]) * h[k] / v[k];
+    const double err = std::abs(sp.sigma_ax[k] - lab) / p;
+    worst = std::max(worst, err);
+    EXPECT_LT(err, 5e-3) << "frame " << k << ", Eq. 5 residual " << res[k];
+    ++n;
+  }
+  EXPECT_GT(n, 5);
+  std::cerr << "lab-like vs p + F_dev/A: largest difference " << 100 * worst << " % of p over " << n << " shear frames\n";
+}
+
 TEST(Cli, DemoOnATinySceneLeavesEveryFigure) {
   const fs::path d = temp_dir("demo");
   const Result r = run_cli("demo --scene " + (kSource / "sample_data/faceted/tiny_faceted.toml").string() +
@@ -415,6 +550,38 @@ TEST(Cli, StudyTabulatesTimesAndErrorsAgainstTheReference) {
                                  " --vary numerics.nope=1,2", d);
   EXPECT_EQ(bad.code, 2);
   EXPECT_THAT(bad.err, HasSubstr("numerics.nope"));
+}
+
+TEST(Cli, CalibrateRunsAtTheLabPressureAndResumes) {
+  const fs::path d = temp_dir("calibrate");
+  const std::string cmd = "calibrate " + (kSource / "sample_data/scenes/tiny_rigid.toml").string() + " -o cal " + kLabArgs +
+                          " --vary materials.grain_grain.friction=0.1:0.5 --grid 3 --max-points 3 --seeds 2 --jobs 2 "
+                          "--no-verify";
+  const Result r = run_cli(cmd, d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Table t = Table::read_csv(d / "cal/calibration.csv");
+  ASSERT_EQ(t.rows(), 6u);  // 3 values x 2 seeds
+  EXPECT_NEAR(t.find("value")->values[2], 0.3, 1e-12);
+  EXPECT_EQ(t.find("seed")->values[1], 8.0);  // the scene's seed 7 and the next
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_EQ(t.find("ok")->values[i], 1.0) << i;
+    // every run at the lab's cell pressure
+    EXPECT_NEAR(RunReader(d / ("cal/run_" + std::to_string(i) + ".h5")).meta().confining_pressure, 100e3, 1e-6) << i;
+  }
+  const std::string md = read_file(d / "cal/calibration.md");
+  EXPECT_THAT(md, HasSubstr("**materials.grain_grain.friction = "));
+  EXPECT_THAT(md, HasSubstr("one sample's scatter"));
+  EXPECT_THAT(md, HasSubstr("6 runs (6 run now, 0 kept"));
+  EXPECT_TRUE(fs::exists(d / "cal/calibration_materials.grain_grain.friction.png"));
+  EXPECT_THAT(r.err, HasSubstr("note: the scene runs at the lab's cell pressure, 100 kPa"));
+  const Result again = run_cli(cmd + " --resume", d);
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_THAT(read_file(d / "cal/calibration.md"), HasSubstr("6 runs (0 run now, 6 kept"));
+  EXPECT_EQ(read_file(d / "cal/calibration.md").substr(0, md.find("## Cost")), md.substr(0, md.find("## Cost")));
+  const Result bad = run_cli("calibrate " + (kSource / "sample_data/scenes/tiny_rigid.toml").string() + " " + kLabArgs +
+                                 " --vary materials.grain_grain.friction=0.5:0.1", d);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("--vary: 'materials.grain_grain.friction=0.5:0.1': expected lo < hi"));
 }
 
 }  // namespace

@@ -5,6 +5,7 @@ tx_add_test_exe(tx_lab_tests
   lab_corrections_test.cpp
   lab_data_test.cpp
   compare_test.cpp
+  lab_dem_test.cpp
   correction_table_test.cpp)
 target_link_libraries(tx_lab_tests PRIVATE tx::corrections GTest::gmock)
 gtest_discover_tests(tx_lab_tests PROPERTIES LABELS unit)
