@@ -250,22 +250,6 @@ void note_geometric_term(const corrections::LabTest& t) {
                t.name.c_str(), top / 1e3, 100 * at);
 }
 
-/// The part of a curve at eps_a <= eps_max.
-corrections::TestCurves cut(const corrections::TestCurves& c, double eps_max) {
-  corrections::TestCurves o;
-  o.name = c.name;
-  o.sigma_3c = c.sigma_3c;
-  for (std::size_t i = 0; i < c.eps_a.size(); ++i)
-    if (c.eps_a[i] <= eps_max) {
-      o.eps_a.push_back(c.eps_a[i]);
-      o.q.push_back(c.q[i]);
-      o.p.push_back(c.p[i]);
-      o.eps_v.push_back(c.eps_v[i]);
-      o.phi.push_back(c.phi[i]);
-    }
-  return o;
-}
-
 double end_of(const corrections::TestCurves& c) {
   double m = -INFINITY;
   for (double e : c.eps_a)
@@ -456,24 +440,14 @@ int cmd_compare(const Args& args) {
   const corrections::StateOptions so{fig.cs_window};
   std::vector<corrections::TestComparison> rows;
   for (const auto& t : tests) {
-    const corrections::TestCurves ref = cut(corrections::curves_from_lab(t), eps_max);
+    const corrections::TestCurves ref = corrections::cut_curves(corrections::curves_from_lab(t), eps_max);
     for (std::size_t j = 0; j < analysed.size(); ++j) {
       corrections::TestCurves other;
       if (dem_stress == "lab") other = dem[j].lab_like;
       else if (dem_stress == "int" && !dem[j].internal.eps_a.empty()) other = dem[j].internal;
-      else {
-        corrections::StressPath sp = corrections::stress_path_from_table(analysed[j].table, dem_stress, analysed[j].name);
-        corrections::StressPath m;
-        for (std::size_t i : shear_path_rows(analysed[j].table)) {
-          m.eps_a.push_back(sp.eps_a[i]);
-          m.eps_v.push_back(sp.eps_v[i]);
-          m.sigma_ax.push_back(sp.sigma_ax[i]);
-          m.sigma_rad.push_back(sp.sigma_rad[i]);
-        }
-        other = corrections::curves_from_path(analysed[j].name, m);
-        other.sigma_3c = dem[j].lab_like.sigma_3c;
-      }
-      rows.push_back(corrections::compare_tests(ref, cut(other, eps_max), so));
+      else
+        other = shear_curves(analysed[j], corrections::stress_path_from_table(analysed[j].table, dem_stress, analysed[j].name));
+      rows.push_back(corrections::compare_tests(ref, corrections::cut_curves(other, eps_max), so));
       const auto& c = rows.back();
       char qtext[96];
       if (norm && c.qn.n)

@@ -153,26 +153,26 @@ LabCurveSet lab_curve_set(const tc::LabTest& t, double membrane_e, double membra
   return set;
 }
 
+tc::TestCurves shear_curves(const AnalysedRun& run, const tc::StressPath& sp) {
+  tc::StressPath m;
+  for (std::size_t i : shear_path_rows(run.table)) {
+    m.eps_a.push_back(sp.eps_a[i]);
+    m.eps_v.push_back(sp.eps_v[i]);
+    m.sigma_ax.push_back(sp.sigma_ax[i]);
+    m.sigma_rad.push_back(sp.sigma_rad[i]);
+    if (!sp.eps_r.empty()) m.eps_r.push_back(sp.eps_r[i]);
+  }
+  tc::TestCurves c = tc::curves_from_path(run.name, m);
+  if (run.meta.confining_pressure > 0) c.sigma_3c = run.meta.confining_pressure;
+  return c;
+}
+
 DemCurveSet dem_curve_set(const AnalysedRun& run, std::vector<std::string>* notes) {
   DemCurveSet d;
   d.name = run.name;
-  const std::vector<std::size_t> rows = shear_path_rows(run.table);
-  auto subset = [&](const tc::StressPath& sp) {
-    tc::StressPath m;
-    for (std::size_t i : rows) {
-      m.eps_a.push_back(sp.eps_a[i]);
-      m.eps_v.push_back(sp.eps_v[i]);
-      m.sigma_ax.push_back(sp.sigma_ax[i]);
-      m.sigma_rad.push_back(sp.sigma_rad[i]);
-      if (!sp.eps_r.empty()) m.eps_r.push_back(sp.eps_r[i]);
-    }
-    tc::TestCurves c = tc::curves_from_path(run.name, m);
-    if (run.meta.confining_pressure > 0) c.sigma_3c = run.meta.confining_pressure;
-    return c;
-  };
-  d.lab_like = subset(tc::lab_like_stress_path(run.table, notes, run.name));
+  d.lab_like = shear_curves(run, tc::lab_like_stress_path(run.table, notes, run.name));
   try {
-    d.internal = subset(tc::stress_path_from_table(run.table, "int", run.name));
+    d.internal = shear_curves(run, tc::stress_path_from_table(run.table, "int", run.name));
   } catch (const InputError&) {
     if (notes) notes->push_back(run.name + ": no internal (Love-Weber) stresses: DEM internal curves left out");
   }

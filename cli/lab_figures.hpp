@@ -43,6 +43,10 @@ std::vector<std::filesystem::path> lab_figures(const std::vector<LabCurveSet>& l
 LabCurveSet lab_curve_set(const corrections::LabTest& t, double membrane_e, double membrane_t, double membrane_nu,
                           corrections::CurvatureTerm curvature = corrections::CurvatureTerm::none);
 
+/// The curves of a stress path of `run` (one value per table row) on the run's monotonic shear
+/// path (shear_path_rows); sigma_3c = the run's confining pressure when known.
+corrections::TestCurves shear_curves(const AnalysedRun& run, const corrections::StressPath& path);
+
 /// A DEM run's curves on its monotonic shear path (shear_path_rows): as a lab would measure
 /// it (corrections::lab_like_stress_path) and internal (sigma_*_int, if the run has them);
 /// sigma_3c = the run's confining pressure when known. Notes of substitutions go to `notes`.

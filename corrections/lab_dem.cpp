@@ -181,9 +181,10 @@ std::vector<ConsistencyWarning> check_consistency(const TestDescription& lab, co
 
 // ------------------------------------------------------------------ states
 
-CurveStates states_up_to(const TestCurves& c, double eps_max, const StateOptions& opt) {
+TestCurves cut_curves(const TestCurves& c, double eps_max) {
   TestCurves cut;
   cut.name = c.name;
+  cut.sigma_3c = c.sigma_3c;
   for (std::size_t i = 0; i < c.eps_a.size(); ++i) {
     if (!(c.eps_a[i] <= eps_max)) continue;
     cut.eps_a.push_back(c.eps_a[i]);
@@ -192,6 +193,11 @@ CurveStates states_up_to(const TestCurves& c, double eps_max, const StateOptions
     cut.phi.push_back(c.phi[i]);
     cut.eps_v.push_back(i < c.eps_v.size() ? c.eps_v[i] : kNaN);
   }
+  return cut;
+}
+
+CurveStates states_up_to(const TestCurves& c, double eps_max, const StateOptions& opt) {
+  const TestCurves cut = cut_curves(c, eps_max);
   if (cut.eps_a.empty()) throw InputError(c.name, "no reading at or below eps_a = " + pct(eps_max));
   CurveStates s;
   s.states = peak_and_critical(cut.eps_a, InvariantSeries{cut.q, cut.p, cut.phi}, opt);

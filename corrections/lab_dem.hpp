@@ -86,6 +86,8 @@ struct CurveStates {
   std::size_t cs_rows = 0;  ///< rows in the window
   double cs_from = std::numeric_limits<double>::quiet_NaN(), cs_to = std::numeric_limits<double>::quiet_NaN();  ///< the window's eps_a
 };
+/// The rows of a curve at eps_a <= eps_max (the strain range two tests share).
+TestCurves cut_curves(const TestCurves& c, double eps_max);
 /// \throws InputError when no row lies at or below eps_max.
 CurveStates states_up_to(const TestCurves& c, double eps_max, const StateOptions& opt = {});
 
