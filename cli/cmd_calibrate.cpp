@@ -128,6 +128,22 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
+/// The local linear model through the values within one grid spacing of the best one.
+std::vector<tc::CalibrationPoint> local_model(const std::vector<tc::CalibrationPoint>& points, const tc::BracketSearch& search,
+                                              double spacing, const tc::CurveStates& lab, const tc::ObjectiveOptions& obj,
+                                              const KeyRange& k, tc::CalibrationFit& fit, std::string& error) {
+  std::vector<tc::CalibrationPoint> near;
+  for (const auto& p : points)
+    if (std::abs(p.x - search.best_x()) <= spacing * (1 + 1e-9) && !p.seeds.empty()) near.push_back(p);
+  try {
+    fit = tc::fit_calibration(near, lab, obj, k.lo, k.hi);
+  } catch (const InputError& e) {
+    error = e.what();
+    fit.x = search.best_x();
+  }
+  return near;
+}
+
 }  // namespace
 
 int cmd_calibrate(const Args& args) {
@@ -136,7 +152,7 @@ int cmd_calibrate(const Args& args) {
   std::vector<std::string> vary, sets;
   LabArgs lab;
   std::string mem_e, mem_t, mem_nu = "0.5";
-  int jobs = 1, seeds = 2, grid = 4, max_points = 12;
+  int jobs = 1, seeds = 2, grid = 3, max_points = 8;
   double tol = NAN, weight = 10, cs_window = 0.05;
   bool resume = false, keep_pressure = false, no_verify = false;
   opts.add_options()("scene", po::value(&scene), "scene file")("out,o", po::value(&out)->default_value(out), "output folder")(
@@ -152,13 +168,14 @@ int cmd_calibrate(const Args& args) {
       "max-points", po::value(&max_points)->default_value(12), "most values tried per key (grid included)")(
       "match", po::value(&match)->default_value(match), "what to match: peak, cs (critical state), dilatancy; comma separated")(
       "dilatancy-weight", po::value(&weight)->default_value(10), "degrees per unit difference of the eps_v slope")(
-      "cs-window", po::value(&cs_window)->default_value(0.05), "critical state: mean over the last CS_WINDOW of eps_a")(
+      "cs-window", po::value(&cs_window)->default_value(0.05, "0.05"), "critical state: mean over the last CS_WINDOW of eps_a")(
       "membrane-E", po::value(&mem_e), "lab membrane E_m: match the lab's thin-shell corrected phi (else as measured)")(
       "membrane-t", po::value(&mem_t), "lab membrane thickness t_m")(
       "membrane-nu", po::value(&mem_nu)->default_value("0.5"), "lab membrane Poisson ratio")(
       "keep-pressure", po::bool_switch(&keep_pressure), "run at the scene's confining pressure, not the lab's")(
       "no-verify", po::bool_switch(&no_verify), "do not run the scene again at the calibrated value")(
-      "resume", po::bool_switch(&resume), "keep the complete runs an earlier calibration of the same scene left in the folder");
+      "resume", po::bool_switch(&resume),
+      "keep the complete runs an earlier calibration of the same scene left in the folder, continue its interrupted ones");
   add_lab_options(opts, lab);
   po::positional_options_description pos;
   pos.add("scene", 1);
@@ -259,9 +276,11 @@ int cmd_calibrate(const Args& args) {
           r.status = std::string("not analysable: ") + e.what();
         }
       }
+      if (!r.note.empty()) std::fprintf(stderr, "[run %zu] note: %s\n", r.index, r.note.c_str());
       std::fprintf(stderr, "[run %zu] %s = %s, seed %llu: %.0f s, %s%s; phi peak %.2f, cs %.2f deg (calibration so far %.0f s)\n",
                    r.index, r.key.c_str(), k.text(r.x).c_str(), static_cast<unsigned long long>(r.seed), r.wall_seconds,
-                   r.status.c_str(), r.reused ? " (kept from the earlier calibration)" : "",
+                   r.status.c_str(),
+                   r.reused ? " (kept from the earlier calibration)" : r.continued ? " (continued an interrupted run: the time of the continuation)" : "",
                    r.evaluated ? r.states.states.peak.phi * kDeg : NAN, r.evaluated ? r.states.states.critical.phi * kDeg : NAN,
                    since());
     });
@@ -282,6 +301,7 @@ int cmd_calibrate(const Args& args) {
   for (const KeyRange& k : keys) {
     const double t = std::isnan(tol) ? (k.hi - k.lo) / 25 : tol;
     tc::BracketSearch search(k.lo, k.hi, grid, t, max_points);
+    const double w = (k.hi - k.lo) / (grid - 1);  // grid spacing: the local model's reach
     std::vector<tc::CalibrationPoint> points;
     std::vector<double> point_f;
     std::string stop_reason;
@@ -332,20 +352,22 @@ int cmd_calibrate(const Args& args) {
           search.stop();
         }
       }
+      // Values closer than two standard errors of the calibrated value (seed mean) cannot be
+      // told apart by their objective: narrowing further only spends runs.
+      if (!search.done() && seeds > 1) {
+        tc::CalibrationFit f;
+        std::string e;
+        local_model(points, search, w, lab_states, obj, k, f, e);
+        if (e.empty() && std::isfinite(f.x_stderr) && search.bracket_hi() - search.bracket_lo() < 2 * f.x_stderr) {
+          stop_reason = "the bracket [" + k.text(search.bracket_lo()) + ", " + k.text(search.bracket_hi()) +
+                        "] is narrower than two standard errors of the value (" + fmt("%.2g", 2 * f.x_stderr) + ")";
+          search.stop();
+        }
+      }
     }
-    // The local model through the values around the best one.
-    const double w = (k.hi - k.lo) / (grid - 1);
-    std::vector<tc::CalibrationPoint> near;
-    for (const auto& p : points)
-      if (std::abs(p.x - search.best_x()) <= w * (1 + 1e-9) && !p.seeds.empty()) near.push_back(p);
     tc::CalibrationFit fit;
     std::string fit_error;
-    try {
-      fit = tc::fit_calibration(near, lab_states, obj, k.lo, k.hi);
-    } catch (const InputError& e) {
-      fit_error = e.what();
-      fit.x = search.best_x();
-    }
+    const std::vector<tc::CalibrationPoint> near = local_model(points, search, w, lab_states, obj, k, fit, fit_error);
     const double best = fit.x;
     md << "## " << k.key << " in [" << k.text(k.lo) << ", " << k.text(k.hi) << "]\n\n"
        << "| value | phi peak [deg] | phi cs [deg] | eps_v slope | objective [deg] | seeds |\n|---|---|---|---|---|---|\n";

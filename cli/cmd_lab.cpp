@@ -223,7 +223,7 @@ void add_figure_options(po::options_description& opts, FigureArgs& f) {
                      "folder of the figures (q, q/p, phi, eps_v against eps_a; PNG, SVG, CSV, .gp); default: beside the "
                      "CSV, <stem>_figures")(
       "no-figures", po::bool_switch(&f.none), "write no figures")(
-      "cs-window", po::value(&f.cs_window)->default_value(0.05),
+      "cs-window", po::value(&f.cs_window)->default_value(0.05, "0.05"),
       "critical state: mean over the last CS_WINDOW of axial strain (fraction)");
 }
 

@@ -146,8 +146,8 @@ int cmd_study(const Args& args) {
       "deviations from the scene's seed are the sample scatter, and deviations below it count as zero in the "
       "combined error of the Pareto front")(
       "resume", po::bool_switch(&resume),
-      "keep the runs an earlier (interrupted) study of the same scene and settings left complete in the folder; "
-      "run only the others");
+      "keep the runs an earlier (interrupted) study of the same scene and settings left complete in the folder, "
+      "continue the interrupted ones (from scratch if the driver refuses the restart); run only the others");
   po::positional_options_description pos;
   pos.add("scene", 1);
   po::variables_map vm;

@@ -20,6 +20,9 @@ enum class Quantity { q, q_over_p, phi, eps_v };
 const char* const kLabColours[] = {"#1f77b4", "#2ca02c", "#9467bd", "#17becf", "#7f7f7f"};
 const char* const kDemColours[] = {"#d62728", "#ff7f0e", "#8c564b", "#e377c2", "#bcbd22"};
 const char* colour(const char* const (&palette)[5], std::size_t k) { return palette[k % 5]; }
+// Corrected lab curves: thin shell, ASTM (dots with crosses: its q equals the thin shell's),
+// and a third variant (geometric term, hoop tension).
+const char* const kCorrectedStyles[] = {"dashed", "linespoints pointtype 2 pointsize 0.8 dashtype 3", "lines dashtype 5"};
 
 struct Plotted {
   Quantity what;
@@ -214,9 +217,8 @@ std::vector<std::filesystem::path> lab_figures(const std::vector<LabCurveSet>& l
       const std::string c = colour(kLabColours, i), n = l.measured.name;
       f.series.push_back(curve(l.measured, q, n + ": as measured", c, "lines"));
       if (!strain) {
-        const char* styles[] = {"dashed", "dotted", "lines dashtype 4"};
         for (std::size_t k = 0; k < l.corrected.size(); ++k)
-          f.series.push_back(curve(l.corrected[k].second, q, n + ": " + l.corrected[k].first, c, styles[k % 3]));
+          f.series.push_back(curve(l.corrected[k].second, q, n + ": " + l.corrected[k].first, c, kCorrectedStyles[k % 3]));
         if (!l.corrected.empty())
           f.series.push_back(band(l.measured, l.corrected.front().second, q,
                                   n + ": " + l.corrected.front().first + " correction (shaded)", c));
@@ -249,11 +251,10 @@ std::vector<std::filesystem::path> lab_figures(const std::vector<LabCurveSet>& l
       const LabCurveSet& l = labs[i];
       if (runs.empty()) {
         if (strain) continue;
-        const char* styles[] = {"dashed", "dotted", "lines dashtype 4"};
         for (std::size_t k = 0; k < l.corrected.size(); ++k)
           f.series.push_back(difference(l.measured, l.corrected[k].second, q,
                                         l.measured.name + ": " + l.corrected[k].first + " - measured",
-                                        colour(kLabColours, i), styles[k % 3]));
+                                        colour(kLabColours, i), kCorrectedStyles[k % 3]));
         continue;
       }
       for (std::size_t j = 0; j < runs.size(); ++j, ++pair) {

@@ -37,13 +37,10 @@ void write_time(const std::filesystem::path& dir, std::size_t index, double seco
   std::filesystem::rename(tmp, p);
 }
 
-/// --resume: the wall time of an earlier, complete run of exactly this scene (every resolved
-/// value but the threads, which the study chooses), or NaN if it must run again.
-double reusable_time(const std::filesystem::path& dir, std::size_t index, const std::map<std::string, std::string>& want) {
-  const std::filesystem::path run = run_path(dir, index);
-  std::ifstream t(time_path(dir, index));
-  double seconds = NAN;
-  if (!std::filesystem::exists(run) || !(t >> seconds)) return NAN;
+/// Whether the run file `run` (complete or .partial) is of exactly this scene: every resolved
+/// value but the threads, which the pool chooses.
+bool same_scene(const std::filesystem::path& run, const std::map<std::string, std::string>& want) {
+  if (!std::filesystem::exists(run)) return false;
   try {
     RunReader reader(run);
     const auto& prov = reader.meta().provenance;
@@ -56,10 +53,19 @@ double reusable_time(const std::filesystem::path& dir, std::size_t index, const 
     auto a = want;
     a.erase("numerics.threads");
     got.erase("numerics.threads");
-    return a == got ? seconds : NAN;
+    return a == got;
   } catch (const std::exception&) {  // unreadable or foreign file: run it again
-    return NAN;
+    return false;
   }
+}
+
+/// --resume: the wall time of an earlier, complete run of exactly this scene, or NaN if it
+/// must run (or continue).
+double reusable_time(const std::filesystem::path& dir, std::size_t index, const std::map<std::string, std::string>& want) {
+  std::ifstream t(time_path(dir, index));
+  double seconds = NAN;
+  if (!(t >> seconds)) return NAN;
+  return same_scene(run_path(dir, index), want) ? seconds : NAN;
 }
 
 /// Whether the user chose the threads (a run's own or a common --set); else the pool does.
@@ -74,19 +80,22 @@ std::vector<std::string> all_sets(const std::vector<std::string>& base_sets, con
   return s;
 }
 
-void clear(const std::filesystem::path& dir, std::size_t index) {
-  const std::filesystem::path out = run_path(dir, index);
+/// Prepares the files of a run about to start; returns whether it continues its .partial
+/// (r.continued: an interrupted run of the same scene, with --resume).
+bool prepare(const std::filesystem::path& dir, SceneRun& r) {
+  const std::filesystem::path out = run_path(dir, r.index), partial = out.string() + ".partial";
   std::filesystem::remove(out);
-  std::filesystem::remove(out.string() + ".partial");
-  std::filesystem::remove(time_path(dir, index));
+  std::filesystem::remove(time_path(dir, r.index));
+  if (!r.continued) std::filesystem::remove(partial);
+  return r.continued;
 }
 
 /// Simulates run `r` in this process (all the threads the driver chooses).
 void simulate_here(const std::filesystem::path& scene_path, const std::vector<std::string>& base_sets, SceneRun& r,
                    const std::filesystem::path& dir) {
   sim::Scene sc = sim::load_scene(scene_path, all_sets(base_sets, r));
-  clear(dir, r.index);
   sim::SimulationOptions so;
+  so.resume = prepare(dir, r);
   so.output = run_path(dir, r.index);
   so.quiet = true;
   // every run with the same threads: a driver choosing them by the machine's load would
@@ -107,10 +116,10 @@ void simulate_here(const std::filesystem::path& scene_path, const std::vector<st
 
 /// `triaxkit simulate` of run `r` as a child process, one thread. Returns the pid.
 pid_t spawn_simulation(const std::filesystem::path& scene_path, const std::vector<std::string>& base_sets,
-                       const SceneRun& r, const std::filesystem::path& dir) {
-  clear(dir, r.index);
+                       SceneRun& r, const std::filesystem::path& dir) {
   std::vector<std::string> args = {"triaxkit", "simulate", scene_path.string(), "-o", run_path(dir, r.index).string(),
                                    "-q", "--no-xdmf"};
+  if (prepare(dir, r)) args.push_back("--resume");
   for (const auto& x : all_sets(base_sets, r)) args.insert(args.end(), {"--set", x});
   if (!threads_given(r, base_sets)) args.insert(args.end(), {"--set", "numerics.threads=1"});
   std::vector<char*> argv;
@@ -154,23 +163,35 @@ void run_scenes(const std::filesystem::path& scene, const std::vector<std::strin
                 const std::filesystem::path& dir, int jobs, bool resume, const std::function<void(SceneRun&)>& finished) {
   std::vector<SceneRun*> todo;
   for (SceneRun* r : runs) {
-    if (resume)
-      if (const double t = reusable_time(dir, r->index, canonical_scene(scene, base_sets, *r)); !std::isnan(t)) {
+    if (resume) {
+      const auto want = canonical_scene(scene, base_sets, *r);
+      if (const double t = reusable_time(dir, r->index, want); !std::isnan(t)) {
         r->reused = true;
         r->wall_seconds = t;
         finished(*r);
         continue;
       }
+      r->continued = same_scene(run_path(dir, r->index).string() + ".partial", want);
+    }
     todo.push_back(r);
   }
+  // A continuation that fails (e.g. a restart the driver refuses) is given up: the run starts
+  // again from the beginning. Returns whether `r` is finished.
   auto done = [&](SceneRun& r) {
+    if (r.continued && r.status != "ok") {
+      r.note = "continuing the interrupted run failed (" + r.status + "): run again from the start";
+      r.continued = false;
+      r.status = "ok";
+      return false;
+    }
     finished(r);
     if (r.status == "ok") write_time(dir, r.index, r.wall_seconds);
+    return true;
   };
   if (jobs <= 1) {
     for (SceneRun* r : todo) {
-      simulate_here(scene, base_sets, *r, dir);
-      done(*r);
+      do simulate_here(scene, base_sets, *r, dir);
+      while (!done(*r));
     }
     return;
   }
@@ -190,7 +211,7 @@ void run_scenes(const std::filesystem::path& scene, const std::vector<std::strin
     r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - it->second.second).count();
     running.erase(it);
     collect_simulation(r, dir, st);
-    done(r);
+    if (!done(r)) todo.push_back(&r);
   }
 }
 

@@ -18,6 +18,10 @@ struct SceneRun {
   double wall_seconds = NAN;
   std::string status = "ok";      ///< "ok", "unstable: ...", "refused: ..."
   bool reused = false;            ///< kept from an earlier study (--resume)
+  /// continued from the .partial an interrupted earlier study left (--resume); its time is
+  /// that of the continuation only
+  bool continued = false;
+  std::string note;  ///< e.g. why a continuation was given up and the run started again
 };
 
 std::filesystem::path run_path(const std::filesystem::path& dir, std::size_t index);
@@ -30,7 +34,9 @@ std::map<std::string, std::string> canonical_scene(const std::filesystem::path& 
 /// jobs > 1 as single-threaded child processes (`triaxkit simulate`), `jobs` at a time (HDF5
 /// is not thread-safe, so concurrent runs need processes). With `resume`, a complete earlier
 /// run of exactly the same scene in `dir` is kept with its recorded time (reused = true), not
-/// run again. `finished` is called for each run as it completes (the kept ones first); the
+/// run again, and an interrupted one (<run>.partial of the same scene) continues from its last
+/// complete frame (continued = true; if the continuation fails, the run starts again from the
+/// beginning, with `note` saying why). `finished` is called for each run as it completes (the kept ones first); the
 /// time file of a new run is written after it returns, if the status is still ok.
 /// Threads: unless the user chose numerics.threads (in base_sets or a run's sets), every run
 /// gets the same number, so that the times compare.
