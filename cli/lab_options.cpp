@@ -19,7 +19,9 @@ void add_lab_options(po::options_description& opts, LabArgs& a) {
       "volume", po::value(&a.volume), "volume change column, e.g. 3:cm3 (absent: undrained)")(
       "volume-sign", po::value(&a.volume_sign)->default_value("contraction"),
       "contraction (positive = sample loses volume) or expansion")(
-      "cell", po::value(&a.cell), "constant cell pressure, e.g. 100kPa (several --lab: one for all, or a list 100kPa,200kPa)")(
+      "cell", po::value(&a.cell),
+      "constant cell pressure, e.g. 100kPa (several --lab: one for all CSVs, or a list 100kPa,200kPa; '-' for a GDSLAB "
+      "export, which records its own)")(
       "cell-column", po::value(&a.cell_column), "cell pressure column, e.g. 'Radial Pressure:kPa'")(
       "pore-column", po::value(&a.pore_column), "pore pressure column")(
       "height", po::value(&a.height), "sample height after consolidation, e.g. 200mm")(
@@ -57,14 +59,17 @@ bool is_gdslab(const std::string& path) {
 
 namespace {
 
-corrections::LabTest read_one(const LabArgs& a, const std::string& file, const std::string& cell) {
+/// `cell` is this file's --cell value ("" or "-" = none); `shared` = it is one value given for
+/// several files, which a GDSLAB export among them ignores (it records its own).
+corrections::LabTest read_one(const LabArgs& a, const std::string& file, std::string cell, bool shared = false) {
+  if (cell == "-") cell.clear();
   if (!a.cell.empty() && !a.cell_column.empty())
     throw InputError("--cell", "'" + a.cell + "' contradicts --cell-column '" + a.cell_column +
                                    "': give the cell pressure as a constant or as a column, not both");
   if (is_gdslab(file)) {
-    if (!a.cell.empty())
-      throw InputError("--cell", "'" + a.cell + "' contradicts the GDSLAB export " + file +
-                                     ", which records its cell pressure (Radial Pressure): leave --cell out");
+    if (!cell.empty() && !shared)
+      throw InputError("--cell", "'" + cell + "' contradicts the GDSLAB export " + file +
+                                     ", which records its cell pressure (Radial Pressure): leave it out (or '-' in a list)");
     corrections::GdsOptions o;
     o.stage = a.gds_stage;
     return corrections::read_gdslab(file, o);
@@ -118,11 +123,8 @@ std::vector<corrections::LabTest> read_labs(const LabArgs& a) {
     throw InputError("--cell", "'" + a.cell + "': " + std::to_string(cells.size()) + " pressures for " +
                                    std::to_string(a.files.size()) + " --lab files (give one for all, or one per file)");
   std::vector<corrections::LabTest> out;
-  for (std::size_t k = 0; k < a.files.size(); ++k) {
-    LabArgs one = a;
-    one.cell = cells.size() > 1 ? cells[k] : a.cell;
-    out.push_back(read_one(one, a.files[k], one.cell));
-  }
+  for (std::size_t k = 0; k < a.files.size(); ++k)
+    out.push_back(read_one(a, a.files[k], cells.size() > 1 ? cells[k] : a.cell, cells.size() == 1 && a.files.size() > 1));
   return out;
 }
 

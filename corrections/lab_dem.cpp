@@ -80,7 +80,8 @@ TestDescription describe_lab(const LabTest& t, double membrane_e, double membran
   for (double v : t.eps_v) ev_max = std::max(ev_max, std::abs(v));
   if (ev_max == 0) {
     d.drained = false;
-    d.drainage_evidence = "undrained (eps_v = 0 on every reading: no volume change recorded)";
+    d.drainage_evidence = t.pore_pressure ? "undrained (pore pressure recorded, eps_v = 0 on every reading)"
+                                          : "undrained (eps_v = 0 on every reading: no volume change recorded)";
   } else if (t.pore_pressure && ev_max < 1e-4) {
     d.drained = false;
     d.drainage_evidence = "undrained (pore pressure recorded, |eps_v| < 0.01 %)";
@@ -109,6 +110,7 @@ TestDescription describe_run(const std::string& name, const RunMeta& meta, const
   for (double v : curves.eps_a)
     if (std::isfinite(v)) d.eps_a_max = std::isnan(d.eps_a_max) ? v : std::max(d.eps_a_max, v);
   d.has_membrane = meta.membrane.has_value() || meta.lateral_boundary.find("membrane") != std::string::npos;
+  d.lateral_boundary = meta.lateral_boundary.empty() ? "unknown" : meta.lateral_boundary;
   if (meta.membrane) {
     d.membrane_e = meta.membrane->youngs_modulus;
     d.membrane_t = meta.membrane->thickness;
@@ -130,7 +132,7 @@ std::vector<ConsistencyWarning> check_consistency(const TestDescription& lab, co
                                       "as they are)"});
   else if (std::isnan(dem.cell_pressure))
     w.push_back({"cell pressure", both + ": cell pressure " + kpa(lab.cell_pressure) +
-                                      " vs unknown (the run does not record it): q is compared normalised by the lab's"});
+                                      " vs unknown (the run does not record it): the run's q / sigma_3c cannot be formed"});
   if (std::isfinite(lab.diameter) && std::isfinite(dem.diameter)) {
     const double ratio = std::max(lab.diameter, dem.diameter) / std::min(lab.diameter, dem.diameter);
     if (ratio > tol.size)
@@ -162,8 +164,8 @@ std::vector<ConsistencyWarning> check_consistency(const TestDescription& lab, co
            kpa(d.membrane_e * d.membrane_t / d.diameter);
   };
   if (!dem.has_membrane)
-    w.push_back({"membrane", both + ": lab membrane vs none (rigid lateral wall): the DEM stresses carry no membrane "
-                                    "term; compare the lab's corrected curves"});
+    w.push_back({"membrane", both + ": lab membrane vs none (lateral boundary " + dem.lateral_boundary +
+                                    "): the DEM stresses carry no membrane term; compare the lab's corrected curves"});
   else if (std::isnan(lab.membrane_e) || std::isnan(lab.membrane_t))
     w.push_back({"membrane", both + ": lab membrane not given (--membrane-E, --membrane-t) vs " +
                                     (std::isnan(dem.membrane_e) ? std::string("unknown") : props(dem)) +

@@ -46,7 +46,8 @@ struct TestDescription {
   bool drained = true;                 ///< the sample's volume can change
   std::string drainage_evidence;       ///< why drained / undrained, e.g. "eps_v = 0 on every reading"
   double eps_a_max = std::numeric_limits<double>::quiet_NaN();      ///< end of the strain range [1]
-  bool has_membrane = true;            ///< false: rigid lateral walls (DEM)
+  bool has_membrane = true;            ///< false: rigid or periodic lateral boundary (DEM)
+  std::string lateral_boundary;        ///< the run's, e.g. "rigid_servo_cylinder"
   double membrane_e = std::numeric_limits<double>::quiet_NaN();     ///< E_m [Pa]; NaN = not known
   double membrane_t = std::numeric_limits<double>::quiet_NaN();     ///< t_m [m]; NaN = not known
 };
