@@ -246,7 +246,6 @@ int cmd_calibrate(const Args& args) {
     for (std::size_t v = 0; v < xs.size(); ++v)
       for (int s = 0; s < seeds; ++s) {
         auto r = std::make_unique<CalRun>();
-        r->index = all.size();
         r->key = k.key;
         r->x = xs[v];
         r->seed = base.seed + static_cast<std::uint64_t>(s);
@@ -254,6 +253,13 @@ int cmd_calibrate(const Args& args) {
         r->sets = fixed;
         r->sets.push_back(k.key + "=" + k.text(xs[v]));
         r->sets.push_back("seed=" + std::to_string(r->seed));
+        // the same scene run before (e.g. the calibrated value at an end of the range): its result
+        const auto same = std::find_if(all.begin(), all.end(), [&](const auto& o) { return o->sets == r->sets; });
+        if (same != all.end()) {
+          by_value[v].push_back(same->get());
+          continue;
+        }
+        r->index = all.size();
         by_value[v].push_back(r.get());
         batch.push_back(r.get());
         all.push_back(std::move(r));
@@ -454,7 +460,9 @@ int cmd_calibrate(const Args& args) {
     }
     const auto by_value = run_values(last, earlier, {x}, true);
     std::vector<double> a, b;
+    bool tried = false;  // the calibrated value is one the search ran: its runs serve
     for (const CalRun* r : by_value[0]) {
+      tried = tried || !r->verification;
       if (!r->evaluated) continue;
       a.push_back(r->states.states.peak.phi * kDeg);
       b.push_back(r->states.states.critical.phi * kDeg);
@@ -473,7 +481,7 @@ int cmd_calibrate(const Args& args) {
        << fmt("%.2f", std::hypot(spk, s_lab)) << "), critical-state phi " << fmt("%.2f", mean(b)) << " +- " << fmt("%.2f", scs)
        << " deg (lab " << fmt("%.2f", lab_states.states.critical.phi * kDeg) << ": " << fmt("%+.2f", dcs) << ", "
        << within(dcs, std::hypot(scs, s_lab)) << " " << fmt("%.2f", std::hypot(scs, s_lab))
-       << "). Scatter: DEM over " << a.size() << " seeds; lab: the spread of phi over its critical-state window (one test "
+       << "). Scatter: DEM over " << a.size() << " seeds" << (tried ? " (the search's own runs at this value)" : "") << "; lab: the spread of phi over its critical-state window (one test "
        << "has no other measure of its scatter). Figures: `figures/`.\n\n";
     LabFigureOptions fo;
     fo.prefix = "calibrated";
