@@ -63,7 +63,10 @@ int cmd_fit(const Args& args) {
   std::vector<std::string> inputs;
   std::string out;
   double eps_min = -1, eps_max = 1;
-  opts.add_options()("input", po::value(&inputs)->multitoken(), "analysed runs (.h5) or analysis CSVs")(
+  RunSourceOptions so;
+  add_run_source_options(opts, so);
+  opts.add_options()("input", po::value(&inputs)->multitoken(),
+                     "runs: .h5 files, analysis CSVs or foreign runs (dumps with --pairs/--walls, a YADE folder)")(
       "eps-min", po::value(&eps_min)->default_value(-1), "smallest eps_a of the frames used")(
       "eps-max", po::value(&eps_max)->default_value(1), "largest eps_a of the frames used")(
       "out,o", po::value(&out), "CSV with one row per run (and the pooled fit)");
@@ -71,12 +74,17 @@ int cmd_fit(const Args& args) {
   pos.add("input", -1);
   po::variables_map vm;
   if (!parse_options("fit", args, opts, pos, vm, "<run.h5>... [--eps-min e] [--eps-max e] [-o fit.csv]",
-                     "  triaxkit fit run60.h5 run300.h5 --eps-max 0.1 -o eq7_fit.csv\n"))
+                     "  triaxkit fit run60.h5 run300.h5 --eps-max 0.1 -o eq7_fit.csv\n"
+                     "  triaxkit fit ../shared/reference/yade/data/membrane_linear_N1000\n"))
     return 0;
   if (inputs.empty()) throw InputError("", "triaxkit fit: no input given (see --help)");
   corrections::StrainRange range{eps_min, eps_max};
   std::vector<corrections::Eq7Data> data;
-  for (const auto& i : inputs) data.push_back(eq7_data(load_analysed_run(i)));
+  for (const auto& i : inputs) {
+    const AnalysedRun r = load_analysed_run(i, so);
+    if (const std::string l = sample_line(r); !l.empty()) std::cerr << l << "\n";
+    data.push_back(eq7_data(r));
+  }
   Table t;
   Column &name_idx = t.add("run_index", "1"), &p = t.add("confining_pressure", "Pa"), &k = t.add("k", "1"),
          &kse = t.add("k_stderr", "1"), &r2 = t.add("r2", "1"), &n = t.add("frames", "1"),
@@ -367,11 +375,13 @@ int cmd_compare(const Args& args) {
   LabArgs lab;
   MembraneArgs mem;
   FigureArgs fig;
-  readers::ReaderOptions ro;
   std::vector<std::string> runs;
   std::string out = "comparison.csv", dem_stress = "lab", normalise = "auto", curvature = "none";
   bool strict = false;
-  opts.add_options()("run", po::value(&runs)->multitoken(), "DEM runs (.h5) or analysis CSVs, or one run of another code")(
+  RunSourceOptions so;
+  opts.add_options()("run", po::value(&runs)->multitoken(),
+                     "DEM runs: .h5 files, analysis CSVs or foreign runs (their sample: --confining-pressure, --radius, "
+                     "--run-diameter, --run-height, --run-volume, --mesh)")(
       "dem-stress", po::value(&dem_stress)->default_value(dem_stress),
       "DEM stresses of the RMSE table: lab (as a lab would measure: piston load over A = V/H, membrane and the cell "
       "pressure's geometric term included), meas (platen contacts over V/H only) or int (Love-Weber)")(
@@ -384,7 +394,7 @@ int cmd_compare(const Args& args) {
   add_membrane_options(opts, mem);
   add_lab_options(opts, lab);
   add_figure_options(opts, fig);
-  add_reader_options(opts, ro);
+  add_run_source_options(opts, so, true);
   po::positional_options_description pos;
   pos.add("run", -1);
   po::variables_map vm;
@@ -401,7 +411,11 @@ int cmd_compare(const Args& args) {
   const MembraneValues mv = membrane_values(mem);
   const corrections::CurvatureTerm curv = curvature_term(curvature);
   const std::vector<corrections::LabTest> tests = read_labs(lab);
-  const std::vector<AnalysedRun> analysed = load_analysed_runs(runs, ro);
+  std::vector<AnalysedRun> analysed;
+  for (const auto& r : runs) {
+    analysed.push_back(load_analysed_run(r, so));
+    if (const std::string l = sample_line(analysed.back()); !l.empty()) std::cerr << l << "\n";
+  }
   std::vector<std::string> notes;
   std::vector<DemCurveSet> dem;
   for (const auto& a : analysed) dem.push_back(dem_curve_set(a, &notes));
@@ -437,7 +451,7 @@ int cmd_compare(const Args& args) {
   if (curv == corrections::CurvatureTerm::none)
     for (const auto& t : tests) note_geometric_term(t);
   // The RMSE table: lab as measured against the chosen DEM stress, in the common strain range.
-  const corrections::StateOptions so{fig.cs_window};
+  const corrections::StateOptions states{fig.cs_window};
   std::vector<corrections::TestComparison> rows;
   for (const auto& t : tests) {
     const corrections::TestCurves ref = corrections::cut_curves(corrections::curves_from_lab(t), eps_max);
@@ -447,7 +461,7 @@ int cmd_compare(const Args& args) {
       else if (dem_stress == "int" && !dem[j].internal.eps_a.empty()) other = dem[j].internal;
       else
         other = shear_curves(analysed[j], corrections::stress_path_from_table(analysed[j].table, dem_stress, analysed[j].name));
-      rows.push_back(corrections::compare_tests(ref, corrections::cut_curves(other, eps_max), so));
+      rows.push_back(corrections::compare_tests(ref, corrections::cut_curves(other, eps_max), states));
       const auto& c = rows.back();
       char qtext[96];
       if (norm && c.qn.n)
@@ -471,7 +485,7 @@ int cmd_compare(const Args& args) {
     LabFigureOptions fo;
     fo.normalise_q = norm;
     fo.eps_max = eps_max;
-    fo.states = so;
+    fo.states = states;
     for (const auto& p : lab_figures(sets, dem, fo, figure_dir(fig, out))) std::cout << p.string() << "\n";
   }
   return 0;

@@ -4,10 +4,10 @@
 #include <string>
 #include <vector>
 
+#include "cli/source.hpp"
 #include "core/run.hpp"
 #include "core/table.hpp"
 #include "corrections/eq7_fit.hpp"
-#include "readers/reader_options.hpp"
 
 namespace tx::cli {
 
@@ -33,16 +33,18 @@ std::vector<std::size_t> shear_path_rows(const Table& table);
 /// if a column is missing or group (5) is absent.
 corrections::Eq7Data eq7_data(const AnalysedRun& run);
 
+/// "<name>: volume <source>; height <source>; p <value and source>" from the table's source
+/// columns (empty for tables written before issue 15).
+std::string sample_line(const AnalysedRun& run);
+
 /// Writes every figure that the runs have data for into `dir` (PNG, SVG, CSV, .gp each).
 /// With several runs, the comparison figures overlay them (e.g. faceted vs bonded membrane).
 PlotResult make_figures(const std::vector<AnalysedRun>& runs, const std::filesystem::path& dir);
 
-/// Loads a run's analysis: `/analysis/decomposition` of an HDF5 run (analysing it first if
-/// absent), or an analysis CSV written by `triaxkit analyze`.
-AnalysedRun load_analysed_run(const std::filesystem::path& path);
-/// The runs of a command taking several: each input an HDF5 run or an analysis CSV (a table
-/// with an eps_a column); otherwise (or with --format) all the inputs together are one run
-/// of another code (dumps, with the reader options' --pairs ...), analysed here.
-std::vector<AnalysedRun> load_analysed_runs(const std::vector<std::string>& inputs, const readers::ReaderOptions& ro);
+/// Loads a run's analysis: an analysis CSV written by `triaxkit analyze`; `/analysis/decomposition`
+/// of an HDF5 run (analysing it first if absent, or again when `options` say something about
+/// the sample: options.sample_given()); or any other run source (dumps, a YADE export) opened
+/// and analysed with `options`.
+AnalysedRun load_analysed_run(const std::filesystem::path& path, const RunSourceOptions& options = {});
 
 }  // namespace tx::cli
