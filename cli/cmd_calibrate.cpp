@@ -163,9 +163,9 @@ int cmd_calibrate(const Args& args) {
       "runs at a time; above 1 each run is a single-threaded child process")(
       "seeds", po::value(&seeds)->default_value(2),
       "samples (seeds) per value: their mean is matched, their scatter gives the value's uncertainty")(
-      "grid", po::value(&grid)->default_value(4), "values of the first, bracketing pass over the range")(
+      "grid", po::value(&grid)->default_value(3), "values of the first, bracketing pass over the range")(
       "tol", po::value(&tol), "stop when the bracket is narrower than this (default: range / 25)")(
-      "max-points", po::value(&max_points)->default_value(12), "most values tried per key (grid included)")(
+      "max-points", po::value(&max_points)->default_value(8), "most values tried per key (grid included)")(
       "match", po::value(&match)->default_value(match), "what to match: peak, cs (critical state), dilatancy; comma separated")(
       "dilatancy-weight", po::value(&weight)->default_value(10), "degrees per unit difference of the eps_v slope")(
       "cs-window", po::value(&cs_window)->default_value(0.05, "0.05"), "critical state: mean over the last CS_WINDOW of eps_a")(

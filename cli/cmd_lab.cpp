@@ -412,10 +412,12 @@ int cmd_compare(const Args& args) {
   const corrections::CurvatureTerm curv = curvature_term(curvature);
   const std::vector<corrections::LabTest> tests = read_labs(lab);
   std::vector<AnalysedRun> analysed;
+  std::vector<std::string> sample_lines;  // printed after --strict had its say (its error is one line)
   for (const auto& r : runs) {
     analysed.push_back(load_analysed_run(r, so));
-    if (const std::string l = sample_line(analysed.back()); !l.empty()) std::cerr << l << "\n";
+    if (const std::string l = sample_line(analysed.back()); !l.empty()) sample_lines.push_back(l);
   }
+  tell_apart(analysed, runs);
   std::vector<std::string> notes;
   std::vector<DemCurveSet> dem;
   for (const auto& a : analysed) dem.push_back(dem_curve_set(a, &notes));
@@ -442,6 +444,7 @@ int cmd_compare(const Args& args) {
   if (strict && !warnings.empty())
     throw InputError("--strict", std::to_string(warnings.size()) + " consistency warning" +
                                      (warnings.size() > 1 ? "s" : "") + ", the first: " + warnings.front().message);
+  for (const auto& l : sample_lines) std::cerr << l << "\n";
   for (const auto& w : warnings) std::cerr << "warning: " << w.message << "\n";
   for (const auto& n : notes) std::cerr << "note: " << n << "\n";
   const bool norm = normalise == "on" || (normalise == "auto" && differ);

@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <numbers>
 
 #include "cli/figure.hpp"
+#include "cli/scene_runs.hpp"
 #include "core/error.hpp"
 #include "corrections/lab_data.hpp"
 
@@ -121,6 +123,9 @@ std::string names(const std::vector<LabCurveSet>& labs, const std::vector<DemCur
   for (const auto& l : labs) s += (s.empty() ? "" : ", ") + l.measured.name;
   std::string r;
   for (const auto& d : runs) r += (r.empty() ? "" : ", ") + d.name;
+  // a title the figure can show (the legend names every curve)
+  if (s.size() > 60) s = std::to_string(labs.size()) + " lab tests";
+  if (r.size() > 60) r = std::to_string(runs.size()) + " DEM runs";
   return r.empty() ? s : s + " vs " + r;
 }
 
@@ -170,6 +175,41 @@ tc::TestCurves shear_curves(const AnalysedRun& run, const tc::StressPath& sp) {
   return c;
 }
 
+void tell_apart(std::vector<AnalysedRun>& runs, const std::vector<std::string>& paths) {
+  std::vector<std::string> named(runs.size());
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    std::vector<std::size_t> same;
+    for (std::size_t j = 0; j < runs.size(); ++j)
+      if (runs[j].name == runs[i].name) same.push_back(j);
+    named[i] = runs[i].name;
+    if (same.size() < 2) continue;
+    const auto mine = stored_scene(runs[i].meta.provenance);
+    std::string keys;
+    for (const auto& [key, value] : mine) {
+      if (key == "numerics.threads") continue;
+      bool differs = false;
+      for (std::size_t j : same) {
+        const auto other = stored_scene(runs[j].meta.provenance);
+        const auto it = other.find(key);
+        differs = differs || it == other.end() || it->second != value;
+      }
+      if (!differs) continue;
+      // stored to round-trip ("0.34999999999999998"): a number as it would be typed
+      std::string shown = value;
+      char* end = nullptr;
+      const double x = std::strtod(value.c_str(), &end);
+      if (!value.empty() && end && *end == '\0') {
+        char b[32];
+        std::snprintf(b, sizeof b, "%.6g", x);
+        shown = b;
+      }
+      keys += " " + key.substr(key.rfind('.') + 1) + "=" + shown;
+    }
+    named[i] += keys.empty() ? " (" + std::filesystem::path(paths[i]).filename().string() + ")" : keys;
+  }
+  for (std::size_t i = 0; i < runs.size(); ++i) runs[i].name = named[i];
+}
+
 DemCurveSet dem_curve_set(const AnalysedRun& run, std::vector<std::string>* notes) {
   DemCurveSet d;
   d.name = run.name;
@@ -210,7 +250,7 @@ std::vector<std::filesystem::path> lab_figures(const std::vector<LabCurveSet>& l
     f.title = std::string(sp.title) + " - " + names(labs, runs);
     f.xlabel = "axial strain eps_a [%]";
     f.ylabel = sp.ylabel;
-    f.lower_ylabel = (runs.empty() ? "corrected - measured: " : "DEM - lab: ") + sp.diff_unit;
+    f.lower_ylabel = (runs.empty() ? "corrected - measured: " : labs.size() == 1 ? "DEM - " + labs[0].measured.name + ": " : "DEM - lab: ") + sp.diff_unit;
     Markers mk{false, false, peak, window};
     for (std::size_t i = 0; i < labs.size(); ++i) {
       const LabCurveSet& l = labs[i];
@@ -231,10 +271,12 @@ std::vector<std::filesystem::path> lab_figures(const std::vector<LabCurveSet>& l
         f.series.push_back(curve(d.lab_like, q, d.name + ": eps_v", c, "lines", 3));
         continue;
       }
-      f.series.push_back(curve(d.lab_like, q, d.name + ": as a lab would measure it", c, "lines", 3));
+      f.series.push_back(curve(d.lab_like, q, d.name + ": as a lab measures it", c, "lines", 3));
       if (!d.internal.eps_a.empty()) {
         f.series.push_back(curve(d.internal, q, d.name + ": internal (Love-Weber)", c, "dashed", 3));
-        f.series.push_back(band(d.lab_like, d.internal, q, d.name + ": membrane and end effects (shaded)", c));
+        // one legend line for the bands of every run: they mean the same, in each run's colour
+        f.series.push_back(band(d.lab_like, d.internal, q,
+                                j > 0 ? "" : (runs.size() > 1 ? "DEM" : d.name) + ": membrane and end effects (shaded)", c));
       }
     }
     for (std::size_t i = 0; i < labs.size(); ++i) {
@@ -262,7 +304,8 @@ std::vector<std::filesystem::path> lab_figures(const std::vector<LabCurveSet>& l
         const std::string c = runs.size() == 1 ? colour(kLabColours, i)
                               : labs.size() == 1 ? colour(kDemColours, j)
                                                  : colour(pair % 2 ? kDemColours : kLabColours, pair / 2);
-        const std::string who = d.name + " - " + l.measured.name;
+        // with one lab test the panel's axis names it ("DEM - lab")
+        const std::string who = labs.size() == 1 ? d.name : d.name + " - " + l.measured.name;
         if (strain) {
           f.series.push_back(difference(l.measured, d.lab_like, q, who, c, "lines"));
           continue;

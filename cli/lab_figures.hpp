@@ -47,6 +47,11 @@ LabCurveSet lab_curve_set(const corrections::LabTest& t, double membrane_e, doub
 /// path (shear_path_rows); sigma_3c = the run's confining pressure when known.
 corrections::TestCurves shear_curves(const AnalysedRun& run, const corrections::StressPath& path);
 
+/// Runs that share a name (runs of one scene, e.g. a calibration's seeds) get the scene keys
+/// they differ in appended, "default_sand friction=0.6 seed=2" (the last part of each key; the
+/// stored scene of each run), or their file name where the scenes are the same or unknown.
+void tell_apart(std::vector<AnalysedRun>& runs, const std::vector<std::string>& paths);
+
 /// A DEM run's curves on its monotonic shear path (shear_path_rows): as a lab would measure
 /// it (corrections::lab_like_stress_path) and internal (sigma_*_int, if the run has them);
 /// sigma_3c = the run's confining pressure when known. Notes of substitutions go to `notes`.

@@ -43,13 +43,8 @@ bool same_scene(const std::filesystem::path& run, const std::map<std::string, st
   if (!std::filesystem::exists(run)) return false;
   try {
     RunReader reader(run);
-    const auto& prov = reader.meta().provenance;
-    const auto it = prov.find("scene_canonical");
-    if (it == prov.end()) return NAN;
-    std::map<std::string, std::string> got;
-    std::istringstream in(it->second);
-    for (std::string line; std::getline(in, line);)
-      if (const auto eq = line.find(" = "); eq != std::string::npos) got[line.substr(0, eq)] = line.substr(eq + 3);
+    auto got = stored_scene(reader.meta().provenance);
+    if (got.empty()) return false;  // no stored scene: cannot be shown to be the same
     auto a = want;
     a.erase("numerics.threads");
     got.erase("numerics.threads");
@@ -149,6 +144,16 @@ void collect_simulation(SceneRun& r, const std::filesystem::path& dir, int wait_
 }
 
 }  // namespace
+
+std::map<std::string, std::string> stored_scene(const std::map<std::string, std::string>& provenance) {
+  std::map<std::string, std::string> got;
+  const auto it = provenance.find("scene_canonical");
+  if (it == provenance.end()) return got;
+  std::istringstream in(it->second);
+  for (std::string line; std::getline(in, line);)
+    if (const auto eq = line.find(" = "); eq != std::string::npos) got[line.substr(0, eq)] = line.substr(eq + 3);
+  return got;
+}
 
 std::filesystem::path run_path(const std::filesystem::path& dir, std::size_t index) {
   return dir / ("run_" + std::to_string(index) + ".h5");

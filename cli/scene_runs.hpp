@@ -30,6 +30,10 @@ std::filesystem::path run_path(const std::filesystem::path& dir, std::size_t ind
 std::map<std::string, std::string> canonical_scene(const std::filesystem::path& scene, const std::vector<std::string>& base_sets,
                                                    const SceneRun& run);
 
+/// The resolved scene a triaxkit run stored (provenance scene_canonical, one "key = value" a
+/// line); empty for runs of other codes or written before it was stored.
+std::map<std::string, std::string> stored_scene(const std::map<std::string, std::string>& provenance);
+
 /// Runs `runs`: with jobs <= 1 in this process one after the other, with all cores; with
 /// jobs > 1 as single-threaded child processes (`triaxkit simulate`), `jobs` at a time (HDF5
 /// is not thread-safe, so concurrent runs need processes). With `resume`, a complete earlier

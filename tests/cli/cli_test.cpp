@@ -302,7 +302,7 @@ TEST(Cli, CompareDrawsSeveralLabTestsAgainstARun) {
   const std::string csv = read_file(d / "cmp_figures/compare_phi.csv");
   const std::string header = csv.substr(0, csv.find('\n'));
   for (const char* s : {"CD_100kPa: as measured (y)", "CD_400kPa: thin shell (y)", "CD_400kPa: ASTM (y)",
-                        "CD_100kPa: thin shell correction (shaded) (high)", "sample_lattice: as a lab would measure it (y)",
+                        "CD_100kPa: thin shell correction (shaded) (high)", "sample_lattice: as a lab measures it (y)",
                         "sample_lattice: internal (Love-Weber) (y)", "sample_lattice - CD_400kPa: as measured (y)"})
     EXPECT_THAT(header, HasSubstr(s));
   const std::string gp = read_file(d / "cmp_figures/compare_q.gp");
@@ -313,6 +313,25 @@ TEST(Cli, CompareDrawsSeveralLabTestsAgainstARun) {
                                  "--diameter 100mm " + kSampleRun.string(), d);
   EXPECT_EQ(bad.code, 2);
   EXPECT_THAT(bad.err, HasSubstr("--cell: '100kPa,200kPa,400kPa': 3 pressures for 2 --lab files"));
+}
+
+TEST(Cli, CompareTellsRunsOfOneNameApart) {
+  // Two runs named alike (here one file twice, no stored scene to tell them apart): each
+  // legend entry and data column must name its own file, not "sample_lattice" twice.
+  const fs::path d = temp_dir("cmp_same_name");
+  fs::copy_file(kSampleRun, d / "a.h5");
+  fs::copy_file(kSampleRun, d / "b.h5");
+  const Result r = run_cli("compare " + kLabArgs + " " + (d / "a.h5").string() + " " + (d / "b.h5").string() + " -o cmp.csv", d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("sample_lattice (a.h5) vs CD_100kPa"));
+  EXPECT_THAT(r.out, HasSubstr("sample_lattice (b.h5) vs CD_100kPa"));
+  const std::string csv = read_file(d / "cmp_figures/compare_phi.csv");
+  const std::string header = csv.substr(0, csv.find('\n'));
+  // one lab test: the lower panel's axis names it, its legend only the run
+  for (const char* s : {"sample_lattice (a.h5): as a lab measures it (y)", "sample_lattice (b.h5): internal (Love-Weber) (y)",
+                        "DEM: membrane and end effects (shaded) (high)", "sample_lattice (b.h5): as measured (y)"})
+    EXPECT_THAT(header, HasSubstr(s));
+  EXPECT_THAT(read_file(d / "cmp_figures/compare_phi.gp"), HasSubstr("DEM - CD_100kPa: phi [deg]"));
 }
 
 TEST(Cli, ContradictoryOptionsExitTwoNamingBoth) {
