@@ -334,6 +334,7 @@ int cmd_correct(const Args& args) {
     auto& cols = o.columns();
     for (auto it = cols.begin(); it != cols.end();)
       it = it->values.empty() ? cols.erase(it) : it + 1;
+    if (!path.parent_path().empty()) std::filesystem::create_directories(path.parent_path());
     o.write_csv(path);
     const corrections::CorrectionSummary s = corrections::summarise(sp.eps_a, cp, corrections::StateOptions{fig.cs_window});
     std::printf("%s: %zu readings, D_c = %.1f mm, H_c = %.1f mm\n", t.name.c_str(), t.size(), t.diameter_c * 1e3,
@@ -480,6 +481,7 @@ int cmd_compare(const Args& args) {
                   c.other_states.critical.phi * kDeg, c.reference_states.critical.phi * kDeg, 100 * eps_max);
     }
   }
+  if (const auto parent = std::filesystem::path(out).parent_path(); !parent.empty()) std::filesystem::create_directories(parent);
   corrections::comparison_table(rows).write_csv(out);
   std::cout << out << "\n";
   if (!fig.none) {

@@ -321,17 +321,17 @@ TEST(Cli, CompareTellsRunsOfOneNameApart) {
   const fs::path d = temp_dir("cmp_same_name");
   fs::copy_file(kSampleRun, d / "a.h5");
   fs::copy_file(kSampleRun, d / "b.h5");
-  const Result r = run_cli("compare " + kLabArgs + " " + (d / "a.h5").string() + " " + (d / "b.h5").string() + " -o cmp.csv", d);
+  const Result r = run_cli("compare " + kLabArgs + " " + (d / "a.h5").string() + " " + (d / "b.h5").string() + " -o out/cmp.csv", d);  // out/ made
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("sample_lattice (a.h5) vs CD_100kPa"));
   EXPECT_THAT(r.out, HasSubstr("sample_lattice (b.h5) vs CD_100kPa"));
-  const std::string csv = read_file(d / "cmp_figures/compare_phi.csv");
+  const std::string csv = read_file(d / "out/cmp_figures/compare_phi.csv");
   const std::string header = csv.substr(0, csv.find('\n'));
   // one lab test: the lower panel's axis names it, its legend only the run
   for (const char* s : {"sample_lattice (a.h5): as a lab measures it (y)", "sample_lattice (b.h5): internal (Love-Weber) (y)",
                         "DEM: membrane and end effects (shaded) (high)", "sample_lattice (b.h5): as measured (y)"})
     EXPECT_THAT(header, HasSubstr(s));
-  EXPECT_THAT(read_file(d / "cmp_figures/compare_phi.gp"), HasSubstr("DEM - CD_100kPa: phi [deg]"));
+  EXPECT_THAT(read_file(d / "out/cmp_figures/compare_phi.gp"), HasSubstr("DEM - CD_100kPa: phi [deg]"));
 }
 
 TEST(Cli, ContradictoryOptionsExitTwoNamingBoth) {
