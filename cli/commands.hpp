@@ -20,5 +20,6 @@ int cmd_plot(const Args& args);
 int cmd_demo(const Args& args);
 int cmd_study(const Args& args);
 int cmd_xdmf(const Args& args);
+int cmd_export(const Args& args);
 
 }  // namespace tx::cli

@@ -5,6 +5,7 @@
 //   triaxkit simulate sample_data/scenes/default_sand.toml -o run.h5
 //   triaxkit analyze run.h5 -o run_analysis.csv
 //   triaxkit inspect run.h5
+//   triaxkit export lammps sample_data/scenes/tiny_rigid.toml -o tiny_lmp
 //
 // Exit codes: 0 ok, 2 bad input (one line on stderr), 1 internal error.
 #include <cstring>
@@ -36,6 +37,7 @@ constexpr Command kCommands[] = {
     {"plot", tx::cli::cmd_plot, "figures (PNG + SVG, data as CSV) of an analysed run"},
     {"xdmf", tx::cli::cmd_xdmf, "write the ParaView XDMF file beside a run"},
     {"study", tx::cli::cmd_study, "error against run time over settings of a scene"},
+    {"export", tx::cli::cmd_export, "write a scene or a run's state as a LAMMPS input folder"},
 };
 
 void print_usage(std::ostream& out) {

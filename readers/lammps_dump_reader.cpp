@@ -214,7 +214,22 @@ void atoms_to_frame(const DumpFrame& d, const ReaderOptions& opts, Frame& out) {
   }
   int cv[3], cf[3], cw[3];
   bool has_v = vector_columns(d, "vx", "vy", "vz", cv);
-  bool has_f = vector_columns(d, "fx", "fy", "fz", cf);
+  bool has_f;
+  if (opts.atom_force_columns.empty()) {
+    has_f = vector_columns(d, "fx", "fy", "fz", cf);
+  } else {
+    std::vector<std::string_view> names;
+    split_blanks(opts.atom_force_columns, names);
+    if (names.size() != 3)
+      throw InputError("atom_force_columns", "'" + opts.atom_force_columns + "': expected three column names");
+    for (int a = 0; a < 3; ++a) {
+      cf[a] = d.column(names[static_cast<std::size_t>(a)]);
+      if (cf[a] < 0)
+        throw InputError(d.header_location(), "ITEM: ATOMS: missing column '" + std::string(names[static_cast<std::size_t>(a)]) +
+                                                  "' (atom_force_columns)");
+    }
+    has_f = true;
+  }
   bool has_w = vector_columns(d, "omegax", "omegay", "omegaz", cw);
   int cm = d.column("mass");
 

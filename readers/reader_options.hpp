@@ -42,6 +42,10 @@ struct ReaderOptions {
   /// grains on the bottom / top platen, force units), "-" ignored. Empty = the layout of the
   /// reference LIGGGHTS cell (docs/reanalysis.md): "step ztop fbx fby fbz ftx fty ftz - - -".
   std::string platen_columns;
+  /// Names of the three atom-dump columns that hold the unbalanced force of each grain, blank-
+  /// separated (e.g. "f_fc[1] f_fc[2] f_fc[3]": a `fix store/force` taken before a damping fix
+  /// adds its force); empty = "fx fy fz".
+  std::string atom_force_columns;
   /// Axis of the sample in the source ("x", "y", "z", or "" = the source's own, e.g. YADE
   /// walls: y). Vectors are rotated by a cyclic permutation so that the axis becomes z.
   std::string axial_axis;

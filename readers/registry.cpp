@@ -5,6 +5,7 @@
 #include "core/error.hpp"
 #include "readers/generic_csv_reader.hpp"
 #include "readers/lammps_dump_reader.hpp"
+#include "readers/lammps_export_reader.hpp"
 #include "readers/line_reader.hpp"
 #include "readers/yade_csv_reader.hpp"
 
@@ -76,6 +77,11 @@ bool sniff_generic(const fs::path& p) {
   return contains(l, "step") && contains(l, "radius") && contains(l, ",");
 }
 
+bool sniff_lammps_export(const fs::path& p) { return is_lammps_export(p); }
+std::unique_ptr<FrameSource> open_lammps_export(const std::vector<fs::path>& p, const ReaderOptions&) {
+  if (p.size() != 1) throw InputError(p.front().string(), "a LAMMPS export folder is read on its own (one path)");
+  return std::make_unique<LammpsExportSource>(p.front());
+}
 std::unique_ptr<FrameSource> open_lammps(const std::vector<fs::path>& p, const ReaderOptions& o) {
   return std::make_unique<LammpsDumpSource>(p, o, DumpFlavor::lammps);
 }
@@ -98,6 +104,8 @@ struct Entry {
 // One row per format (explicit table: no self-registering statics).
 const std::vector<Entry>& registry() {
   static const std::vector<Entry> r{
+      {{"lammps_export", "a `triaxkit export lammps` folder after its LAMMPS run (triaxkit-lammps.toml + out/ dumps)"},
+       sniff_lammps_export, open_lammps_export},
       {{"lammps_dump", "LAMMPS dump custom atoms (+ dump local contacts via pair_files), plain or gzip"}, sniff_lammps, open_lammps},
       {{"liggghts_dump", "LIGGGHTS dump custom atoms (+ pair/gran/local, wall/gran/local dumps), plain or gzip"}, sniff_liggghts, open_liggghts},
       {{"yade_csv", "YADE CSV export (<tag>_yade.json + <tag>_*.csv.gz; a case directory)"}, sniff_yade, open_yade},
