@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "core/error.hpp"
@@ -11,8 +12,12 @@
 namespace tx::exporters {
 
 std::string num(double v) {
+  // the shortest of 15-17 significant digits that reads back to v (0.2, not 0.20000000000000001)
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
+  for (int digits = 15; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
   return buf;
 }
 
@@ -90,12 +95,12 @@ std::string wall_args(const sim::ContactMaterial& g, const sim::ContactMaterial&
 }
 
 CurvatureFactor cylinder_curvature_factor(double big_r, double r_min, double r_max) {
-  // sqrt(R*/R_eff) = sqrt((2R - r) / (2 (R - r))) grows with r: the minimax factor is the mean
-  // of its two ends
+  // sqrt(R*/R_eff) = sqrt((2R - r) / (2 (R - r))) grows with r: the factor f whose relative
+  // error f/need - 1 is equal and opposite at the two ends is their harmonic mean
   auto need = [&](double r) { return std::sqrt((2 * big_r - r) / (2 * (big_r - r))); };
   CurvatureFactor c;
   const double a = need(r_min), b = need(r_max);
-  c.factor = 0.5 * (a + b);
+  c.factor = 2 * a * b / (a + b);
   c.max_error = std::max(std::abs(c.factor / a - 1), std::abs(c.factor / b - 1));
   return c;
 }

@@ -31,7 +31,7 @@ struct LammpsDamping {
   double alpha = 0;          ///< the prefactor it turns into
 };
 /// Throws InputError (at `location`, naming `key`) for a restitution LAMMPS cannot give:
-/// e < 0.1136 (alpha above the polynomial's 1.2728) or 0.9986 < e < 1.
+/// e < 0.1136 (alpha above the polynomial's 1.2728) or 0.99958 < e < 1 (alpha below its 3.0e-4).
 LammpsDamping lammps_damping(double restitution, const std::string& key, const std::string& location);
 
 /// `pair_coeff * *` arguments of the grain-grain law: hertz/material E c nu, tangential mindlin
@@ -57,7 +57,7 @@ struct CurvatureFactor {
 };
 CurvatureFactor cylinder_curvature_factor(double cylinder_radius, double r_min, double r_max);
 
-/// Formats a number with 17 significant digits (round trip).
+/// Formats a number with the fewest of 15-17 significant digits that read back to it.
 std::string num(double v);
 
 }  // namespace tx::exporters

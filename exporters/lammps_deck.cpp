@@ -504,9 +504,6 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
                     "along the horizontal outward normal on an area that follows the hoop and axial stretch");
   notes.push_back("Cundall local damping on forces only (LAMMPS 29Sep2021 has no per-atom torque fix), with the "
                   "sign of the half-step velocity in both half kicks");
-  notes.push_back("lateral wall k_n x " + num(L.curvature_factor) +
-                  ": LAMMPS takes a cylinder's contact radius as -2R, the factor keeps the Hertz force of the grain "
-                  "sizes present within its stated error");
   return d.str();
 }
 

@@ -248,9 +248,12 @@ LammpsExportSummary export_lammps(const sim::Scene& s, const LammpsExportOptions
   sum.notes.insert(sum.notes.end(), deck_notes.begin(), deck_notes.end());
   {
     const CurvatureFactor c = cylinder_curvature_factor(st.cylinder_radius, rmin, rmax);
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "lateral wall: Hertz force of every grain size within %.2f %% of triaxkit's (curvature factor %.5f)",
-                  100 * c.max_error, c.factor);
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "lateral wall k_n x %.5f: LAMMPS takes a grain's contact radius inside a cylinder as 2rR/(2R - r), "
+                  "Hertz r R/(R - r); with this factor the wall force of every grain size present is within %.2f %% of "
+                  "triaxkit's",
+                  c.factor, 100 * c.max_error);
     sum.notes.push_back(buf);
   }
 

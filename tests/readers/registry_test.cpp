@@ -14,6 +14,7 @@ using ::testing::HasSubstr;
 TEST(ReaderRegistry, SniffsEveryRegisteredFormatFromItsFixture) {
   // Every registered format has a fixture in sample_data/readers (a new format without one fails).
   const std::map<std::string, std::filesystem::path> fixture{
+      {"lammps_export", test::sample("lammps_export")},
       {"lammps_dump", test::sample("lammps/atoms_g6.lammpstrj.gz")},
       {"liggghts_dump", test::sample("liggghts/atoms.liggghts.gz")},
       {"yade_csv", test::sample("yade/membrane_linear_N1000")},
@@ -37,7 +38,7 @@ TEST(ReaderRegistry, UnknownFormatsListTheKnownOnes) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("stress.txt: cannot tell the format"));
-    EXPECT_THAT(e.what(), HasSubstr("known formats: lammps_dump, liggghts_dump, yade_csv, generic_csv"));
+    EXPECT_THAT(e.what(), HasSubstr("known formats: lammps_export, lammps_dump, liggghts_dump, yade_csv, generic_csv"));
   }
   ReaderOptions o;
   o.format = "pfc_ball";
@@ -45,7 +46,7 @@ TEST(ReaderRegistry, UnknownFormatsListTheKnownOnes) {
     open({test::sample("generic")}, o);
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("unknown format 'pfc_ball' (known formats: lammps_dump"));
+    EXPECT_THAT(e.what(), HasSubstr("unknown format 'pfc_ball' (known formats: lammps_export, lammps_dump"));
   }
   EXPECT_THROW(open({test::sample("lammps/no_such_file")}), InputError);
 }
@@ -121,4 +122,34 @@ TEST(ReaderRegistry, ConvertsTheLiggghtsCellWithWallGroupsAndValidFrames) {
   for (std::size_t k = 0; k < p.size(); ++k)
     if (p.other[k] == 1) top -= p.force.col(static_cast<Eigen::Index>(k));
   EXPECT_NEAR(top.z(), 18.6226930716343, 2e-5 * 18.62);
+}
+
+TEST(ReaderRegistry, LammpsExportFolderGivesBoundaryAndWallForcesPerFrame) {
+  // issue 21: the export's LAMMPS run read back; the wall force of group (2) over 2 pi R H is the
+  // servo's p (60 kPa) to the servo's tolerance, R and the platens come from the servo atoms
+  std::unique_ptr<FrameSource> s = open({test::sample("lammps_export")});
+  EXPECT_EQ(s->meta().producer, "lammps");
+  EXPECT_EQ(s->meta().lateral_boundary, "rigid_servo_cylinder");
+  EXPECT_DOUBLE_EQ(s->meta().confining_pressure, 60e3);
+  int frames = 0;
+  while (std::optional<Frame> f = s->next()) {
+    ++frames;
+    EXPECT_EQ(f->stage, Stage::shear);
+    ASSERT_TRUE(f->platens);
+    const double h = f->platens->top_z - f->platens->bottom_z, r = f->scalars.at("wall_radius");
+    EXPECT_GT(h, 0.0139);
+    EXPECT_LT(h, 0.0142);
+    EXPECT_NEAR(r, 3.8e-3, 0.05e-3);
+    const ForceSet* g2 = f->group(ForceGroup::membrane_grain);
+    ASSERT_TRUE(g2);
+    ASSERT_GT(g2->size(), 10u);
+    double radial = 0;
+    for (std::size_t k = 0; k < g2->size(); ++k) {
+      const Eigen::Vector3d x = f->grains.position.col(g2->body[k]), fk = g2->force.col(static_cast<Eigen::Index>(k));
+      radial -= (fk[0] * x[0] + fk[1] * x[1]) / std::hypot(x[0], x[1]);  // the grains push outwards
+    }
+    EXPECT_NEAR(radial / (2 * M_PI * r * h), 60e3, 0.03 * 60e3);
+    EXPECT_EQ(f->grains.position.cols(), 150);
+  }
+  EXPECT_EQ(frames, 2);
 }
