@@ -51,9 +51,13 @@ void check_scene(const sim::Scene& s) {
     throw InputError(s.location("lateral.model"),
                      "lateral.model = faceted: the faceted CST membrane (triangle elements with membrane stiffness and "
                      "a follower pressure) has no counterpart in LAMMPS 29Sep2021, so it is not exported; use --set "
-                     "lateral.model=rigid_servo_cylinder, or bonded (the bonded-sphere membrane, mapped with "
-                     "approximations listed in docs/lammps-export.md)");
-  if (s.lateral_model != "rigid_servo_cylinder" && s.lateral_model != "bonded")
+                     "lateral.model=rigid_servo_cylinder");
+  if (s.lateral_model == "bonded")
+    throw InputError(s.location("lateral.model"),
+                     "lateral.model = bonded: not exported yet (harmonic bonds can express Eq. 1's normal springs, "
+                     "exactly only at membrane.poisson_ratio = 1/3 where its shear springs vanish, and that deck has not "
+                     "been checked against our bonded runs); use --set lateral.model=rigid_servo_cylinder");
+  if (s.lateral_model != "rigid_servo_cylinder")
     throw InputError(s.location("lateral.model"), "lateral.model = " + s.lateral_model + ": not exported to LAMMPS");
 }
 

@@ -215,7 +215,7 @@ ExportState frame_state(const sim::Scene& s, const std::string& run_path, std::o
   }
   if (f.membrane && f.membrane->kind == MembraneKind::faceted && s.lateral_model != "rigid_servo_cylinder")
     throw InputError(where, "the frame has a faceted CST membrane, which LAMMPS cannot express; export the run's state "
-                            "with --set lateral.model=rigid_servo_cylinder or bonded");
+                            "with --set lateral.model=rigid_servo_cylinder");
   if (!f.platens) throw InputError(where, "the frame has no platen positions");
   ExportState st;
   st.source = run_path + " frame " + std::to_string(k) + " (step " + std::to_string(f.step) + ", " +

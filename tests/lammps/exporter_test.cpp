@@ -151,6 +151,16 @@ TEST(LammpsExportCli, FacetedMembraneIsRefusedWithOneLineSayingWhy) {
   fs::remove_all(d);
 }
 
+TEST(LammpsExportCli, BondedMembraneIsRefusedUntilValidated) {
+  const fs::path d = temp_dir("bonded");
+  const Result r = run_cli("export lammps " + (kScenes / "default_sand.toml").string() + " --set lateral.model=bonded -o lmp", d);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("lateral.model = bonded: not exported yet"));
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(fs::exists(d / "lmp"));
+  fs::remove_all(d);
+}
+
 TEST(LammpsExportCli, BadTargetAndMissingOutputAreBadInput) {
   const fs::path d = temp_dir("bad");
   Result r = run_cli("export yade " + (kScenes / "tiny_rigid.toml").string() + " -o x", d);
