@@ -1,5 +1,6 @@
 // tx_sim_run: runs a scene with run_simulation (for the slow tests: SIGKILL and --resume).
-// Usage: tx_sim_run SCENE OUTPUT [--resume] [--kill-after-frames K] [--set key=value]...
+// Usage: tx_sim_run SCENE OUTPUT [--resume] [--kill-after-frames K] [--max-steps N] [--set key=value]...
+// (--max-steps: stop after step N without finishing the file; rate comparisons with LAMMPS, issue 21)
 #include <csignal>
 #include <cstdlib>
 #include <iostream>
@@ -11,7 +12,7 @@
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::cerr << "usage: tx_sim_run SCENE OUTPUT [--resume] [--kill-after-frames K] [--set key=value]...\n";
+    std::cerr << "usage: tx_sim_run SCENE OUTPUT [--resume] [--kill-after-frames K] [--max-steps N] [--set key=value]...\n";
     return 2;
   }
   std::vector<std::string> sets;
@@ -24,6 +25,7 @@ int main(int argc, char** argv) {
     if (a == "--resume") o.resume = true;
     else if (a == "--kill-after-frames" && i + 1 < argc) kill_after = std::atol(argv[++i]);
     else if (a == "--set" && i + 1 < argc) sets.emplace_back(argv[++i]);
+    else if (a == "--max-steps" && i + 1 < argc) o.max_steps = std::atoll(argv[++i]);
     else if (a == "--progress") o.quiet = false;
     else {
       std::cerr << "tx_sim_run: unknown argument " << a << "\n";
