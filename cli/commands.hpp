@@ -21,5 +21,6 @@ int cmd_demo(const Args& args);
 int cmd_study(const Args& args);
 int cmd_calibrate(const Args& args);
 int cmd_xdmf(const Args& args);
+int cmd_export(const Args& args);
 
 }  // namespace tx::cli

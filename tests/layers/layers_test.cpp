@@ -41,7 +41,9 @@ const std::vector<Layer> kLayers = {
     {"sim seams", kSeams, with({"core/", "sim/contact/"}, kSeams)},
     // the driver, its stages and the rest of the simulator's core (grain system, scene, registry)
     {"sim driver", {"sim/driver/", "sim/driver.", "sim/dem_system.", "sim/scene.", "sim/scene_estimate.", "sim/lateral_boundaries."}, {"core/", "sim/"}},
-    {"cli", {"cli/"}, {"core/", "readers/", "corrections/", "sim/", "cli/"}},
+    // writers of other codes' inputs (LAMMPS): read a scene and a run's state, never the driver's stages
+    {"exporters", {"exporters/"}, {"core/", "sim/", "exporters/"}},
+    {"cli", {"cli/"}, {"core/", "readers/", "corrections/", "sim/", "exporters/", "cli/"}},
 };
 
 /// The layer of a source path (longest member prefix), or nullptr.
@@ -74,7 +76,7 @@ std::vector<Include> project_includes() {
   const fs::path root(TX_SOURCE_DIR);
   const std::regex inc(R"re(^\s*#\s*include\s*"([^"]+)")re");
   std::vector<Include> out;
-  for (const char* dir : {"core", "readers", "corrections", "sim", "cli"}) {
+  for (const char* dir : {"core", "readers", "corrections", "sim", "exporters", "cli"}) {
     for (const auto& e : fs::recursive_directory_iterator(root / dir)) {
       const std::string ext = e.path().extension().string();
       if (ext != ".cpp" && ext != ".hpp") continue;
