@@ -23,6 +23,8 @@ PressureErrors pressure_errors(const Simulation& sim) {
 /// Consolidated in the servo cylinder: the membrane is put on at this radius, at p.
 void put_membrane_on(Simulation& sim) {
   sim.state.consolidation.membrane_radius = sim.boundary->mean_radius();
+  sim.state.consolidation.membrane_bottom_z = sim.dem.bottom_z;
+  sim.state.consolidation.membrane_top_z = sim.dem.top_z;
   sim.install_boundary(BoundaryPhase::scene_boundary);
   sim.boundary->set_pressure(sim.scene.confining_pressure);
   sim.dem.request_rebuild();

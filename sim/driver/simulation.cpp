@@ -103,7 +103,9 @@ std::unique_ptr<LateralBoundary> Simulation::make_container(bool servo) const {
 
 std::unique_ptr<LateralBoundary> Simulation::make_boundary() const {
   const double r = state.consolidation.membrane_radius;
-  const BoundarySetup setup{scene, MembraneGeometry{r > 0 ? r : scene.diameter / 2, dem.bottom_z, dem.top_z},
+  const double zb = state.consolidation.membrane_bottom_z, zt = state.consolidation.membrane_top_z;
+  const bool put_on = std::isfinite(zb) && std::isfinite(zt);  // the faces it was put on at
+  const BoundarySetup setup{scene, MembraneGeometry{r > 0 ? r : scene.diameter / 2, put_on ? zb : dem.bottom_z, put_on ? zt : dem.top_z},
                             contact_law(scene.grain_membrane)};
   try {
     return lateral.make(setup);

@@ -44,6 +44,14 @@ const Field kFields[] = {
      [](DriverState& s, double v) { s.shear.next_strain = v; }},
 };
 
+// Added after the named attributes first shipped: absent in older runs (then NaN, see ConsolidationState).
+const Field kOptionalFields[] = {
+    {"consolidation.membrane_bottom_z", [](const DriverState& s) { return s.consolidation.membrane_bottom_z; },
+     [](DriverState& s, double v) { s.consolidation.membrane_bottom_z = v; }},
+    {"consolidation.membrane_top_z", [](const DriverState& s) { return s.consolidation.membrane_top_z; },
+     [](DriverState& s, double v) { s.consolidation.membrane_top_z = v; }},
+};
+
 bool valid(const DriverState& s) {
   const int stage = static_cast<int>(s.stage), boundary = static_cast<int>(s.boundary);
   return stage >= static_cast<int>(Stage::generation) && stage <= static_cast<int>(Stage::shear) && boundary >= 0 && boundary <= 2 &&
@@ -54,6 +62,8 @@ bool valid(const DriverState& s) {
 
 void DriverState::save(std::map<std::string, double>& attributes) const {
   for (const Field& f : kFields) attributes[f.name] = f.get(*this);
+  for (const Field& f : kOptionalFields)
+    if (std::isfinite(f.get(*this))) attributes[f.name] = f.get(*this);
 }
 
 void DriverState::load(const Frame& frame, const std::string& where) {
@@ -64,6 +74,8 @@ void DriverState::load(const Frame& frame, const std::string& where) {
       if (it == a.end()) throw InputError(where, std::string("resume: the last frame's restart state has no attribute ") + f.name);
       f.set(*this, it->second);
     }
+    for (const Field& f : kOptionalFields)
+      if (const auto it = a.find(f.name); it != a.end()) f.set(*this, it->second);
   } else if (const auto it = frame.restart.find("driver_state"); it != frame.restart.end()) {
     load_positional(it->second, where);  // a run written before the named attributes
   } else {

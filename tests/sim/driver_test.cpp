@@ -341,7 +341,9 @@ TEST(Driver, RestartStateIsNamedAndOldPositionalRestartsStillResume) {
   tx::sim::SimulationOptions old = o;
   old.output = temp_run("positional");
   write_as_positional_restart(named, old.output);
-  // both resume to the same step, bit for bit
+  // both resume to the same step; the old file does not know the platen faces the membrane was
+  // put on at, so it rebuilds the membrane's stress-free mesh between the platens of its last
+  // frame (as runs of that layout did): close, not bitwise, to the named run
   o.resume = old.resume = true;
   o.max_steps = old.max_steps = 30500;
   const tx::sim::RunSummary a = tx::sim::run_simulation(s, o);
@@ -354,14 +356,48 @@ TEST(Driver, RestartStateIsNamedAndOldPositionalRestartsStillResume) {
   const tx::Frame fa = ra.frame(ra.frame_count() - 1), fb = rb.frame(rb.frame_count() - 1);
   EXPECT_EQ(fa.step, fb.step);
   EXPECT_EQ(fa.stage, fb.stage);
-  EXPECT_EQ((fa.grains.position - fb.grains.position).cwiseAbs().maxCoeff(), 0.0);
-  EXPECT_EQ((fa.grains.velocity - fb.grains.velocity).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_LT((fa.grains.position - fb.grains.position).cwiseAbs().maxCoeff(), 1e-7);  // m, of a 14 mm sample
   ASSERT_TRUE(fa.membrane.has_value() && fb.membrane.has_value());
-  EXPECT_EQ((fa.membrane->node_position - fb.membrane->node_position).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(fa.membrane->node_position.cols(), fb.membrane->node_position.cols());
+  EXPECT_LT((fa.membrane->node_position - fb.membrane->node_position).cwiseAbs().maxCoeff(), 2e-6);  // 0.5 um measured
   EXPECT_EQ(fa.restart_attributes.at("driver.boundary"), fb.restart_attributes.at("driver.boundary"));
-  EXPECT_EQ(fa.restart_attributes, fb.restart_attributes);  // frames appended after the resume are named
+  EXPECT_EQ(fa.restart_attributes.at("driver.step"), fb.restart_attributes.at("driver.step"));
+  EXPECT_EQ(fb.restart_attributes.count("driver.stage"), 1u);  // frames appended after the resume are named
+  EXPECT_EQ(fb.restart_attributes.count("consolidation.membrane_top_z"), 0u);  // unknown to the old layout
+  EXPECT_GT(fa.restart_attributes.at("consolidation.membrane_top_z"), fa.restart_attributes.at("consolidation.membrane_bottom_z"));
   fs::remove(named);
   fs::remove(old.output.string() + ".partial");
+}
+
+TEST(Driver, FacetedRunResumedInTheShearRebuildsTheMembraneItWasPutOnWith) {
+  // The membrane's stress-free mesh spans the platen faces at put-on; a resume in the shear
+  // (platens moved) must rebuild that mesh, not one between the current platens (which gave
+  // other membrane forces from the first step after the resume).
+  const tx::sim::Scene s = tx::sim::load_scene(kTinyFaceted, {"numerics.threads=1"});
+  tx::sim::SimulationOptions full;
+  full.quiet = true;
+  full.output = temp_run("shear_full");
+  full.max_steps = 62000;
+  (void)tx::sim::run_simulation(s, full);
+  tx::sim::SimulationOptions part = full;
+  part.output = temp_run("shear_part");
+  part.max_steps = 60000;
+  (void)tx::sim::run_simulation(s, part);
+  {
+    tx::RunReader r(part.output.string() + ".partial");
+    ASSERT_EQ(r.frame(r.frame_count() - 1).stage, tx::Stage::shear);  // stopped in the shear
+  }
+  part.resume = true;
+  part.max_steps = 62000;
+  (void)tx::sim::run_simulation(s, part);
+  tx::RunReader a(full.output.string() + ".partial"), b(part.output.string() + ".partial");
+  const tx::Frame fa = a.frame(a.frame_count() - 1), fb = b.frame(b.frame_count() - 1);
+  ASSERT_EQ(fa.step, fb.step);
+  ASSERT_TRUE(fa.membrane.has_value() && fb.membrane.has_value());
+  EXPECT_EQ((fa.membrane->node_position - fb.membrane->node_position).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((fa.grains.position - fb.grains.position).cwiseAbs().maxCoeff(), 0.0);
+  fs::remove(full.output.string() + ".partial");
+  fs::remove(part.output.string() + ".partial");
 }
 
 TEST(Driver, ResumeFromAFrameWithoutDriverStateNamesTheFile) {
