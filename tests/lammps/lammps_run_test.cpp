@@ -16,6 +16,7 @@
 #include <sstream>
 #include <vector>
 
+#include "core/run_io.hpp"
 #include "exporters/lammps_contact.hpp"
 #include "sim/dem_system.hpp"
 #include "sim/contact/hertz_mindlin.hpp"
@@ -243,9 +244,10 @@ TEST(LammpsRun, TinyRigidExportedRunOnOneAndTwoRanksAndAnalysedWithNoOptions) {
   ASSERT_EQ(sh("cd " + d.string() + " && " + TX_CLI_BINARY + " simulate " + scene +
                " -o run.h5 -q --set loading.target_axial_strain=0.002 2>/dev/null >/dev/null"),
             0);
-  // a sheared frame cannot be exported (its tangential springs): exit 2, one line saying why
-  ASSERT_EQ(sh("cd " + d.string() + " && " + TX_CLI_BINARY + " export lammps " + scene +
-               " --from run.h5 --frame 12 -o sheared 2>sheared.err >/dev/null"),
+  // a sheared frame (the last) cannot be exported (its tangential springs): exit 2, one line saying why
+  const std::size_t last = tx::RunReader(d / "run.h5").frame_count() - 1;
+  ASSERT_EQ(sh("cd " + d.string() + " && " + TX_CLI_BINARY + " export lammps " + scene + " --from run.h5 --frame " +
+               std::to_string(last) + " -o sheared 2>sheared.err >/dev/null"),
             2);
   EXPECT_THAT(slurp(d / "sheared.err"), HasSubstr("cannot carry the tangential contact springs"));
   EXPECT_FALSE(fs::exists(d / "sheared"));
