@@ -36,7 +36,8 @@ std::filesystem::path default_scene() {
 }
 
 AnalysedRun simulate_and_analyse(const std::filesystem::path& scene_path, const std::vector<std::string>& sets,
-                                 const std::filesystem::path& out, bool quiet) {
+                                 const std::filesystem::path& out, bool quiet, int threads,
+                                 std::vector<std::string>& timings) {
   const sim::Scene scene = sim::load_scene(scene_path, sets);
   std::filesystem::remove(out);  // the demo owns its folder; a new run replaces the old one at rename
   std::filesystem::path partial = out;
@@ -45,6 +46,7 @@ AnalysedRun simulate_and_analyse(const std::filesystem::path& scene_path, const 
   sim::SimulationOptions so;
   so.output = out;
   so.quiet = quiet;
+  so.threads = threads;
   sim::RunSummary s;
   try {
     s = sim::run_simulation(scene, so);
@@ -55,6 +57,13 @@ AnalysedRun simulate_and_analyse(const std::filesystem::path& scene_path, const 
                out.string().c_str(), s.grains, static_cast<long long>(s.steps), s.frames, s.wall_seconds,
                s.particle_steps_per_second, s.timestep);
   for (const auto& w : s.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  {
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "- `%s`: %zu grains, %lld steps, %.0f s wall on %d threads (%s), %.3g particle-steps/s\n",
+                  out.filename().string().c_str(), s.grains, static_cast<long long>(s.steps), s.wall_seconds, s.threads,
+                  s.threads_source.c_str(), s.particle_steps_per_second);
+    timings.push_back(buf);
+  }
   write_xdmf(out);
   auto reader = std::make_unique<RunReader>(out);
   corrections::AnalysisOptions ao;
@@ -96,7 +105,8 @@ int cmd_demo(const Args& args) {
   opts.add_options()("out,o", po::value(&out)->default_value(out), "output folder")(
       "scene", po::value(&scene), "scene file (default: sample_data/scenes/default_sand.toml)")(
       "set", po::value(&sets)->composing(), "override a scene key (repeatable)")(
-      "with-bonded", "also run the bonded-sphere membrane on the same sample (slow: about 10 more minutes)")("quiet,q", "no progress bars");
+      "with-bonded", "also run the bonded-sphere membrane on the same sample (slow: about 10 more minutes)")("quiet,q", "no progress bars")(
+      "threads", po::value<int>(), "OpenMP threads of each run (default: OMP_NUM_THREADS, else all cores)");
   po::variables_map vm;
   if (!parse_options("demo", args, opts, {}, vm, "[--out folder] [--with-bonded]", "  triaxkit demo --out out/demo\n"))
     return 0;
@@ -105,17 +115,19 @@ int cmd_demo(const Args& args) {
   std::filesystem::create_directories(dir);
   const std::filesystem::path scene_path = scene.empty() ? default_scene() : std::filesystem::path(scene);
   const bool quiet = vm.count("quiet") > 0;
+  const int threads = vm.count("threads") ? thread_count(vm["threads"].as<int>()) : 0;
+  std::vector<std::string> timings;
   std::vector<AnalysedRun> runs;
   std::string bonded_failure;
-  std::fprintf(stderr, "[1/4] faceted membrane (about 4-5 minutes on 2 cores): %s\n", scene_path.string().c_str());
-  runs.push_back(simulate_and_analyse(scene_path, sets, dir / "faceted.h5", quiet));
+  std::fprintf(stderr, "[1/4] faceted membrane (about 4-5 minutes on 2 free cores): %s\n", scene_path.string().c_str());
+  runs.push_back(simulate_and_analyse(scene_path, sets, dir / "faceted.h5", quiet, threads, timings));
   if (vm.count("with-bonded")) {
     std::fprintf(stderr, "[2/4] bonded-sphere membrane, same sample\n");
     std::vector<std::string> s2 = sets;
     s2.push_back("lateral.model=bonded");
     s2.push_back("name=" + runs.front().name + "_bonded");
     try {
-      runs.push_back(simulate_and_analyse(scene_path, s2, dir / "bonded.h5", quiet));
+      runs.push_back(simulate_and_analyse(scene_path, s2, dir / "bonded.h5", quiet, threads, timings));
     } catch (const InputError& e) {
       // the faceted results stand on their own: report the bonded run's diagnosis and go on
       bonded_failure = e.what();
@@ -126,7 +138,9 @@ int cmd_demo(const Args& args) {
   const PlotResult figs = make_figures(runs, dir / "figures");
   std::fprintf(stderr, "[4/4] Eq. 7 fit and correction table\n");
   std::ostringstream summary;
-  summary << "# triaxkit demo\n\nScene: `" << scene_path.string() << "`\n\n";
+  summary << "# triaxkit demo\n\nScene: `" << scene_path.string() << "`\n\nRuns:\n\n";
+  for (const auto& t : timings) summary << t;
+  summary << "\n";
   if (!bonded_failure.empty()) summary << "The bonded-sphere run stopped: " << bonded_failure << "\n\n";
   summary
           << "Closure residuals on the shear frames as static equilibrium (resultant terms taken as zero), "

@@ -32,6 +32,11 @@ double parse_bytes(const std::string& text, const std::string& option) {
   throw InputError(option, "'" + text + "': expected a memory size with its unit, e.g. 4GB, 512MB or 2GiB");
 }
 
+int thread_count(int n) {
+  if (n < 1 || n > 1024) throw InputError("--threads", std::to_string(n) + ": expected a thread count 1..1024");
+  return n;
+}
+
 bool parse_options(const std::string& command, const Args& args, po::options_description& opts,
                    const po::positional_options_description& positional, po::variables_map& vm,
                    const std::string& usage, const std::string& examples) {

@@ -24,4 +24,7 @@ std::string one_line(std::string s);
 /// prefixes); throws InputError naming `option` otherwise.
 double parse_bytes(const std::string& text, const std::string& option);
 
+/// The value of --threads: 1..1024, else InputError naming --threads.
+int thread_count(int n);
+
 }  // namespace tx::cli

@@ -7,6 +7,7 @@ target_sources(tx_sim PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/rigid_cylinder.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/lateral_boundaries.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/driver.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/run_estimate.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/driver/state.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/driver/simulation.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/driver/generation.cpp

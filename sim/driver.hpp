@@ -39,11 +39,15 @@ struct SimulationOptions {
   std::int64_t max_steps = -1;        ///< stop (without finishing the file) after this step; -1 = no limit
   double progress_line_seconds = 30;  ///< stderr not a terminal (and not quiet): a progress line this often
   double max_memory_bytes = 0;        ///< refuse a scene estimated above this (0 = the machine's free memory)
+  /// OpenMP threads (--threads); 0 = numerics.threads, else OMP_NUM_THREADS, else all cores.
+  /// A resumed run keeps the count it was started with unless this is given.
+  int threads = 0;
 };
 
 struct RunSummary {
   std::size_t grains = 0;
   int threads = 1;                     ///< OpenMP threads used
+  std::string threads_source;          ///< why that count: "all cores", "--threads", "OMP_NUM_THREADS", ...
   std::int64_t steps = 0;              ///< total steps of the run (including resumed part)
   std::int64_t steps_this_call = 0;
   std::size_t frames = 0;

@@ -6,11 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <limits>
 #include <sstream>
-#include <thread>
 
 #include "core/error.hpp"
 #include "sim/rigid_cylinder.hpp"
@@ -32,26 +32,31 @@ namespace {
 
 constexpr double kInertialLimit = 1e-3;
 
-/// Runnable tasks besides this process: median of a few samples of /proc/stat procs_running
-/// (an instantaneous count); 0 where it cannot be read.
-[[maybe_unused]] int other_runnable_tasks() {
-  std::vector<int> samples;
-  for (int k = 0; k < 5; ++k) {
-    std::ifstream in("/proc/stat");
-    std::string key;
-    long v = 0;
-    while (in >> key) {
-      if (key == "procs_running" && in >> v) {
-        samples.push_back(static_cast<int>(v) - 1);
-        break;
-      }
-      in.ignore(std::numeric_limits<std::streamsize>::max(), '\n');
-    }
-    if (k < 4) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  if (samples.empty()) return 0;
-  std::sort(samples.begin(), samples.end());
-  return std::max(0, samples[samples.size() / 2]);
+/// OMP_NUM_THREADS as a count (its first entry, as OpenMP reads a nested list); 0 if unset.
+int omp_num_threads_env() {
+  const char* v = std::getenv("OMP_NUM_THREADS");
+  if (v == nullptr || *v == 0) return 0;
+  char* end = nullptr;
+  const long n = std::strtol(v, &end, 10);
+  if (end == v || n < 1 || n > 1024 || (*end != 0 && *end != ','))
+    throw InputError("OMP_NUM_THREADS", std::string("OMP_NUM_THREADS = '") + v + "': not a thread count 1..1024 (unset it for all cores)");
+  return static_cast<int>(n);
+}
+
+int cores() {
+#ifdef _OPENMP
+  return omp_get_num_procs();
+#else
+  return 1;
+#endif
+}
+
+void set_threads(int t) {
+#ifdef _OPENMP
+  omp_set_num_threads(t);
+#else
+  (void)t;
+#endif
 }
 
 std::string canonical_text(const Scene& s) {
@@ -382,52 +387,101 @@ void Simulation::warn(const std::string& w, bool newline) {
 
 void Simulation::progress(double fraction, double eps) {
   const auto now = std::chrono::steady_clock::now();
-  if (now - last_draw_ < std::chrono::milliseconds(500)) return;
+  const bool new_stage = !draw_ && !options.quiet && state.stage != line_stage_;
+  if (!new_stage && now - last_draw_ < std::chrono::milliseconds(500)) return;
   last_draw_ = now;
+  // step rate over the current window, restarted every 10 s (the first from the start of this call)
+  const double window = std::chrono::duration<double>(now - rate_t_).count();
+  if (window >= 0.5 && steps_call_ > rate_steps_) step_rate_ = static_cast<double>(steps_call_ - rate_steps_) / window;
+  if (window >= 10) {
+    rate_t_ = now;
+    rate_steps_ = steps_call_;
+  }
   Progress p;
   p.stage = state.stage;
   p.step = state.step;
   p.fraction = std::clamp(fraction, 0.0, 1.0);
   p.axial_strain = eps;
   const double el = std::chrono::duration<double>(now - t0_).count();
-  // the shear dominates: ETA from its fraction only
-  p.eta_seconds = (p.stage == Stage::shear && p.fraction > 1e-3) ? el * (1 - p.fraction) / p.fraction : -1;
+  // Time left from the steps left at the measured step rate: exact in the shear (its length
+  // is the strain target over the speed); before it, a lower bound (the rest of the ramp and
+  // the shear; the generation's and the equilibrium's lengths are not known in advance).
+  const double h = dem.top_z - dem.bottom_z;
+  const double h0 = state.shear.h0 > 0 ? state.shear.h0 : h;
+  const double shear_left = std::max(0.0, (scene.target_axial_strain - eps) * h0 / scene.shear_velocity / dt);
+  double steps_left = shear_left;
+  if (state.stage == Stage::consolidation) steps_left += std::max(0.0, (scene.ramp_time - state.stage_time) / dt);
+  const bool exact = state.stage == Stage::shear;
+  p.eta_seconds = step_rate_ > 0 ? steps_left / step_rate_ : -1;
   if (options.progress) options.progress(p);
+  const std::string eta = p.eta_seconds < 0 ? "" : (exact ? "ETA " : "ETA >= ") + std::to_string(static_cast<long long>(p.eta_seconds)) + " s";
   if (draw_) {
     const int w = 30, full = static_cast<int>(p.fraction * w);
     std::string bar(static_cast<std::size_t>(full), '#');
     bar.resize(w, '-');
     std::fprintf(stderr, "\r%-13s [%s] %5.1f%% step %lld eps_a %.2f%% %s   ", std::string(stage_name(p.stage)).c_str(), bar.c_str(),
-                 100 * p.fraction, static_cast<long long>(p.step), 100 * eps,
-                 p.eta_seconds >= 0 ? ("ETA " + std::to_string(static_cast<long long>(p.eta_seconds)) + " s").c_str() : "");
+                 100 * p.fraction, static_cast<long long>(p.step), 100 * eps, eta.c_str());
     std::fflush(stderr);
-  } else if (!options.quiet && now - last_line_ >= std::chrono::duration<double>(options.progress_line_seconds)) {
-    // a log file gets a line every 30 s
+  } else if (!options.quiet && (new_stage || now - last_line_ >= std::chrono::duration<double>(options.progress_line_seconds))) {
+    // a log file gets a line every progress_line_seconds (30 s): enough to tell slow from hung
+    const double interval = std::chrono::duration<double>(now - last_line_).count();
+    const double rate = interval > 0 ? static_cast<double>(steps_call_ - line_steps_) * static_cast<double>(dem.size()) / interval : 0;
     last_line_ = now;
-    std::fprintf(stderr, "progress: %s step %lld void ratio %.4f mean stress %.3g Pa eps_a %.3f %% elapsed %.0f s\n",
-                 std::string(stage_name(p.stage)).c_str(), static_cast<long long>(p.step), void_ratio(), mean_boundary_stress(), 100 * eps, el);
+    line_steps_ = steps_call_;
+    line_stage_ = state.stage;
+    std::string inertial;
+    if (state.stage == Stage::shear) inertial = " I_max " + fmt(summary.max_inertial_number, 2);
+    std::fprintf(stderr,
+                 "progress: %s step %lld (%.1f %% of the stage) t %.4g s eps_a %.3f %% rate %.3g particle-steps/s elapsed %.0f s%s%s "
+                 "void ratio %.4f mean stress %.3g Pa%s\n",
+                 std::string(stage_name(p.stage)).c_str(), static_cast<long long>(p.step), 100 * p.fraction, state.time, 100 * eps, rate,
+                 el, eta.empty() ? "" : " ", eta.c_str(), void_ratio(), mean_boundary_stress(), inertial.c_str());
     std::fflush(stderr);
   }
 }
 
 double Simulation::elapsed_seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
 
-int Simulation::choose_threads() const {
-#ifdef _OPENMP
-  int t = scene.threads > 0 ? static_cast<int>(scene.threads) : omp_get_max_threads();
-  if (scene.threads == 0) {
-    // Fine-grained OpenMP loses far more at every barrier than it gains when the cores are
-    // busy with other processes: take the cores nobody else is running on (an explicit
-    // numerics.threads wins). Counted now from /proc/stat, not from the load average, which
-    // still carries the previous run of a study for a minute and made every later run serial.
-    const int others = other_runnable_tasks();
-    if (others > 0) t = std::clamp(omp_get_num_procs() - others, 1, t);
+int Simulation::choose_threads() {
+  // All cores unless the user says otherwise, as LAMMPS and LIGGGHTS users expect. No
+  // reduction for a busy machine: one sample of the load at start fixed a multi-hour run at
+  // one thread (issue 22); a user sharing the machine gives --threads.
+  int t = 0;
+  if (options.threads > 0) {
+    t = options.threads;
+    threads_source_ = "--threads";
+  } else if (scene.threads > 0) {
+    t = static_cast<int>(scene.threads);
+    threads_source_ = "numerics.threads";
+  } else if (const int env = omp_num_threads_env(); env > 0) {
+    t = env;
+    threads_source_ = "OMP_NUM_THREADS";
+  } else {
+    t = cores();
+    threads_source_ = "all cores";
   }
-  omp_set_num_threads(t);
-  return t;
-#else
-  return 1;
+#ifndef _OPENMP
+  t = 1;
+  threads_source_ = "built without OpenMP";
 #endif
+  set_threads(t);
+  return t;
+}
+
+void Simulation::resume_threads() {
+  const int stored = state.threads;
+  if (options.threads > 0 && options.threads != stored) {
+    state.threads = options.threads;
+    threads_source_ = "--threads";
+    threads_note_ = "; the run was started with " + std::to_string(stored) +
+                    ": the force sums change order, so the continuation agrees with an uninterrupted run to round-off, not bit for bit";
+  } else {
+    threads_source_ = "kept from the run's start: the same arithmetic";
+  }
+#ifndef _OPENMP
+  state.threads = 1;
+#endif
+  set_threads(state.threads);
 }
 
 // --- the run --------------------------------------------------------------------------------
@@ -452,9 +506,7 @@ void Simulation::resume() {
     limit = critical_timestep(scene, rmin, mmin, state.boundary == BoundaryPhase::generation_container ? nullptr : boundary.get());
   }  // the reader closes the file before the writer reopens it
   writer_ = RunWriter::resume(options.output);
-#ifdef _OPENMP
-  omp_set_num_threads(state.threads);
-#endif
+  resume_threads();
 }
 
 void Simulation::start() {
@@ -509,7 +561,7 @@ void Simulation::warn_soft_membrane_contact() {
 }
 
 RunSummary Simulation::run() {
-  t0_ = last_line_ = std::chrono::steady_clock::now();
+  t0_ = last_line_ = rate_t_ = std::chrono::steady_clock::now();
   draw_ = !options.quiet && isatty(2);
   if (options.resume) resume();
   else start();
@@ -517,6 +569,8 @@ RunSummary Simulation::run() {
   if (lateral.membrane && !options.resume) warn_soft_membrane_contact();
   summary.grains = dem.size();
   summary.threads = state.threads;
+  summary.threads_source = threads_source_;
+  if (!options.quiet) std::cerr << "threads: " << state.threads << " (" << threads_source_ << ")" << threads_note_ << "\n";
   summary.timestep = dt;
   summary.critical_timestep = limit.critical;
   summary.critical_pair = limit.pair;

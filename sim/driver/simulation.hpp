@@ -94,10 +94,20 @@ class Simulation {
   void restore(const Frame& f);
   void guard();
   RunMeta meta() const;
-  int choose_threads() const;
+  /// The thread count of a new run and why (threads_source_); sets it for OpenMP.
+  int choose_threads();
+  /// Sets the resumed run's count: the stored one, or --threads with a note.
+  void resume_threads();
 
   std::chrono::steady_clock::time_point t0_, last_draw_, last_line_;
   bool draw_ = false;
+  std::string threads_source_;   ///< "all cores", "--threads", ...
+  std::string threads_note_;     ///< printed after the count (a resumed run's change)
+  std::int64_t line_steps_ = 0;
+  Stage line_stage_ = Stage::unknown;  ///< stage of the last progress line (a new stage gets one at once)  ///< steps_call_ at the last progress line
+  std::chrono::steady_clock::time_point rate_t_;  ///< start of the window of the step rate
+  std::int64_t rate_steps_ = 0;  ///< steps_call_ at rate_t_
+  double step_rate_ = 0;         ///< steps/s over the last window (0 until measured)
   std::int64_t steps_call_ = 0;
   std::unique_ptr<RunWriter> writer_;
 };

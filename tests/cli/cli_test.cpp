@@ -87,6 +87,26 @@ TEST(Cli, UnknownCommandAndOptionExitTwoWithOneLine) {
   EXPECT_THAT(r.out, HasSubstr("simulate"));
 }
 
+// Issue 22: --dry-run prints the estimate and writes nothing; --threads is checked and printed.
+TEST(Cli, SimulateDryRunPrintsTheEstimateAndWritesNothing) {
+  const fs::path d = temp_dir("dryrun");
+  const fs::path scene = kSource / "sample_data/scenes/tiny_rigid.toml";
+  const Result r = run_cli("simulate " + scene.string() + " -o run.h5 --dry-run --threads 1 --warmup-steps 300", d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(d / "run.h5"));
+  EXPECT_FALSE(fs::exists(d / "run.h5.partial"));
+  EXPECT_THAT(r.out, HasSubstr("dry run (nothing written)"));
+  EXPECT_THAT(r.out, HasSubstr("grains: 150 (given)"));
+  EXPECT_THAT(r.out, HasSubstr("threads: 1 (--threads)"));
+  EXPECT_THAT(r.out, HasSubstr("particle-steps/s in a warm-up of 300 generation steps"));
+  EXPECT_THAT(r.out, HasSubstr("time: about "));
+  const Result bad = run_cli("simulate " + scene.string() + " -o run.h5 --threads 0", d);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("--threads"));
+  EXPECT_FALSE(fs::exists(d / "run.h5.partial"));
+  fs::remove_all(d);
+}
+
 TEST(Cli, EverySubcommandHasHelpWithExamples) {
   const fs::path d = temp_dir("help");
   for (const char* c : {"simulate", "analyze", "fit", "table", "correct", "compare", "convert", "inspect", "plot",

@@ -40,7 +40,7 @@ const std::vector<Layer> kLayers = {
     // the seams the models plug into
     {"sim seams", kSeams, with({"core/", "sim/contact/"}, kSeams)},
     // the driver, its stages and the rest of the simulator's core (grain system, scene, registry)
-    {"sim driver", {"sim/driver/", "sim/driver.", "sim/dem_system.", "sim/scene.", "sim/scene_estimate.", "sim/lateral_boundaries."}, {"core/", "sim/"}},
+    {"sim driver", {"sim/driver/", "sim/driver.", "sim/dem_system.", "sim/scene.", "sim/scene_estimate.", "sim/run_estimate.", "sim/lateral_boundaries."}, {"core/", "sim/"}},
     {"cli", {"cli/"}, {"core/", "readers/", "corrections/", "sim/", "cli/"}},
 };
 

@@ -8,9 +8,16 @@
 #include <sstream>
 #include <unistd.h>
 
+#include <atomic>
+#include <cstdlib>
+#include <sched.h>
+#include <thread>
+#include <vector>
+
 #include "core/error.hpp"
 #include "core/run_io.hpp"
 #include "sim/driver.hpp"
+#include "sim/run_estimate.hpp"
 
 namespace {
 using ::testing::HasSubstr;
@@ -262,22 +269,155 @@ TEST(Driver, ResumeDuringGenerationContinuesTheSameGrowth) {
   fs::remove(a.output.string() + ".partial");
 }
 
-// A log file gets progress lines (stage, step, void ratio, mean stress).
+// A log file gets progress lines: stage, step, strain, rate, elapsed, ETA; one at once in
+// each new stage, then every progress_line_seconds (throttled to 2 per second).
 TEST(Driver, ProgressLinesWhenStderrIsNotATerminal) {
+  if (isatty(2)) GTEST_SKIP() << "stderr is a terminal: the bar is drawn instead";
   tx::sim::SimulationOptions o;
   o.output = temp_run("lines");
-  o.max_steps = 3000;
-  o.progress_line_seconds = 0;  // every progress call (throttled to 2 per second) instead of every 30 s
+  o.progress_line_seconds = 0;  // every progress call instead of every 30 s
   ::testing::internal::CaptureStderr();
-  (void)tx::sim::run_simulation(tx::sim::load_scene(kTiny), o);
+  const tx::sim::RunSummary s = tx::sim::run_simulation(tx::sim::load_scene(kTiny, {"loading.target_axial_strain=0.002"}), o);
   const std::string err = ::testing::internal::GetCapturedStderr();
-  if (!isatty(2)) {
-    EXPECT_THAT(err, HasSubstr("progress: generation step "));
-    EXPECT_THAT(err, HasSubstr(" void ratio "));
-    EXPECT_THAT(err, HasSubstr(" mean stress "));
+  ASSERT_TRUE(s.finished);
+  for (const std::string stage : {"generation", "consolidation", "shear"}) {
+    const std::size_t at = err.find("progress: " + stage + " step ");
+    ASSERT_NE(at, std::string::npos) << stage << " has no progress line:\n" << err;
+    const std::string line = err.substr(at, err.find('\n', at) - at);
+    EXPECT_THAT(line, HasSubstr(" eps_a ")) << line;
+    EXPECT_THAT(line, HasSubstr(" particle-steps/s elapsed ")) << line;
+    EXPECT_THAT(line, HasSubstr(" void ratio ")) << line;
+  }
+  // the shear knows its length: an exact ETA, and its rate is measured (not 0)
+  const std::size_t last = err.rfind("progress: shear step ");
+  const std::string line = err.substr(last, err.find('\n', last) - last);
+  EXPECT_THAT(line, HasSubstr(" ETA ")) << line;
+  EXPECT_THAT(line, HasSubstr(" I_max ")) << line;
+  EXPECT_THAT(line, ::testing::Not(HasSubstr(" rate 0 "))) << line;
+  fs::remove(o.output);
+  fs::remove(o.output.string() + ".partial");
+}
+
+// The dry run's estimate: the shear's steps are the strain target over the speed and dt, the
+// ramp's its time over dt; the warm-up measures a rate and leaves no file behind.
+TEST(Driver, RunEstimateCountsTheStagesAndMeasuresARate) {
+  const tx::sim::Scene s = tx::sim::load_scene(kTiny);
+  tx::sim::SimulationOptions o;
+  o.threads = 1;
+  const tx::sim::RunEstimate e = tx::sim::estimate_run(s, o, 300);
+  EXPECT_EQ(e.warmup_steps, 300);
+  EXPECT_GT(e.particle_steps_per_second, 0);
+  EXPECT_EQ(e.threads, 1);
+  EXPECT_NEAR(e.shear_steps, s.target_axial_strain * s.height / s.shear_velocity / e.dt, 1e-9 * e.shear_steps);
+  EXPECT_NEAR(e.ramp_steps, s.ramp_time / e.dt, 1e-9 * e.ramp_steps);
+  EXPECT_GT(e.consolidation_steps, e.ramp_steps);
+  EXPECT_GT(e.generation_steps, static_cast<double>(s.growth_steps));
+  EXPECT_NEAR(e.seconds(), e.total_steps() * 150 / e.particle_steps_per_second, 1e-9 * e.seconds());
+  const fs::path tmp = fs::temp_directory_path() / ("triaxkit_dry_run_" + std::to_string(::getpid()) + ".h5");
+  EXPECT_FALSE(fs::exists(tmp.string() + ".partial"));
+  EXPECT_FALSE(fs::exists(tmp));
+}
+
+/// OMP_NUM_THREADS unset for a test's scope (restored after).
+struct NoOmpEnv {
+  std::string saved;
+  bool had = false;
+  NoOmpEnv() {
+    if (const char* v = std::getenv("OMP_NUM_THREADS")) {
+      had = true;
+      saved = v;
+    }
+    ::unsetenv("OMP_NUM_THREADS");
+  }
+  ~NoOmpEnv() {
+    if (had) ::setenv("OMP_NUM_THREADS", saved.c_str(), 1);
+    else ::unsetenv("OMP_NUM_THREADS");
+  }
+};
+
+int cores_of_this_process() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  return sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : 1;
+}
+
+std::string run_and_capture(const tx::sim::Scene& scene, const tx::sim::SimulationOptions& o, tx::sim::RunSummary& s) {
+  ::testing::internal::CaptureStderr();
+  s = tx::sim::run_simulation(scene, o);
+  return ::testing::internal::GetCapturedStderr();
+}
+
+// Issue 22: a run started while the machine is busy takes all the cores (the default) and says
+// so; it used to count the runnable processes once at start and run serially for hours.
+TEST(Driver, RunOnABusyMachineUsesAllCoresAndPrintsTheCount) {
+  NoOmpEnv env;
+  const int cores = cores_of_this_process();
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> busy;
+  for (int k = 0; k < cores; ++k)
+    busy.emplace_back([&stop] {
+      volatile double x = 1;
+      while (!stop.load(std::memory_order_relaxed)) x = x * 1.0000001 + 1e-9;
+    });
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the busy loops are running
+  tx::sim::SimulationOptions o;
+  o.output = temp_run("busy");
+  o.max_steps = 30;
+  tx::sim::RunSummary s;
+  const std::string err = run_and_capture(tx::sim::load_scene(kTiny), o, s);
+  stop = true;
+  for (auto& t : busy) t.join();
+#ifdef _OPENMP
+  EXPECT_EQ(s.threads, cores);
+#endif
+  EXPECT_EQ(s.threads_source, "all cores");
+  EXPECT_THAT(err, HasSubstr("threads: " + std::to_string(s.threads) + " (all cores)\n"));
+  fs::remove(o.output.string() + ".partial");
+}
+
+#ifdef _OPENMP
+// The count's sources in order (--threads, numerics.threads, OMP_NUM_THREADS); a resumed run
+// keeps its count, and --threads on resume changes it with a note.
+TEST(Driver, ThreadsComeFromTheOptionTheSceneOrTheEnvironmentAndAreKeptOnResume) {
+  NoOmpEnv env;
+  const tx::sim::Scene scene = tx::sim::load_scene(kTiny);
+  tx::sim::SimulationOptions o;
+  o.output = temp_run("threads");
+  o.max_steps = 20;
+  tx::sim::RunSummary s;
+  ::setenv("OMP_NUM_THREADS", "3", 1);
+  EXPECT_THAT(run_and_capture(scene, o, s), HasSubstr("threads: 3 (OMP_NUM_THREADS)"));
+  EXPECT_EQ(s.threads, 3);
+  fs::remove(o.output.string() + ".partial");
+  EXPECT_THAT(run_and_capture(tx::sim::load_scene(kTiny, {"numerics.threads=2"}), o, s), HasSubstr("threads: 2 (numerics.threads)"));
+  fs::remove(o.output.string() + ".partial");
+  o.threads = 1;
+  EXPECT_THAT(run_and_capture(scene, o, s), HasSubstr("threads: 1 (--threads)"));
+  ::setenv("OMP_NUM_THREADS", "not-a-count", 1);
+  // resumed: the stored count wins over the environment (not even read)
+  tx::sim::SimulationOptions r = o;
+  r.threads = 0;
+  r.resume = true;
+  r.max_steps = 40;
+  EXPECT_THAT(run_and_capture(scene, r, s), HasSubstr("threads: 1 (kept from the run's start: the same arithmetic)"));
+  EXPECT_EQ(s.threads, 1);
+  r.threads = 2;
+  r.max_steps = 60;
+  const std::string err = run_and_capture(scene, r, s);
+  EXPECT_THAT(err, HasSubstr("threads: 2 (--threads); the run was started with 1: the force sums change order"));
+  EXPECT_EQ(s.threads, 2);
+  // a count that is not one is bad input naming the variable
+  fs::remove(o.output.string() + ".partial");
+  o.threads = 0;
+  try {
+    (void)tx::sim::run_simulation(scene, o);
+    ADD_FAILURE() << "OMP_NUM_THREADS = not-a-count accepted";
+  } catch (const tx::InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("OMP_NUM_THREADS"));
   }
   fs::remove(o.output.string() + ".partial");
 }
+#endif
 
 }  // namespace
 
