@@ -19,6 +19,11 @@ constexpr double kGenerationExtraSteps = 17500;
 /// Steps after the pressure ramp until the equilibrium checks pass (the servo cylinder, the
 /// membrane put on, equilibrium on it): about 3,000-5,000 on the default scene.
 constexpr double kEquilibriumSteps = 5000;
+/// The warm-up (the first steps of generation: grains at the placement size, apart, no
+/// membrane) runs faster per particle-step than the run: measured on the default scene, one
+/// thread, in one period of the shared machine, 1.2e7 particle-steps/s in the warm-up against
+/// 2.46e6 over consolidation and shear (docs/long-runs.md). The time divides the rate by this.
+constexpr double kWarmupSpeedup = 5;
 
 std::string count(double n) {
   char buf[32];
@@ -37,7 +42,7 @@ std::string duration(double s) {
 }  // namespace
 
 double RunEstimate::seconds() const {
-  return particle_steps_per_second > 0 ? total_steps() * size.grains / particle_steps_per_second : -1;
+  return particle_steps_per_second > 0 ? total_steps() * size.grains / (particle_steps_per_second / kWarmupSpeedup) : -1;
 }
 
 std::string RunEstimate::describe() const {
@@ -54,8 +59,8 @@ std::string RunEstimate::describe() const {
   o << "rate: " << particle_steps_per_second << " particle-steps/s in a warm-up of " << warmup_steps << " generation steps ("
     << warmup_seconds << " s)\n";
   const double s = seconds();
-  o << "time: about " << (s >= 0 ? duration(s) : std::string("unknown")) << " at that rate"
-    << " (the warm-up has the fewest contacts and no membrane: a lower bound, see docs/scene-format.md)\n";
+  o << "time: about " << (s >= 0 ? duration(s) : std::string("unknown")) << " at a fifth of that rate"
+    << " (the warm-up has no contacts and no membrane; the factor is measured on the default scene: docs/long-runs.md)\n";
   return o.str();
 }
 

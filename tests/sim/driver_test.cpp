@@ -312,7 +312,7 @@ TEST(Driver, RunEstimateCountsTheStagesAndMeasuresARate) {
   EXPECT_NEAR(e.ramp_steps, s.ramp_time / e.dt, 1e-9 * e.ramp_steps);
   EXPECT_GT(e.consolidation_steps, e.ramp_steps);
   EXPECT_GT(e.generation_steps, static_cast<double>(s.growth_steps));
-  EXPECT_NEAR(e.seconds(), e.total_steps() * 150 / e.particle_steps_per_second, 1e-9 * e.seconds());
+  EXPECT_NEAR(e.seconds(), 5 * e.total_steps() * 150 / e.particle_steps_per_second, 1e-9 * e.seconds());
   const fs::path tmp = fs::temp_directory_path() / ("triaxkit_dry_run_" + std::to_string(::getpid()) + ".h5");
   EXPECT_FALSE(fs::exists(tmp.string() + ".partial"));
   EXPECT_FALSE(fs::exists(tmp));
