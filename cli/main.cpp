@@ -5,6 +5,7 @@
 //   triaxkit simulate sample_data/scenes/default_sand.toml -o run.h5
 //   triaxkit analyze run.h5 -o run_analysis.csv
 //   triaxkit inspect run.h5
+//   triaxkit export lammps sample_data/scenes/tiny_rigid.toml -o tiny_lmp
 //
 // Exit codes: 0 ok, 2 bad input (one line on stderr), 1 internal error.
 #include <cstring>
@@ -38,6 +39,7 @@ constexpr Command kCommands[] = {
     {"xdmf", tx::cli::cmd_xdmf, "write the ParaView XDMF file beside a run"},
     {"study", tx::cli::cmd_study, "error against run time over settings of a scene"},
     {"calibrate", tx::cli::cmd_calibrate, "fit scene keys (e.g. friction) to a lab test's phi"},
+    {"export", tx::cli::cmd_export, "write a scene or a run's state as a LAMMPS input folder"},
 };
 
 void print_usage(std::ostream& out) {
