@@ -37,7 +37,7 @@ struct SimulationOptions {
   std::function<void(const Progress&)> progress;       ///< optional
   std::function<void(std::size_t frames)> on_frame;    ///< after each appended frame (tests)
   std::int64_t max_steps = -1;        ///< stop (without finishing the file) after this step; -1 = no limit
-  double progress_line_seconds = 30;  ///< stderr not a terminal (and not quiet): a progress line this often
+  double progress_line_seconds = 29;  ///< stderr not a terminal (and not quiet): a line this often (29: checks every 0.5 s keep gaps <= 30 s)
   double max_memory_bytes = 0;        ///< refuse a scene estimated above this (0 = the machine's free memory)
   /// OpenMP threads (--threads); 0 = numerics.threads, else OMP_NUM_THREADS, else all cores.
   /// A resumed run keeps the count it was started with unless this is given.

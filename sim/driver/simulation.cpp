@@ -425,7 +425,7 @@ void Simulation::progress(double fraction, double eps) {
                  100 * p.fraction, static_cast<long long>(p.step), 100 * eps, eta.c_str());
     std::fflush(stderr);
   } else if (!options.quiet && (new_stage || now - last_line_ >= std::chrono::duration<double>(options.progress_line_seconds))) {
-    // a log file gets a line every progress_line_seconds (30 s): enough to tell slow from hung
+    // a log file gets a line every progress_line_seconds (29 s, so at most 30 s apart): enough to tell slow from hung
     const double interval = std::chrono::duration<double>(now - last_line_).count();
     const double rate = interval > 0 ? static_cast<double>(steps_call_ - line_steps_) * static_cast<double>(dem.size()) / interval : 0;
     last_line_ = now;
