@@ -17,6 +17,7 @@
 #include <sstream>
 
 #include "cli/commands.hpp"
+#include "tests/support/process.hpp"
 #include "core/error.hpp"
 #include "core/run_io.hpp"
 #include "core/table.hpp"
@@ -33,42 +34,13 @@ namespace {
 
 const fs::path kSource = TX_SOURCE_DIR;
 const fs::path kSampleRun = kSource / "sample_data/sample_run.h5";
+using test::Result;
+using test::run_cli;
+fs::path temp_dir(const std::string& name) { return test::temp_dir("tx_cli_", name); }
+std::string read_file(const fs::path& p) { return test::slurp(p); }
 
-fs::path temp_dir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("tx_cli_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
 
-/// Runs the real binary (exit codes and stderr are part of the interface).
-Result run_cli(const std::string& args, const fs::path& dir) {
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = "cd " + dir.string() + " && " + std::string(TX_CLI_BINARY) + " " + args + " >" + out.string() +
-                          " 2>" + err.string();
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream o(out), e(err);
-  std::stringstream so, se;
-  so << o.rdbuf();
-  se << e.rdbuf();
-  r.out = so.str();
-  r.err = se.str();
-  return r;
-}
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 TEST(Cli, UnknownCommandAndOptionExitTwoWithOneLine) {
   const fs::path d = temp_dir("bad");

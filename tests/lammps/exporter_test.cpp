@@ -12,6 +12,7 @@
 #include <regex>
 #include <sstream>
 
+#include "tests/support/process.hpp"
 #include "core/error.hpp"
 #include "exporters/lammps_contact.hpp"
 #include "sim/contact/hertz_mindlin.hpp"
@@ -24,35 +25,13 @@ namespace {
 
 const fs::path kSource = TX_SOURCE_DIR;
 const fs::path kScenes = kSource / "sample_data/scenes";
+using tx::test::Result;
+using tx::test::run_cli;
+using tx::test::slurp;
+fs::path temp_dir(const std::string& name) { return tx::test::temp_dir("tx_export_", name); }
 
-fs::path temp_dir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("tx_export_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-Result run_cli(const std::string& args, const fs::path& dir) {
-  const std::string cmd = "cd " + dir.string() + " && " + std::string(TX_CLI_BINARY) + " " + args + " >stdout.txt 2>stderr.txt";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(dir / "stdout.txt");
-  r.err = slurp(dir / "stderr.txt");
-  return r;
-}
 
 TEST(LammpsContact, TsujiCoefficientOfRestitutionHalfIsTheReferenceDecksNumber) {
   // the reference deck (shared/reference/lammps/README.md) uses 0.36665 for e = 0.5, alpha = 0.4818

@@ -16,6 +16,7 @@
 #include <sstream>
 #include <vector>
 
+#include "tests/support/process.hpp"
 #include "core/run_io.hpp"
 #include "exporters/lammps_contact.hpp"
 #include "sim/dem_system.hpp"
@@ -31,20 +32,10 @@ const fs::path kSource = TX_SOURCE_DIR;
 const std::string kLmp = TX_LMP, kMpirun = TX_MPIRUN;
 
 bool have_lmp() { return !kLmp.empty() && fs::exists(kLmp); }
+using tx::test::slurp;
+fs::path temp_dir(const std::string& name) { return tx::test::temp_dir("tx_lammps_", name); }
 
-fs::path temp_dir(const std::string& name) {
-  fs::path d = fs::temp_directory_path() / ("tx_lammps_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 int sh(const std::string& cmd) {
   const int status = std::system(cmd.c_str());
