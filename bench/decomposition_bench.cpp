@@ -159,11 +159,16 @@ int main(int argc, char** argv) {
   fs::path dir = fs::temp_directory_path() / "tx_bench_decomposition";
   for (int a = 1; a + 1 < argc; a += 2) {
     const std::string k = argv[a];
-    if (k == "--frames") frames = std::atoi(argv[a + 1]);
-    else if (k == "--repeat") repeat = std::atoi(argv[a + 1]);
-    else if (k == "--grains") grains = std::atoi(argv[a + 1]);
-    else if (k == "--contacts") contacts = std::atoi(argv[a + 1]);
-    else if (k == "--dir") dir = argv[a + 1];
+    if (k == "--frames")
+      frames = std::atoi(argv[a + 1]);
+    else if (k == "--repeat")
+      repeat = std::atoi(argv[a + 1]);
+    else if (k == "--grains")
+      grains = std::atoi(argv[a + 1]);
+    else if (k == "--contacts")
+      contacts = std::atoi(argv[a + 1]);
+    else if (k == "--dir")
+      dir = argv[a + 1];
     else {
       std::fprintf(stderr, "unknown option %s\n", k.c_str());
       return 2;
@@ -176,8 +181,8 @@ int main(int argc, char** argv) {
   meta.initial_diameter = 0.038;
   meta.lateral_boundary = "faceted_membrane";
   const Frame f = synthetic_frame(grains, contacts, 1);
-  std::printf("frame: %d grains, %d contacts, %zu membrane->grain, %ld facets, %zu membrane internal\n", grains, contacts,
-              f.groups.at(ForceGroup::membrane_grain).size(), static_cast<long>(f.membrane->facets.cols()),
+  std::printf("frame: %d grains, %d contacts, %zu membrane->grain, %ld facets, %zu membrane internal\n", grains,
+              contacts, f.groups.at(ForceGroup::membrane_grain).size(), static_cast<long>(f.membrane->facets.cols()),
               f.groups.at(ForceGroup::membrane_internal).size());
 
   // Steps 2-3: per-frame timings (median and min of `repeat`).
@@ -200,7 +205,8 @@ int main(int argc, char** argv) {
     sink += corrections::decompose_frame(f, meta, g).volume;
   });
   std::printf("full decomposition, SI check:    %7.3f ms wall, %7.3f ms CPU (medians)\n", t_med, t_min);
-  std::printf("full decomposition, no SI check: %7.3f ms wall, %7.3f ms CPU (medians)  (target < 5 ms)\n", u_med, u_min);
+  std::printf("full decomposition, no SI check: %7.3f ms wall, %7.3f ms CPU (medians)  (target < 5 ms)\n", u_med,
+              u_min);
   {
     // analyze_run on an in-memory source (no I/O), default options (SI check 1 frame in 10)
     struct Repeat : FrameSource {
@@ -219,8 +225,8 @@ int main(int argc, char** argv) {
     const Table t0 = corrections::analyze_run(src, corrections::AnalysisOptions{});
     const double cpu0 = (cpu_ms() - c0) / static_cast<double>(t0.rows());
     const double s0 = std::chrono::duration<double>(Clock::now() - a0).count();
-    std::printf("analyze_run, %d in-memory frames (frame copy included): %.1f ms/frame wall, %.1f ms/frame CPU\n", frames,
-                1e3 * s0 / static_cast<double>(t0.rows()), cpu0);
+    std::printf("analyze_run, %d in-memory frames (frame copy included): %.1f ms/frame wall, %.1f ms/frame CPU\n",
+                frames, 1e3 * s0 / static_cast<double>(t0.rows()), cpu0);
   }
 
   // Step 4: a run of `frames` frames, then read + analyse it.
@@ -255,8 +261,10 @@ int main(int argc, char** argv) {
   while (auto fr = reader2.next()) n += fr->grains.size() > 0;
   const double s_read = std::chrono::duration<double>(Clock::now() - b).count();
   const double cs_read = (cpu_ms() - cb) * 1e-3;
-  std::printf("%d-frame run (%.0f MB, page cache warm): read + analyse %.2f s wall (%.1f frames/s), %.2f s CPU (%.1f frames/s)\n",
-              frames, mb, s, static_cast<double>(t.rows()) / s, cs, static_cast<double>(t.rows()) / cs);
+  std::printf(
+      "%d-frame run (%.0f MB, page cache warm): read + analyse %.2f s wall (%.1f frames/s), %.2f s CPU (%.1f "
+      "frames/s)\n",
+      frames, mb, s, static_cast<double>(t.rows()) / s, cs, static_cast<double>(t.rows()) / cs);
   std::printf("  read alone: %.2f s wall (%.1f frames/s), %.2f s CPU (%.1f frames/s)\n", s_read,
               static_cast<double>(n) / s_read, cs_read, static_cast<double>(n) / cs_read);
   fs::remove_all(dir);

@@ -43,7 +43,9 @@ std::vector<fs::path> generate(const fs::path& dir, int atoms, int frames, bool 
       std::exit(1);
     }
     std::fprintf(f, "ITEM: TIMESTEP\n%d\nITEM: NUMBER OF ATOMS\n%d\nITEM: BOX BOUNDS ff ff ff\n", 1000 * k, atoms);
-    std::fprintf(f, "-0.02 0.02\n-0.02 0.02\n0 0.08\nITEM: ATOMS id type x y z vx vy vz fx fy fz omegax omegay omegaz radius mass \n");
+    std::fprintf(f,
+                 "-0.02 0.02\n-0.02 0.02\n0 0.08\nITEM: ATOMS id type x y z vx vy vz fx fy fz omegax omegay omegaz "
+                 "radius mass \n");
     for (int i = 0; i < atoms; ++i) {
       std::fprintf(f, "%d 1 %g %g %g %g %g %g %g %g %g %g %g %g %g %g \n", i + 1, 0.02 * u(rng), 0.02 * u(rng),
                    0.04 + 0.04 * u(rng), 0.01 * u(rng), 0.01 * u(rng), 0.01 * u(rng), 1e-3 * u(rng), 1e-3 * u(rng),
@@ -61,7 +63,8 @@ double seconds(Clock::time_point a) { return std::chrono::duration<double>(Clock
 double cpu_seconds(int who) {
   rusage r{};
   getrusage(who, &r);
-  return static_cast<double>(r.ru_utime.tv_sec + r.ru_stime.tv_sec) + 1e-6 * static_cast<double>(r.ru_utime.tv_usec + r.ru_stime.tv_usec);
+  return static_cast<double>(r.ru_utime.tv_sec + r.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(r.ru_utime.tv_usec + r.ru_stime.tv_usec);
 }
 
 long peak_rss_mb() {
@@ -78,10 +81,14 @@ int main(int argc, char** argv) {
   bool skip = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
-    if (a == "--dir" && i + 1 < argc) dir = argv[++i];
-    else if (a == "--atoms" && i + 1 < argc) atoms = std::atoi(argv[++i]);
-    else if (a == "--frames" && i + 1 < argc) frames = std::atoi(argv[++i]);
-    else if (a == "--skip-generate") skip = true;
+    if (a == "--dir" && i + 1 < argc)
+      dir = argv[++i];
+    else if (a == "--atoms" && i + 1 < argc)
+      atoms = std::atoi(argv[++i]);
+    else if (a == "--frames" && i + 1 < argc)
+      frames = std::atoi(argv[++i]);
+    else if (a == "--skip-generate")
+      skip = true;
     else {
       std::fprintf(stderr, "usage: %s [--dir D] [--atoms N] [--frames F] [--skip-generate]\n", argv[0]);
       return 2;
@@ -133,9 +140,10 @@ int main(int argc, char** argv) {
   // Wall-clock MB/s depend on what else runs on the machine; MB per CPU-second do less.
   std::printf("                 wall [s]  wall MB/s   CPU [s]  MB/CPU-s\n");
   std::printf("cat            : %8.3f %10.1f %9.3f %9.1f\n", t_cat, mb / t_cat, c_cat, mb / c_cat);
-  std::printf("DumpReader     : %8.3f %10.1f %9.3f %9.1f  (%zu rows)\n", t_parse, mb / t_parse, c_parse, mb / c_parse, rows);
-  std::printf("frame source   : %8.3f %10.1f %9.3f %9.1f  (%zu frames; check %.3g)\n", t_frames, mb / t_frames, c_frames,
-              mb / c_frames, n, check);
+  std::printf("DumpReader     : %8.3f %10.1f %9.3f %9.1f  (%zu rows)\n", t_parse, mb / t_parse, c_parse, mb / c_parse,
+              rows);
+  std::printf("frame source   : %8.3f %10.1f %9.3f %9.1f  (%zu frames; check %.3g)\n", t_frames, mb / t_frames,
+              c_frames, mb / c_frames, n, check);
   std::printf("frame source vs cat: %.1fx the wall time, %.1fx the CPU time\n", t_frames / t_cat, c_frames / c_cat);
   std::printf("peak RSS       : %ld MB\n", peak_rss_mb());
   return 0;

@@ -50,7 +50,8 @@ Packing read_data(const std::string& path) {
       rows.insert(rows.end(), {dia, rho, x, y, z});
     }
   }
-  if (static_cast<long>(rows.size()) != 5 * n) throw std::runtime_error(path + ": expected " + std::to_string(n) + " atoms");
+  if (static_cast<long>(rows.size()) != 5 * n)
+    throw std::runtime_error(path + ": expected " + std::to_string(n) + " atoms");
   p.x.resize(3, n);
   p.r.resize(n);
   p.m.resize(n);
@@ -66,7 +67,8 @@ Packing read_data(const std::string& path) {
 double cpu_seconds() {  // user+sys CPU of the process (robust against a busy machine)
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
@@ -126,15 +128,20 @@ int main(int argc, char** argv) {
     tx::ForceSet g;
     dem.grain_grain_forces(g);
     double vir = 0;
-    for (std::size_t k = 0; k < g.size(); ++k) vir += g.force.col(static_cast<Eigen::Index>(k)).dot(g.branch.col(static_cast<Eigen::Index>(k)));
+    for (std::size_t k = 0; k < g.size(); ++k)
+      vir += g.force.col(static_cast<Eigen::Index>(k)).dot(g.branch.col(static_cast<Eigen::Index>(k)));
     const double vol = (p.hi[0] - p.lo[0]) * (p.hi[1] - p.lo[1]) * lz0 * (1 + erate * dt * static_cast<double>(nsteps));
     const double pressure = -vir / (3 * vol);
     const double pss = static_cast<double>(n) * static_cast<double>(nsteps) / wall;
     if (nt == threads.front()) base = pss;
-    std::printf("threads %d cpu_s %.2f wall_s %.2f per_core_by_cpu %.4g steps_per_s %.1f particle_steps_per_s %.4g per_core %.4g speedup %.2f | pair %.1f%% integrate+box %.1f%% | rebuilds %zu | Z %.2f P %.2f kPa | neighbours/grain %.2f\n",
-                nt, cpu, wall, static_cast<double>(n) * static_cast<double>(nsteps) / cpu, static_cast<double>(nsteps) / wall, pss, pss / nt, pss / base, 100 * t_pair / wall, 100 * t_int / wall,
-                dem.rebuild_count() - rebuilds0, 2.0 * static_cast<double>(g.size()) / static_cast<double>(n), pressure / 1e3,
-                static_cast<double>(dem.neighbour_count()) / static_cast<double>(n));
+    std::printf(
+        "threads %d cpu_s %.2f wall_s %.2f per_core_by_cpu %.4g steps_per_s %.1f particle_steps_per_s %.4g per_core "
+        "%.4g speedup %.2f | pair %.1f%% integrate+box %.1f%% | rebuilds %zu | Z %.2f P %.2f kPa | neighbours/grain "
+        "%.2f\n",
+        nt, cpu, wall, static_cast<double>(n) * static_cast<double>(nsteps) / cpu, static_cast<double>(nsteps) / wall,
+        pss, pss / nt, pss / base, 100 * t_pair / wall, 100 * t_int / wall, dem.rebuild_count() - rebuilds0,
+        2.0 * static_cast<double>(g.size()) / static_cast<double>(n), pressure / 1e3,
+        static_cast<double>(dem.neighbour_count()) / static_cast<double>(n));
     std::fflush(stdout);
   }
   return 0;

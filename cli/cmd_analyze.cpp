@@ -43,14 +43,15 @@ int cmd_analyze(const Args& args) {
   po::positional_options_description pos;
   pos.add("input", -1);
   po::variables_map vm;
-  if (!parse_options("analyze", args, opts, pos, vm, "<run.h5 | dumps...> [-o table.csv]",
-                     "  triaxkit analyze run.h5\n"
-                     "  triaxkit analyze atoms.lammpstrj --pairs contacts.local -o pack_analysis.csv\n"
-                     "  triaxkit analyze atoms.liggghts --pairs pairs.local --walls walls.local --radius 5.5mm \\\n"
-                     "                   --confining-pressure 60kPa -o cell_analysis.csv\n"
-                     "  triaxkit analyze ../shared/reference/yade/data/membrane_linear_N1000   (geometry and p from the export)\n"
-                     "(the sample volume is never guessed: a source without its own geometry needs --radius, --diameter,\n"
-                     " --volume, --mesh or --volume-from hull; see docs/reanalysis.md)\n"))
+  if (!parse_options(
+          "analyze", args, opts, pos, vm, "<run.h5 | dumps...> [-o table.csv]",
+          "  triaxkit analyze run.h5\n"
+          "  triaxkit analyze atoms.lammpstrj --pairs contacts.local -o pack_analysis.csv\n"
+          "  triaxkit analyze atoms.liggghts --pairs pairs.local --walls walls.local --radius 5.5mm \\\n"
+          "                   --confining-pressure 60kPa -o cell_analysis.csv\n"
+          "  triaxkit analyze ../shared/reference/yade/data/membrane_linear_N1000   (geometry and p from the export)\n"
+          "(the sample volume is never guessed: a source without its own geometry needs --radius, --diameter,\n"
+          " --volume, --mesh or --volume-from hull; see docs/reanalysis.md)\n"))
     return 0;
   if (inputs.empty()) throw InputError("", "triaxkit analyze: no input given (see --help)");
   if (out.empty()) {
@@ -95,8 +96,10 @@ int cmd_analyze(const Args& args) {
   const Column* stage = rep.table.find("stage");
   std::vector<bool> use(rep.table.rows(), true);
   std::string over = "frames";
-  if (stage && std::count(stage->values.begin(), stage->values.end(), static_cast<double>(static_cast<int>(Stage::shear)))) {
-    for (std::size_t k = 0; k < use.size(); ++k) use[k] = stage->values[k] == static_cast<double>(static_cast<int>(Stage::shear));
+  if (stage &&
+      std::count(stage->values.begin(), stage->values.end(), static_cast<double>(static_cast<int>(Stage::shear)))) {
+    for (std::size_t k = 0; k < use.size(); ++k)
+      use[k] = stage->values[k] == static_cast<double>(static_cast<int>(Stage::shear));
     over = "shear frames";
   }
   for (const char* eq : {"eq4_static", "eq5_static", "eq6_static", "eq4", "eq5", "eq6"}) {

@@ -69,7 +69,8 @@ KeyRange parse_range(const std::string& v) {
   std::string ulo, uhi;
   r.lo = number(v.substr(eq + 1, colon - eq - 1), ulo);
   r.hi = number(v.substr(colon + 1), uhi);
-  if (ulo != uhi) throw InputError("--vary", "'" + v + "': the bounds have different units ('" + ulo + "', '" + uhi + "')");
+  if (ulo != uhi)
+    throw InputError("--vary", "'" + v + "': the bounds have different units ('" + ulo + "', '" + uhi + "')");
   r.unit = ulo;
   if (!(r.lo < r.hi)) throw InputError("--vary", "'" + v + "': expected lo < hi");
   return r;
@@ -130,8 +131,9 @@ std::string fmt(const char* f, double v) {
 }
 
 /// The local linear model through the values within one grid spacing of the best one.
-std::vector<tc::CalibrationPoint> local_model(const std::vector<tc::CalibrationPoint>& points, const tc::BracketSearch& search,
-                                              double spacing, const tc::CurveStates& lab, const tc::ObjectiveOptions& obj,
+std::vector<tc::CalibrationPoint> local_model(const std::vector<tc::CalibrationPoint>& points,
+                                              const tc::BracketSearch& search, double spacing,
+                                              const tc::CurveStates& lab, const tc::ObjectiveOptions& obj,
                                               const KeyRange& k, tc::CalibrationFit& fit, std::string& error) {
   std::vector<tc::CalibrationPoint> near;
   for (const auto& p : points)
@@ -156,7 +158,8 @@ int cmd_calibrate(const Args& args) {
   int jobs = 1, seeds = 2, grid = 3, max_points = 8;
   double tol = NAN, weight = 10, cs_window = 0.05;
   bool resume = false, keep_pressure = false, no_verify = false;
-  opts.add_options()("scene", po::value(&scene), "scene file")("out,o", po::value(&out)->default_value(out), "output folder")(
+  opts.add_options()("scene", po::value(&scene), "scene file")("out,o", po::value(&out)->default_value(out),
+                                                               "output folder")(
       "vary", po::value(&vary)->composing(),
       "key=lo:hi: a scene key and its range (repeatable: the keys are calibrated one after the other)")(
       "set", po::value(&sets)->composing(), "override a scene key for every run")(
@@ -167,16 +170,19 @@ int cmd_calibrate(const Args& args) {
       "grid", po::value(&grid)->default_value(3), "values of the first, bracketing pass over the range")(
       "tol", po::value(&tol), "stop when the bracket is narrower than this (default: range / 25)")(
       "max-points", po::value(&max_points)->default_value(8), "most values tried per key (grid included)")(
-      "match", po::value(&match)->default_value(match), "what to match: peak, cs (critical state), dilatancy; comma separated")(
+      "match", po::value(&match)->default_value(match),
+      "what to match: peak, cs (critical state), dilatancy; comma separated")(
       "dilatancy-weight", po::value(&weight)->default_value(10), "degrees per unit difference of the eps_v slope")(
-      "cs-window", po::value(&cs_window)->default_value(0.05, "0.05"), "critical state: mean over the last CS_WINDOW of eps_a")(
+      "cs-window", po::value(&cs_window)->default_value(0.05, "0.05"),
+      "critical state: mean over the last CS_WINDOW of eps_a")(
       "membrane-E", po::value(&mem_e), "lab membrane E_m: match the lab's thin-shell corrected phi (else as measured)")(
       "membrane-t", po::value(&mem_t), "lab membrane thickness t_m")(
       "membrane-nu", po::value(&mem_nu)->default_value("0.5"), "lab membrane Poisson ratio")(
       "keep-pressure", po::bool_switch(&keep_pressure), "run at the scene's confining pressure, not the lab's")(
       "no-verify", po::bool_switch(&no_verify), "do not run the scene again at the calibrated value")(
       "resume", po::bool_switch(&resume),
-      "keep the complete runs an earlier calibration of the same scene left in the folder, continue its interrupted ones");
+      "keep the complete runs an earlier calibration of the same scene left in the folder, continue its interrupted "
+      "ones");
   add_lab_options(opts, lab);
   po::positional_options_description pos;
   pos.add("scene", 1);
@@ -187,17 +193,22 @@ int cmd_calibrate(const Args& args) {
                      "    --volume-sign expansion --cell 100kPa --height 200mm --diameter 100mm \\\n"
                      "    --vary materials.grain_grain.friction=0.1:0.6\n"))
     return 0;
-  if (scene.empty() || vary.empty()) throw InputError("", "triaxkit calibrate: give a scene, --lab and at least one --vary");
+  if (scene.empty() || vary.empty())
+    throw InputError("", "triaxkit calibrate: give a scene, --lab and at least one --vary");
   if (seeds < 1) throw InputError("--seeds", std::to_string(seeds) + ": must be at least 1");
   tc::ObjectiveOptions obj;
   obj.peak = obj.critical = false;
   {
     std::stringstream ss(match);
     for (std::string m; std::getline(ss, m, ',');) {
-      if (m == "peak") obj.peak = true;
-      else if (m == "cs") obj.critical = true;
-      else if (m == "dilatancy") obj.dilatancy = true;
-      else throw InputError("--match", "'" + m + "': expected peak, cs or dilatancy");
+      if (m == "peak")
+        obj.peak = true;
+      else if (m == "cs")
+        obj.critical = true;
+      else if (m == "dilatancy")
+        obj.dilatancy = true;
+      else
+        throw InputError("--match", "'" + m + "': expected peak, cs or dilatancy");
     }
   }
   obj.dilatancy_weight_deg = weight;
@@ -221,18 +232,21 @@ int cmd_calibrate(const Args& args) {
               << " kPa (--keep-pressure for the scene's own)\n";
   }
   const sim::Scene base = sim::load_scene(scene, sets);  // bad scene or key: fail before the first run
-  for (const auto& k : keys) (void)sim::load_scene(scene, [&] {
-    auto s = sets;
-    s.push_back(k.key + "=" + k.text(k.lo));
-    return s;
-  }());
+  for (const auto& k : keys)
+    (void)sim::load_scene(scene, [&] {
+      auto s = sets;
+      s.push_back(k.key + "=" + k.text(k.lo));
+      return s;
+    }());
   const tc::StateOptions so{cs_window};
   const double eps_max = std::min(lab_desc.eps_a_max, base.target_axial_strain);
   const tc::CurveStates lab_states = tc::states_up_to(lab_curves, eps_max, so);
-  std::fprintf(stderr, "lab %s (%s): peak phi %.2f deg at eps_a %.3g %%, critical state phi %.2f deg (+- %.2f over the "
-                       "window), eps_v slope %.3f, within eps_a <= %.3g %%\n",
+  std::fprintf(stderr,
+               "lab %s (%s): peak phi %.2f deg at eps_a %.3g %%, critical state phi %.2f deg (+- %.2f over the "
+               "window), eps_v slope %.3f, within eps_a <= %.3g %%\n",
                lt.name.c_str(), lab_kind.c_str(), lab_states.states.peak.phi * kDeg, 100 * lab_states.states.peak.eps_a,
-               lab_states.states.critical.phi * kDeg, lab_states.phi_cs_spread * kDeg, lab_states.eps_v_slope, 100 * eps_max);
+               lab_states.states.critical.phi * kDeg, lab_states.phi_cs_spread * kDeg, lab_states.eps_v_slope,
+               100 * eps_max);
 
   const std::filesystem::path dir = out;
   check_output_dir(dir, "-o");  // an existing file or a read-only folder: exit 2, one line
@@ -242,7 +256,8 @@ int cmd_calibrate(const Args& args) {
   auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   bool warned = false;
   // Runs the scene at these values of `key` (each with every seed) and evaluates them.
-  auto run_values = [&](const KeyRange& k, const std::vector<std::string>& fixed, const std::vector<double>& xs, bool verify) {
+  auto run_values = [&](const KeyRange& k, const std::vector<std::string>& fixed, const std::vector<double>& xs,
+                        bool verify) {
     std::vector<SceneRun*> batch;
     std::vector<std::vector<const CalRun*>> by_value(xs.size());
     for (std::size_t v = 0; v < xs.size(); ++v)
@@ -285,12 +300,16 @@ int cmd_calibrate(const Args& args) {
         }
       }
       if (!r.note.empty()) std::fprintf(stderr, "[run %zu] note: %s\n", r.index, r.note.c_str());
-      std::fprintf(stderr, "[run %zu] %s = %s, seed %llu: %.0f s, %s%s; phi peak %.2f, cs %.2f deg (calibration so far %.0f s)\n",
-                   r.index, r.key.c_str(), k.text(r.x).c_str(), static_cast<unsigned long long>(r.seed), r.wall_seconds,
-                   r.status.c_str(),
-                   r.reused ? " (kept from the earlier calibration)" : r.continued ? " (continued an interrupted run: the time of the continuation)" : "",
-                   r.evaluated ? r.states.states.peak.phi * kDeg : NAN, r.evaluated ? r.states.states.critical.phi * kDeg : NAN,
-                   since());
+      std::fprintf(
+          stderr,
+          "[run %zu] %s = %s, seed %llu: %.0f s, %s%s; phi peak %.2f, cs %.2f deg (calibration so far %.0f s)\n",
+          r.index, r.key.c_str(), k.text(r.x).c_str(), static_cast<unsigned long long>(r.seed), r.wall_seconds,
+          r.status.c_str(),
+          r.reused      ? " (kept from the earlier calibration)"
+          : r.continued ? " (continued an interrupted run: the time of the continuation)"
+                        : "",
+          r.evaluated ? r.states.states.peak.phi * kDeg : NAN, r.evaluated ? r.states.states.critical.phi * kDeg : NAN,
+          since());
     });
     return by_value;
   };
@@ -298,12 +317,13 @@ int cmd_calibrate(const Args& args) {
   std::ostringstream md;
   md << "# Calibration of " << std::filesystem::path(scene).filename().string() << " against " << lt.name << "\n\n"
      << "Lab (" << lab_kind << ", eps_a <= " << fmt("%.3g", 100 * eps_max) << " %): peak phi "
-     << fmt("%.2f", lab_states.states.peak.phi * kDeg) << " deg at eps_a " << fmt("%.3g", 100 * lab_states.states.peak.eps_a)
-     << " %, critical state phi " << fmt("%.2f", lab_states.states.critical.phi * kDeg) << " deg (spread over the window "
+     << fmt("%.2f", lab_states.states.peak.phi * kDeg) << " deg at eps_a "
+     << fmt("%.3g", 100 * lab_states.states.peak.eps_a) << " %, critical state phi "
+     << fmt("%.2f", lab_states.states.critical.phi * kDeg) << " deg (spread over the window "
      << fmt("%.2f", lab_states.phi_cs_spread * kDeg) << " deg), eps_v slope " << fmt("%.3f", lab_states.eps_v_slope)
      << ". Matched: " << match << "; " << seeds << " seed" << (seeds > 1 ? "s" : "") << " per value; DEM phi from the "
-     << "internal (Love-Weber) stresses; the scene at " << fmt("%.4g", (keep_pressure ? base.confining_pressure : lab_desc.cell_pressure) / 1e3)
-     << " kPa.\n\n";
+     << "internal (Love-Weber) stresses; the scene at "
+     << fmt("%.4g", (keep_pressure ? base.confining_pressure : lab_desc.cell_pressure) / 1e3) << " kPa.\n\n";
   std::vector<std::string> fixed;  // calibrated keys, for the later ones
   std::vector<DemCurveSet> verified;
   for (const KeyRange& k : keys) {
@@ -327,8 +347,8 @@ int cmd_calibrate(const Args& args) {
         f.push_back(fv);
         points.push_back(p);
         point_f.push_back(fv);
-        std::fprintf(stderr, "%s = %s: objective %.3g deg (%zu of %d seeds ran)\n", k.key.c_str(), k.text(xs[v]).c_str(), fv,
-                     p.seeds.size(), seeds);
+        std::fprintf(stderr, "%s = %s: objective %.3g deg (%zu of %d seeds ran)\n", k.key.c_str(),
+                     k.text(xs[v]).c_str(), fv, p.seeds.size(), seeds);
       }
       const bool was_grid = search.evaluations() == 0;
       search.tell(f);
@@ -355,8 +375,8 @@ int cmd_calibrate(const Args& args) {
         }
         if (obj.dilatancy) out_of_reach = false;  // the slope may still turn: keep searching
         if (out_of_reach) {
-          stop_reason = "the lab's phi lies beyond the " + std::string(top ? "upper" : "lower") + " end of the range (" +
-                        k.text(search.best_x()) + ")";
+          stop_reason = "the lab's phi lies beyond the " + std::string(top ? "upper" : "lower") +
+                        " end of the range (" + k.text(search.best_x()) + ")";
           search.stop();
         }
       }
@@ -378,20 +398,22 @@ int cmd_calibrate(const Args& args) {
     const std::vector<tc::CalibrationPoint> near = local_model(points, search, w, lab_states, obj, k, fit, fit_error);
     const double best = fit.x;
     md << "## " << k.key << " in [" << k.text(k.lo) << ", " << k.text(k.hi) << "]\n\n"
-       << "| value | phi peak [deg] | phi cs [deg] | eps_v slope | objective [deg] | seeds |\n|---|---|---|---|---|---|\n";
+       << "| value | phi peak [deg] | phi cs [deg] | eps_v slope | objective [deg] | seeds "
+          "|\n|---|---|---|---|---|---|\n";
     std::vector<std::size_t> order(points.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return points[a].x < points[b].x; });
     Figure fig;
     fig.name = "calibration_" + k.key;
-    fig.title = "Calibration of " + k.key + " against " + lt.name + " - " + std::filesystem::path(scene).stem().string();
+    fig.title =
+        "Calibration of " + k.key + " against " + lt.name + " - " + std::filesystem::path(scene).stem().string();
     fig.xlabel = k.key + (k.unit.empty() ? "" : " [" + k.unit + "]");
     fig.ylabel = "objective: RMS difference of the matched phi [deg]";
     fig.lower_ylabel = "phi [deg] (DEM: mean over the seeds)";
     Series each{"objective of each seed", {}, {}, false, "points pointtype 6 pointsize 1.5"};
     Series meanf{"objective of the seed mean", {}, {}, false, "linespoints pointtype 7 pointsize 1.5"};
-    Series pk{"DEM peak phi", {}, {}, false, "linespoints pointtype 7"}, cs{"DEM critical-state phi", {}, {}, false,
-                                                                            "linespoints pointtype 5"};
+    Series pk{"DEM peak phi", {}, {}, false, "linespoints pointtype 7"},
+        cs{"DEM critical-state phi", {}, {}, false, "linespoints pointtype 5"};
     pk.panel = cs.panel = 1;
     pk.color = "#d62728";
     cs.color = "#ff7f0e";
@@ -415,9 +437,16 @@ int cmd_calibrate(const Args& args) {
          << fmt("%.2f", mean(b)) << " +- " << fmt("%.2f", stdev(b)) << " | " << fmt("%.3f", mean(c)) << " | "
          << fmt("%.3g", point_f[i]) << " | " << p.seeds.size() << " |\n";
     }
-    Series lpk{"lab peak phi", {k.lo, k.hi}, {lab_states.states.peak.phi * kDeg, lab_states.states.peak.phi * kDeg}, false, "dashed"};
-    Series lcs{"lab critical-state phi", {k.lo, k.hi},
-               {lab_states.states.critical.phi * kDeg, lab_states.states.critical.phi * kDeg}, false, "dotted"};
+    Series lpk{"lab peak phi",
+               {k.lo, k.hi},
+               {lab_states.states.peak.phi * kDeg, lab_states.states.peak.phi * kDeg},
+               false,
+               "dashed"};
+    Series lcs{"lab critical-state phi",
+               {k.lo, k.hi},
+               {lab_states.states.critical.phi * kDeg, lab_states.states.critical.phi * kDeg},
+               false,
+               "dotted"};
     lpk.panel = lcs.panel = 1;
     lpk.color = "#1f77b4";
     lcs.color = "#2ca02c";
@@ -435,13 +464,15 @@ int cmd_calibrate(const Args& args) {
       md << "No local model (" << fit_error << "): the best value tried is reported, without an uncertainty.\n";
     } else {
       md << "**" << k.key << " = " << k.text(fit.x) << " +- " << fmt("%.2g", fit.x_scatter)
-         << "** (one sample's scatter, from the seeds' phi scatter over the model's slope; +- " << fmt("%.2g", fit.x_stderr)
-         << " for the mean of " << seeds << " seeds). Local linear model over " << near.size()
-         << " values: d phi_peak / d x = " << fmt("%.3g", fit.dphi_peak_dx * kDeg) << " deg, d phi_cs / d x = "
-         << fmt("%.3g", fit.dphi_cs_dx * kDeg) << " deg; seed scatter of phi: peak " << fmt("%.2f", fit.phi_peak_scatter * kDeg)
-         << " deg, critical state " << fmt("%.2f", fit.phi_cs_scatter * kDeg) << " deg.";
+         << "** (one sample's scatter, from the seeds' phi scatter over the model's slope; +- "
+         << fmt("%.2g", fit.x_stderr) << " for the mean of " << seeds << " seeds). Local linear model over "
+         << near.size() << " values: d phi_peak / d x = " << fmt("%.3g", fit.dphi_peak_dx * kDeg)
+         << " deg, d phi_cs / d x = " << fmt("%.3g", fit.dphi_cs_dx * kDeg) << " deg; seed scatter of phi: peak "
+         << fmt("%.2f", fit.phi_peak_scatter * kDeg) << " deg, critical state "
+         << fmt("%.2f", fit.phi_cs_scatter * kDeg) << " deg.";
       if (fit.clamped)
-        md << " The model meets the lab at " << k.text(fit.x_unclamped) << ", outside the range: the lab's phi is out of reach "
+        md << " The model meets the lab at " << k.text(fit.x_unclamped)
+           << ", outside the range: the lab's phi is out of reach "
            << "of this scene within it (model at the end: peak " << fmt("%.2f", fit.phi_peak_at_x * kDeg) << ", cs "
            << fmt("%.2f", fit.phi_cs_at_x * kDeg) << " deg).";
       md << "\n";
@@ -473,17 +504,20 @@ int cmd_calibrate(const Args& args) {
       verified.push_back(dem_curve_set(ar));
     }
     const double s_lab = lab_states.phi_cs_spread * kDeg;
-    const double dpk = mean(a) - lab_states.states.peak.phi * kDeg, dcs = mean(b) - lab_states.states.critical.phi * kDeg;
+    const double dpk = mean(a) - lab_states.states.peak.phi * kDeg,
+                 dcs = mean(b) - lab_states.states.critical.phi * kDeg;
     auto within = [](double d, double s) { return std::abs(d) <= s ? "within" : "outside"; };
     const double spk = std::isfinite(stdev(a)) ? stdev(a) : 0.0, scs = std::isfinite(stdev(b)) ? stdev(b) : 0.0;
     md << "## The scene at the calibrated value" << (fixed.size() > 1 ? "s" : "") << "\n\n";
     for (const auto& f : fixed) md << "- `" << f << "`\n";
-    md << "\nPeak phi " << fmt("%.2f", mean(a)) << " +- " << fmt("%.2f", spk) << " deg (lab " << fmt("%.2f", lab_states.states.peak.phi * kDeg)
-       << ": " << fmt("%+.2f", dpk) << ", " << within(dpk, std::hypot(spk, s_lab)) << " the combined scatter "
-       << fmt("%.2f", std::hypot(spk, s_lab)) << "), critical-state phi " << fmt("%.2f", mean(b)) << " +- " << fmt("%.2f", scs)
-       << " deg (lab " << fmt("%.2f", lab_states.states.critical.phi * kDeg) << ": " << fmt("%+.2f", dcs) << ", "
-       << within(dcs, std::hypot(scs, s_lab)) << " " << fmt("%.2f", std::hypot(scs, s_lab))
-       << "). Scatter: DEM over " << a.size() << " seeds" << (tried ? " (the search's own runs at this value)" : "") << "; lab: the spread of phi over its critical-state window (one test "
+    md << "\nPeak phi " << fmt("%.2f", mean(a)) << " +- " << fmt("%.2f", spk) << " deg (lab "
+       << fmt("%.2f", lab_states.states.peak.phi * kDeg) << ": " << fmt("%+.2f", dpk) << ", "
+       << within(dpk, std::hypot(spk, s_lab)) << " the combined scatter " << fmt("%.2f", std::hypot(spk, s_lab))
+       << "), critical-state phi " << fmt("%.2f", mean(b)) << " +- " << fmt("%.2f", scs) << " deg (lab "
+       << fmt("%.2f", lab_states.states.critical.phi * kDeg) << ": " << fmt("%+.2f", dcs) << ", "
+       << within(dcs, std::hypot(scs, s_lab)) << " " << fmt("%.2f", std::hypot(scs, s_lab)) << "). Scatter: DEM over "
+       << a.size() << " seeds" << (tried ? " (the search's own runs at this value)" : "")
+       << "; lab: the spread of phi over its critical-state window (one test "
        << "has no other measure of its scatter). Figures: `figures/`.\n\n";
     LabFigureOptions fo;
     fo.prefix = "calibrated";
@@ -496,9 +530,10 @@ int cmd_calibrate(const Args& args) {
   double wall = 0, wall_kept = 0;
   std::size_t ran = 0, kept = 0;
   Table t;
-  Column &idx = t.add("run", "1"), &x = t.add("value", "1"), &seed = t.add("seed", "1"), &ver = t.add("verification", "1"),
-         &pkc = t.add("phi_peak", "deg"), &csc = t.add("phi_cs", "deg"), &slc = t.add("eps_v_slope", "1"),
-         &ob = t.add("objective", "deg"), &wt = t.add("wall_time", "s"), &ok = t.add("ok", "1");
+  Column &idx = t.add("run", "1"), &x = t.add("value", "1"), &seed = t.add("seed", "1"),
+         &ver = t.add("verification", "1"), &pkc = t.add("phi_peak", "deg"), &csc = t.add("phi_cs", "deg"),
+         &slc = t.add("eps_v_slope", "1"), &ob = t.add("objective", "deg"), &wt = t.add("wall_time", "s"),
+         &ok = t.add("ok", "1");
   for (const auto& r : all) {
     idx.values.push_back(static_cast<double>(r->index));
     x.values.push_back(r->x);
@@ -519,7 +554,8 @@ int cmd_calibrate(const Args& args) {
     wall += r->wall_seconds;
   }
   t.write_csv(dir / "calibration.csv");
-  md << "## Cost\n\n" << all.size() << " runs (" << ran << " run now, " << kept << " kept from an earlier calibration), "
+  md << "## Cost\n\n"
+     << all.size() << " runs (" << ran << " run now, " << kept << " kept from an earlier calibration), "
      << fmt("%.0f", wall) << " s of run time (" << fmt("%.0f", wall_kept) << " s of it by the kept runs), "
      << fmt("%.0f", since()) << " s wall clock now with --jobs " << jobs
      << ". Every run is listed in `calibration.csv` (keys in the order of --vary; `verification` = the run at the "

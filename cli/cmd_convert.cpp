@@ -37,13 +37,14 @@ class GeometryStamp : public FrameSource {
  private:
   std::optional<Frame> stamp(std::optional<Frame> f) {
     if (!f) return f;
-    const corrections::FrameGeometry g =
-        corrections::frame_geometry(*f, meta_, geo_, name_ + ": frame " + std::to_string(k_++) + " (step " + std::to_string(f->step) + ")");
+    const corrections::FrameGeometry g = corrections::frame_geometry(
+        *f, meta_, geo_, name_ + ": frame " + std::to_string(k_++) + " (step " + std::to_string(f->step) + ")");
     f->scalars["sample_volume"] = g.volume;
     if (g.height_method == "user_height") f->scalars["sample_height"] = g.height;
     if (k_ == 1) {
       meta_.provenance["sample_volume_source"] = g.volume_method + ": " + g.volume_source + " (at conversion)";
-      if (g.height_method == "user_height") meta_.provenance["sample_height_source"] = g.height_source + " (at conversion)";
+      if (g.height_method == "user_height")
+        meta_.provenance["sample_height_source"] = g.height_source + " (at conversion)";
     }
     return f;
   }
@@ -69,11 +70,12 @@ int cmd_convert(const Args& args) {
   po::positional_options_description pos;
   pos.add("input", -1);
   po::variables_map vm;
-  if (!parse_options("convert", args, opts, pos, vm, "<dump or folder>... -o run.h5 [--format F] [--pairs F...]",
-                     "  triaxkit convert atoms.lammpstrj --pairs contacts.local -o pack.h5\n"
-                     "  triaxkit convert ../shared/reference/yade/data/walls_linear_N3000 -o walls.h5\n"
-                     "  triaxkit convert atoms.liggghts --pairs pairs.local --walls walls.local --radius 5.5mm \\\n"
-                     "                   --confining-pressure 60kPa -o cell.h5   (sample volume and p stored in the run)\n"))
+  if (!parse_options(
+          "convert", args, opts, pos, vm, "<dump or folder>... -o run.h5 [--format F] [--pairs F...]",
+          "  triaxkit convert atoms.lammpstrj --pairs contacts.local -o pack.h5\n"
+          "  triaxkit convert ../shared/reference/yade/data/walls_linear_N3000 -o walls.h5\n"
+          "  triaxkit convert atoms.liggghts --pairs pairs.local --walls walls.local --radius 5.5mm \\\n"
+          "                   --confining-pressure 60kPa -o cell.h5   (sample volume and p stored in the run)\n"))
     return 0;
   if (inputs.empty()) throw InputError("", "triaxkit convert: no input given (see --help)");
   if (so.reader.format.empty() && inputs.size() == 1 && is_run_file(inputs.front()))
@@ -82,7 +84,8 @@ int cmd_convert(const Args& args) {
   const std::vector<std::filesystem::path> read = input_files(inputs, so);
   check_output_file(out, "-o");
   check_not_an_input(out, read, "-o");
-  if (!vm.count("no-xdmf")) check_not_an_input(std::filesystem::path(out).replace_extension(".xdmf"), read, "-o (its .xdmf)");
+  if (!vm.count("no-xdmf"))
+    check_not_an_input(std::filesystem::path(out).replace_extension(".xdmf"), read, "-o (its .xdmf)");
   if (std::filesystem::exists(out) && !vm.count("overwrite"))
     throw InputError(out, "output exists; choose another name or allow overwriting (--overwrite)");
   std::unique_ptr<FrameSource> src = open_source(inputs, so);

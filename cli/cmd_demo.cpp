@@ -59,7 +59,8 @@ AnalysedRun simulate_and_analyse(const std::filesystem::path& scene_path, const 
   for (const auto& w : s.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
   {
     char buf[256];
-    std::snprintf(buf, sizeof buf, "- `%s`: %zu grains, %lld steps, %.0f s wall on %d threads (%s), %.3g particle-steps/s\n",
+    std::snprintf(buf, sizeof buf,
+                  "- `%s`: %zu grains, %lld steps, %.0f s wall on %d threads (%s), %.3g particle-steps/s\n",
                   out.filename().string().c_str(), s.grains, static_cast<long long>(s.steps), s.wall_seconds, s.threads,
                   s.threads_source.c_str(), s.particle_steps_per_second);
     timings.push_back(buf);
@@ -105,8 +106,9 @@ int cmd_demo(const Args& args) {
   opts.add_options()("out,o", po::value(&out)->default_value(out), "output folder")(
       "scene", po::value(&scene), "scene file (default: sample_data/scenes/default_sand.toml)")(
       "set", po::value(&sets)->composing(), "override a scene key (repeatable)")(
-      "with-bonded", "also run the bonded-sphere membrane on the same sample (slow: about 10 more minutes)")("quiet,q", "no progress bars")(
-      "threads", po::value<int>(), "OpenMP threads of each run (default: OMP_NUM_THREADS, else all cores)");
+      "with-bonded", "also run the bonded-sphere membrane on the same sample (slow: about 10 more minutes)")(
+      "quiet,q", "no progress bars")("threads", po::value<int>(),
+                                     "OpenMP threads of each run (default: OMP_NUM_THREADS, else all cores)");
   po::variables_map vm;
   if (!parse_options("demo", args, opts, {}, vm, "[--out folder] [--with-bonded]", "  triaxkit demo --out out/demo\n"))
     return 0;
@@ -142,9 +144,9 @@ int cmd_demo(const Args& args) {
   for (const auto& t : timings) summary << t;
   summary << "\n";
   if (!bonded_failure.empty()) summary << "The bonded-sphere run stopped: " << bonded_failure << "\n\n";
-  summary
-          << "Closure residuals on the shear frames as static equilibrium (resultant terms taken as zero), "
-          << "largest over the frames, as a fraction of p:\n\n| run | frames | Eq. 4 | Eq. 5 | Eq. 6 |\n|---|---|---|---|---|\n";
+  summary << "Closure residuals on the shear frames as static equilibrium (resultant terms taken as zero), "
+          << "largest over the frames, as a fraction of p:\n\n| run | frames | Eq. 4 | Eq. 5 | Eq. 6 "
+             "|\n|---|---|---|---|---|\n";
   for (const auto& r : runs) {
     char buf[256];
     std::snprintf(buf, sizeof buf, "| %s | %zu | %.3g %% of p | %.3g %% of p | %.3g %% of p |\n", r.name.c_str(),

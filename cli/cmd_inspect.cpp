@@ -72,8 +72,8 @@ int cmd_inspect(const Args& args) {
 int cmd_xdmf(const Args& args) {
   po::options_description opts("xdmf options");
   std::string run, out;
-  opts.add_options()("run", po::value(&run)->required(), "HDF5 run file")(
-      "out,o", po::value(&out), "output .xdmf (default: beside the run)");
+  opts.add_options()("run", po::value(&run)->required(), "HDF5 run file")("out,o", po::value(&out),
+                                                                          "output .xdmf (default: beside the run)");
   po::positional_options_description pos;
   pos.add("run", 1);
   po::variables_map vm;

@@ -35,7 +35,9 @@ using Vec = std::vector<double>;
 
 const Vec& need(const AnalysedRun& r, const std::string& name) {
   const Column* c = r.table.find(name);
-  if (!c) throw InputError(r.source.empty() ? r.name : r.source, "analysis column '" + name + "' is missing (is this an analysis of a triaxkit run?)");
+  if (!c)
+    throw InputError(r.source.empty() ? r.name : r.source,
+                     "analysis column '" + name + "' is missing (is this an analysis of a triaxkit run?)");
   return c->values;
 }
 
@@ -78,8 +80,10 @@ void check_outputs(const std::vector<std::filesystem::path>& outs, const std::ve
   for (const auto& o : outs) {
     std::error_code ec;
     const std::filesystem::path parent = o.parent_path();
-    if (creates_folder && !parent.empty() && !std::filesystem::exists(parent, ec)) check_output_dir(parent, "-o");
-    else check_output_file(o, "-o");
+    if (creates_folder && !parent.empty() && !std::filesystem::exists(parent, ec))
+      check_output_dir(parent, "-o");
+    else
+      check_output_file(o, "-o");
     check_not_an_input(o, inputs, "-o");
   }
 }
@@ -131,8 +135,8 @@ int cmd_fit(const Args& args) {
          &rel = t.add("max_rel_error_total", "1"), &rel_app = t.add("max_rel_error_app", "1"),
          &cf = t.add("closed_form_rms_residual", "Pa"), &cfmax = t.add("closed_form_max_rel_error_total", "1"),
          &kcf = t.add("k_closed_form", "1"), &paper = t.add("paper_k1.8_rms_residual", "Pa");
-  std::printf("%-24s %8s %8s %8s %8s %5s %10s %12s %8s\n", "run", "p [kPa]", "k", "+-", "R2", "n", "max err", "closed rms",
-              "k_cf");
+  std::printf("%-24s %8s %8s %8s %8s %5s %10s %12s %8s\n", "run", "p [kPa]", "k", "+-", "R2", "n", "max err",
+              "closed rms", "k_cf");
   auto row = [&](const std::string& label, double pressure, const corrections::Eq7Fit& f, double idx) {
     name_idx.values.push_back(idx);
     p.values.push_back(pressure);
@@ -179,10 +183,11 @@ int cmd_table(const Args& args) {
                      "  triaxkit table --membrane-E 1.4MPa --membrane-t 0.3mm --diameter 38mm --height 76mm \\\n"
                      "                 --cells 60kPa,300kPa --run run.h5 -o corrections.csv\n"))
     return 0;
-  if (mem.e.empty() || mem.t.empty()) throw InputError("", "triaxkit table: --membrane-E and --membrane-t are required");
+  if (mem.e.empty() || mem.t.empty())
+    throw InputError("", "triaxkit table: --membrane-E and --membrane-t are required");
   if (!run.empty() && !lab.files.empty())
-    throw InputError("--run", "'" + run + "' contradicts --lab '" + lab.files.front() +
-                                  "': both give the strain path; give one");
+    throw InputError(
+        "--run", "'" + run + "' contradicts --lab '" + lab.files.front() + "': both give the strain path; give one");
   const std::string& diameter = lab.diameter;
   const std::string& height = lab.height;
   if (diameter.empty() || height.empty() || cells.empty())
@@ -206,7 +211,8 @@ int cmd_table(const Args& args) {
     check_outputs({out, md_out}, in);
   }
   spec.eps_a_steps = parse_list(steps, Dim::dimensionless, "steps");
-  if (!(std::isfinite(k) && k >= 0)) throw InputError("--k", std::to_string(k) + ": must be >= 0 (Eq. 7 constant, paper 1.8)");
+  if (!(std::isfinite(k) && k >= 0))
+    throw InputError("--k", std::to_string(k) + ": must be >= 0 (Eq. 7 constant, paper 1.8)");
   spec.k = k;
   Vec eps_a, eps_v;
   if (!run.empty()) {
@@ -235,8 +241,10 @@ int cmd_table(const Args& args) {
   // Keep only the steps inside the path.
   std::vector<double> kept;
   for (double s : spec.eps_a_steps)
-    if (!eps_a.empty() && s >= eps_a.front() && s <= eps_a.back()) kept.push_back(s);
-    else std::cerr << "note: step eps_a = " << s << " is outside the strain path, left out\n";
+    if (!eps_a.empty() && s >= eps_a.front() && s <= eps_a.back())
+      kept.push_back(s);
+    else
+      std::cerr << "note: step eps_a = " << s << " is outside the strain path, left out\n";
   spec.eps_a_steps = kept;
   const Table t = corrections::correction_table(spec, eps_a, eps_v);
   t.write_csv(out);
@@ -263,10 +271,10 @@ struct FigureArgs {
   double cs_window = 0.05;
 };
 void add_figure_options(po::options_description& opts, FigureArgs& f) {
-  opts.add_options()("figures", po::value(&f.dir),
-                     "folder of the figures (q, q/p, phi, eps_v against eps_a; PNG, SVG, CSV, .gp); default: beside the "
-                     "CSV, <stem>_figures")(
-      "no-figures", po::bool_switch(&f.none), "write no figures")(
+  opts.add_options()(
+      "figures", po::value(&f.dir),
+      "folder of the figures (q, q/p, phi, eps_v against eps_a; PNG, SVG, CSV, .gp); default: beside the "
+      "CSV, <stem>_figures")("no-figures", po::bool_switch(&f.none), "write no figures")(
       "cs-window", po::value(&f.cs_window)->default_value(0.05, "0.05"),
       "critical state: mean over the last CS_WINDOW of axial strain (fraction)");
 }
@@ -281,7 +289,8 @@ std::filesystem::path figure_dir(const FigureArgs& f, const std::filesystem::pat
 void note_geometric_term(const corrections::LabTest& t) {
   double top = 0, at = 0;
   for (std::size_t i = 0; i < t.size(); ++i) {
-    const double g = corrections::closed_form_sigma_zz_eps_r(t.cell_pressure[i], corrections::radial_strain(t.eps_a[i], t.eps_v[i]));
+    const double g =
+        corrections::closed_form_sigma_zz_eps_r(t.cell_pressure[i], corrections::radial_strain(t.eps_a[i], t.eps_v[i]));
     if (std::abs(g) > std::abs(top)) {
       top = g;
       at = t.eps_a[i];
@@ -320,7 +329,8 @@ int cmd_correct(const Args& args) {
   add_lab_options(opts, lab);
   add_figure_options(opts, fig);
   po::variables_map vm;
-  if (!parse_options("correct", args, opts, {}, vm, "--lab FILE [--lab FILE...] [mapping] --membrane-E E --membrane-t t [-o out.csv]",
+  if (!parse_options("correct", args, opts, {}, vm,
+                     "--lab FILE [--lab FILE...] [mapping] --membrane-E E --membrane-t t [-o out.csv]",
                      "  triaxkit correct --lab sample_data/lab/CD_100kPa.csv --no-header --axial 1:mm --load 2:kN \\\n"
                      "     --volume 3:cm3 --volume-sign expansion --cell 100kPa --height 200mm --diameter 100mm \\\n"
                      "     --membrane-E 1.4MPa --membrane-t 0.3mm\n"))
@@ -328,11 +338,16 @@ int cmd_correct(const Args& args) {
   check_outputs({out}, {lab.files.begin(), lab.files.end()}, true);
   const std::vector<corrections::LabTest> tests = read_labs(lab);
   corrections::CorrectionOptions co;
-  if (model == "thin_shell") co.membrane = corrections::MembraneModel::thin_shell;
-  else if (model == "astm") co.membrane = corrections::MembraneModel::astm;
-  else if (model == "hoop") co.membrane = corrections::MembraneModel::hoop_tension;
-  else if (model == "none") co.membrane = corrections::MembraneModel::none;
-  else throw InputError("--model", "'" + model + "': expected thin_shell, astm, hoop or none");
+  if (model == "thin_shell")
+    co.membrane = corrections::MembraneModel::thin_shell;
+  else if (model == "astm")
+    co.membrane = corrections::MembraneModel::astm;
+  else if (model == "hoop")
+    co.membrane = corrections::MembraneModel::hoop_tension;
+  else if (model == "none")
+    co.membrane = corrections::MembraneModel::none;
+  else
+    throw InputError("--model", "'" + model + "': expected thin_shell, astm, hoop or none");
   co.curvature = curvature_term(curvature);
   const MembraneValues mv = membrane_values(mem);
   if (co.membrane != corrections::MembraneModel::none) {
@@ -369,11 +384,11 @@ int cmd_correct(const Args& args) {
     o.add("delta_phi", "deg").values = dphi;
     // Drop the columns of terms that were not applied (empty vectors).
     auto& cols = o.columns();
-    for (auto it = cols.begin(); it != cols.end();)
-      it = it->values.empty() ? cols.erase(it) : it + 1;
+    for (auto it = cols.begin(); it != cols.end();) it = it->values.empty() ? cols.erase(it) : it + 1;
     if (!path.parent_path().empty()) std::filesystem::create_directories(path.parent_path());
     o.write_csv(path);
-    const corrections::CorrectionSummary s = corrections::summarise(sp.eps_a, cp, corrections::StateOptions{fig.cs_window});
+    const corrections::CorrectionSummary s =
+        corrections::summarise(sp.eps_a, cp, corrections::StateOptions{fig.cs_window});
     std::printf("%s: %zu readings, D_c = %.1f mm, H_c = %.1f mm\n", t.name.c_str(), t.size(), t.diameter_c * 1e3,
                 t.height_c * 1e3);
     std::printf("peak:           q %.2f -> %.2f kPa (Delta q %.3f kPa), phi %.2f -> %.2f deg\n",
@@ -401,7 +416,8 @@ int cmd_correct(const Args& args) {
     fo.prefix = "correct";
     fo.states.cs_window = fig.cs_window;
     for (std::size_t i = 1; i < tests.size(); ++i)
-      fo.normalise_q = fo.normalise_q || corrections::cell_pressures_differ(sets[0].measured.sigma_3c, sets[i].measured.sigma_3c);
+      fo.normalise_q =
+          fo.normalise_q || corrections::cell_pressures_differ(sets[0].measured.sigma_3c, sets[i].measured.sigma_3c);
     if (fo.normalise_q) std::cerr << "note: the lab tests' cell pressures differ: the q figure shows q / sigma_3c\n";
     for (const auto& p : lab_figures(sets, {}, fo, figure_dir(fig, out))) std::cout << p.string() << "\n";
   }
@@ -417,9 +433,10 @@ int cmd_compare(const Args& args) {
   std::string out = "comparison.csv", dem_stress = "lab", normalise = "auto", curvature = "none";
   bool strict = false;
   RunSourceOptions so;
-  opts.add_options()("run", po::value(&runs)->multitoken(),
-                     "DEM runs: .h5 files, analysis CSVs or foreign runs (their sample: --confining-pressure, --radius, "
-                     "--run-diameter, --run-height, --run-volume, --mesh)")(
+  opts.add_options()(
+      "run", po::value(&runs)->multitoken(),
+      "DEM runs: .h5 files, analysis CSVs or foreign runs (their sample: --confining-pressure, --radius, "
+      "--run-diameter, --run-height, --run-volume, --mesh)")(
       "dem-stress", po::value(&dem_stress)->default_value(dem_stress),
       "DEM stresses of the RMSE table: lab (as a lab would measure: piston load over A = V/H, membrane and the cell "
       "pressure's geometric term included), meas (platen contacts over V/H only) or int (Love-Weber)")(
@@ -436,7 +453,8 @@ int cmd_compare(const Args& args) {
   po::positional_options_description pos;
   pos.add("run", -1);
   po::variables_map vm;
-  if (!parse_options("compare", args, opts, pos, vm, "--lab FILE [--lab FILE...] [mapping] <run.h5>... [-o comparison.csv]",
+  if (!parse_options("compare", args, opts, pos, vm,
+                     "--lab FILE [--lab FILE...] [mapping] <run.h5>... [-o comparison.csv]",
                      "  triaxkit compare --lab sample_data/lab/CD_100kPa.csv --no-header --axial 1:mm --load 2:kN \\\n"
                      "     --volume 3:cm3 --volume-sign expansion --cell 100kPa --height 200mm --diameter 100mm \\\n"
                      "     --membrane-E 1.4MPa --membrane-t 0.3mm run.h5\n"))
@@ -474,7 +492,8 @@ int cmd_compare(const Args& args) {
     eps_max = std::min(eps_max, l.eps_a_max);
     cells.push_back(l.cell_pressure);
     for (std::size_t j = 0; j < analysed.size(); ++j) {
-      const corrections::TestDescription d = corrections::describe_run(analysed[j].name, analysed[j].meta, dem[j].lab_like);
+      const corrections::TestDescription d =
+          corrections::describe_run(analysed[j].name, analysed[j].meta, dem[j].lab_like);
       for (auto& w : corrections::check_consistency(l, d)) warnings.push_back(std::move(w));
     }
   }
@@ -492,7 +511,9 @@ int cmd_compare(const Args& args) {
   for (const auto& n : notes) std::cerr << "note: " << n << "\n";
   const bool norm = normalise == "on" || (normalise == "auto" && differ);
   if (norm)
-    std::cerr << "note: q is compared as q / sigma_3c" << (normalise == "on" ? " (--normalise on)" : " (the cell pressures differ; --normalise off for q in kPa)")
+    std::cerr << "note: q is compared as q / sigma_3c"
+              << (normalise == "on" ? " (--normalise on)"
+                                    : " (the cell pressures differ; --normalise off for q in kPa)")
               << "; phi, q/p and eps_v as they are\n";
   if (curv == corrections::CurvatureTerm::none)
     for (const auto& t : tests) note_geometric_term(t);
@@ -503,10 +524,13 @@ int cmd_compare(const Args& args) {
     const corrections::TestCurves ref = corrections::cut_curves(corrections::curves_from_lab(t), eps_max);
     for (std::size_t j = 0; j < analysed.size(); ++j) {
       corrections::TestCurves other;
-      if (dem_stress == "lab") other = dem[j].lab_like;
-      else if (dem_stress == "int" && !dem[j].internal.eps_a.empty()) other = dem[j].internal;
+      if (dem_stress == "lab")
+        other = dem[j].lab_like;
+      else if (dem_stress == "int" && !dem[j].internal.eps_a.empty())
+        other = dem[j].internal;
       else
-        other = shear_curves(analysed[j], corrections::stress_path_from_table(analysed[j].table, dem_stress, analysed[j].name));
+        other = shear_curves(analysed[j],
+                             corrections::stress_path_from_table(analysed[j].table, dem_stress, analysed[j].name));
       rows.push_back(corrections::compare_tests(ref, corrections::cut_curves(other, eps_max), states));
       const auto& c = rows.back();
       char qtext[96];
@@ -514,16 +538,18 @@ int cmd_compare(const Args& args) {
         std::snprintf(qtext, sizeof qtext, "q/sigma_3c RMSE %.3f (max %.3f at eps_a %.2f %%)", c.qn.rmse, c.qn.max_abs,
                       100 * c.qn.x_at_max);
       else
-        std::snprintf(qtext, sizeof qtext, "q RMSE %.2f kPa (max %.2f at eps_a %.2f %%)", c.q.rmse / 1e3, c.q.max_abs / 1e3,
-                      100 * c.q.x_at_max);
-      std::printf("%s vs %s (DEM %s): %s, q/p RMSE %.3f, eps_v RMSE %.3f %%, phi RMSE %.2f deg over %zu points; peak phi "
-                  "%.2f vs %.2f deg, critical state phi %.2f vs %.2f deg (eps_a <= %.3g %%)\n",
-                  c.other.c_str(), c.reference.c_str(), dem_stress.c_str(), qtext, c.q_over_p.rmse, 100 * c.eps_v.rmse,
-                  c.phi.rmse * kDeg, c.q.n, c.other_states.peak.phi * kDeg, c.reference_states.peak.phi * kDeg,
-                  c.other_states.critical.phi * kDeg, c.reference_states.critical.phi * kDeg, 100 * eps_max);
+        std::snprintf(qtext, sizeof qtext, "q RMSE %.2f kPa (max %.2f at eps_a %.2f %%)", c.q.rmse / 1e3,
+                      c.q.max_abs / 1e3, 100 * c.q.x_at_max);
+      std::printf(
+          "%s vs %s (DEM %s): %s, q/p RMSE %.3f, eps_v RMSE %.3f %%, phi RMSE %.2f deg over %zu points; peak phi "
+          "%.2f vs %.2f deg, critical state phi %.2f vs %.2f deg (eps_a <= %.3g %%)\n",
+          c.other.c_str(), c.reference.c_str(), dem_stress.c_str(), qtext, c.q_over_p.rmse, 100 * c.eps_v.rmse,
+          c.phi.rmse * kDeg, c.q.n, c.other_states.peak.phi * kDeg, c.reference_states.peak.phi * kDeg,
+          c.other_states.critical.phi * kDeg, c.reference_states.critical.phi * kDeg, 100 * eps_max);
     }
   }
-  if (const auto parent = std::filesystem::path(out).parent_path(); !parent.empty()) std::filesystem::create_directories(parent);
+  if (const auto parent = std::filesystem::path(out).parent_path(); !parent.empty())
+    std::filesystem::create_directories(parent);
   corrections::comparison_table(rows).write_csv(out);
   std::cout << out << "\n";
   if (!fig.none) {

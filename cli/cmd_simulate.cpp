@@ -28,18 +28,22 @@ int cmd_simulate(const Args& args) {
       "set", po::value(&sets)->composing(), "override a scene key: --set section.key=value (repeatable)")(
       "resume", "continue <out>.partial from its last complete frame")("overwrite", "replace an existing run file")(
       "quiet,q", "no progress bar or warnings")("no-xdmf", "do not write the ParaView .xdmf beside the run")(
-      "dry-run", "print the estimate (grains, membrane, dt, steps per stage, memory, time at a rate measured in a warm-up "
-                 "of --warmup-steps) and exit without writing the output")(
-      "warmup-steps", po::value<long long>()->default_value(2000), "--dry-run: steps of the warm-up that measures the rate")(
+      "dry-run",
+      "print the estimate (grains, membrane, dt, steps per stage, memory, time at a rate measured in a warm-up "
+      "of --warmup-steps) and exit without writing the output")(
+      "warmup-steps", po::value<long long>()->default_value(2000),
+      "--dry-run: steps of the warm-up that measures the rate")(
       "print-schema", "list every scene key with its unit, range, default and doc, then exit")(
       "threads", po::value<int>(),
-      "OpenMP threads (default: numerics.threads, else OMP_NUM_THREADS, else all cores; a resumed run keeps its count unless given)")(
+      "OpenMP threads (default: numerics.threads, else OMP_NUM_THREADS, else all cores; a resumed run keeps its count "
+      "unless given)")(
       "max-memory", po::value<std::string>(),
       "refuse a scene whose estimated memory exceeds this, e.g. 4GB (default: the memory free on the machine)");
   po::positional_options_description pos;
   pos.add("scene", 1);
   po::variables_map vm;
-  if (!parse_options("simulate", args, opts, pos, vm, "<scene.toml> [-o run.h5] [--set key=value]... [--resume] [--threads N] [--dry-run]",
+  if (!parse_options("simulate", args, opts, pos, vm,
+                     "<scene.toml> [-o run.h5] [--set key=value]... [--resume] [--threads N] [--dry-run]",
                      "  triaxkit simulate sample_data/scenes/default_sand.toml -o run.h5\n"
                      "  triaxkit simulate scene.toml -o run.h5 --set loading.confining_pressure=300kPa\n"
                      "  triaxkit simulate scene.toml -o run.h5 --resume\n"

@@ -42,10 +42,10 @@ struct StudyRun : SceneRun {
   double eq4 = NAN, eq5 = NAN, eq6 = NAN;  ///< mean |residual| / p over quasi-static shear frames
   double eq_max = NAN;                     ///< largest |Eq. 4-6 residual| / p on any quasi-static shear frame
   int same_as = -1;                        ///< the scene equals that earlier run's: its results, not run again
-  double energy_error = NAN;               ///< |W - (dE + dK + D)| / |W| between the first and last frames with a budget
+  double energy_error = NAN;  ///< |W - (dE + dK + D)| / |W| between the first and last frames with a budget
   double q_dev = NAN, eps_v_dev = NAN, mem_dev = NAN;  ///< vs the reference run
   double combined = NAN;
-  Vec eps_a, q, eps_v, mem;                ///< shear curves
+  Vec eps_a, q, eps_v, mem;  ///< shear curves
   double p = 0;
 };
 
@@ -101,8 +101,8 @@ void evaluate(StudyRun& r, const std::filesystem::path& dir, std::size_t index) 
   // The budget is cumulative from the start of consolidation: W = dE_elastic + dE_kinetic + D.
   if (first && last) {
     const double w = last->boundary_work - first->boundary_work;
-    const double rhs = (last->elastic - first->elastic) + (last->kinetic - first->kinetic) +
-                       (last->dissipated - first->dissipated);
+    const double rhs =
+        (last->elastic - first->elastic) + (last->kinetic - first->kinetic) + (last->dissipated - first->dissipated);
     if (std::abs(w) > 0) r.energy_error = std::abs(w - rhs) / std::abs(w);
   }
   corrections::AnalysisOptions ao;
@@ -116,7 +116,8 @@ void evaluate(StudyRun& r, const std::filesystem::path& dir, std::size_t index) 
   for (const char* n : {"eq4_static_res_frac", "eq5_static_res_frac", "eq6_static_res_frac"})
     if (const Vec* v = get(n))
       for (std::size_t i = 0; i < v->size(); ++i)
-        if (quasi[i] && !std::isnan((*v)[i])) r.eq_max = std::isnan(r.eq_max) ? std::abs((*v)[i]) : std::max(r.eq_max, std::abs((*v)[i]));
+        if (quasi[i] && !std::isnan((*v)[i]))
+          r.eq_max = std::isnan(r.eq_max) ? std::abs((*v)[i]) : std::max(r.eq_max, std::abs((*v)[i]));
   const Vec *ea = get("eps_a"), *q = get("q_int"), *ev = get("eps_v"), *mem = get("eq6_left_rad");
   if (!ea || !q || !ev) return;
   for (std::size_t i : shear_path_rows(t)) {
@@ -203,8 +204,9 @@ int cmd_study(const Args& args) {
   const auto t_study = std::chrono::steady_clock::now();
   auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_study).count(); };
   auto report = [&](std::size_t i, const char* note = "") {
-    std::fprintf(stderr, "[%zu/%zu] %s = %s: %.1f s, %s%s (study so far %.0f s)\n", i + 1, runs.size(), runs[i].key.c_str(),
-                 runs[i].value.c_str(), runs[i].wall_seconds, runs[i].status.c_str(), note, since());
+    std::fprintf(stderr, "[%zu/%zu] %s = %s: %.1f s, %s%s (study so far %.0f s)\n", i + 1, runs.size(),
+                 runs[i].key.c_str(), runs[i].value.c_str(), runs[i].wall_seconds, runs[i].status.c_str(), note,
+                 since());
   };
   std::vector<SceneRun*> distinct;
   for (std::size_t i = 0; i < runs.size(); ++i) {
@@ -262,8 +264,8 @@ int cmd_study(const Args& args) {
     }
     // One number for the Pareto front: the largest of the relative measures.
     r.combined = 0;
-    for (double e : {excess(r.q_dev, q_floor), 10 * excess(r.eps_v_dev, eps_v_floor), excess(r.mem_dev, mem_floor), r.eq4,
-                     r.eq5, r.eq6, r.energy_error})
+    for (double e : {excess(r.q_dev, q_floor), 10 * excess(r.eps_v_dev, eps_v_floor), excess(r.mem_dev, mem_floor),
+                     r.eq4, r.eq5, r.eq6, r.energy_error})
       if (!std::isnan(e)) r.combined = std::max(r.combined, e);
   }
   // Cost on the front: the wall time, but for the scene's own settings the median over its
@@ -278,7 +280,8 @@ int cmd_study(const Args& args) {
     for (const auto& r : runs)
       if (is_seed(r) && !r.reference && r.status == "ok") times.push_back(r.wall_seconds);
     std::sort(times.begin(), times.end());
-    const double median = times.size() % 2 ? times[times.size() / 2] : 0.5 * (times[times.size() / 2 - 1] + times[times.size() / 2]);
+    const double median =
+        times.size() % 2 ? times[times.size() / 2] : 0.5 * (times[times.size() / 2 - 1] + times[times.size() / 2]);
     for (std::size_t i = 0; i < runs.size(); ++i)
       if (static_cast<int>(i) == base || runs[i].same_as == base) cost[i] = median;
   }
@@ -297,11 +300,12 @@ int cmd_study(const Args& args) {
   Column &idx = t.add("run", "1"), &wall = t.add("wall_time", "s"), &dt = t.add("timestep", "s"),
          &e4 = t.add("eq4_residual_mean", "1"), &e5 = t.add("eq5_residual_mean", "1"),
          &e6 = t.add("eq6_residual_mean", "1"), &en = t.add("energy_error", "1"), &qd = t.add("q_deviation", "1"),
-         &vd = t.add("eps_v_deviation", "1"), &md = t.add("membrane_deviation", "1"), &cb = t.add("combined_error", "1"),
-         &pf = t.add("pareto", "1"), &mx = t.add("residual_max", "1"), &sa = t.add("same_as_run", "1"),
-         &ct = t.add("front_time", "s");
+         &vd = t.add("eps_v_deviation", "1"), &md = t.add("membrane_deviation", "1"),
+         &cb = t.add("combined_error", "1"), &pf = t.add("pareto", "1"), &mx = t.add("residual_max", "1"),
+         &sa = t.add("same_as_run", "1"), &ct = t.add("front_time", "s");
   std::ostringstream markdown;
-  markdown << "| # | key | value | wall [s] | front time [s] | dt [s] | Eq.4 res | Eq.5 res | Eq.6 res | energy err | q dev | "
+  markdown << "| # | key | value | wall [s] | front time [s] | dt [s] | Eq.4 res | Eq.5 res | Eq.6 res | energy err | "
+              "q dev | "
               "eps_v dev | membrane dev | max res | combined | Pareto | status |\n"
               "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   auto pct = [](double v) {
@@ -333,10 +337,11 @@ int cmd_study(const Args& args) {
     std::snprintf(d, sizeof d, "%.3g", r.timestep);
     char c[32];
     std::snprintf(c, sizeof c, "%.1f", cost[i]);
-    markdown << "| " << i << " | `" << r.key << "` | " << r.value << (r.reference ? " (ref)" : "") << " | " << b << " | "
-             << (is_seed(r) ? "–" : c) << " | " << d << " | " << pct(r.eq4) << " | " << pct(r.eq5) << " | " << pct(r.eq6) << " | " << pct(r.energy_error)
-             << " | " << pct(r.q_dev) << " | " << pct(r.eps_v_dev) << " | " << pct(r.mem_dev) << " | " << pct(r.eq_max)
-             << " | " << pct(r.combined) << " | " << (pareto[i] ? "yes" : "") << " | " << r.status
+    markdown << "| " << i << " | `" << r.key << "` | " << r.value << (r.reference ? " (ref)" : "") << " | " << b
+             << " | " << (is_seed(r) ? "–" : c) << " | " << d << " | " << pct(r.eq4) << " | " << pct(r.eq5) << " | "
+             << pct(r.eq6) << " | " << pct(r.energy_error) << " | " << pct(r.q_dev) << " | " << pct(r.eps_v_dev)
+             << " | " << pct(r.mem_dev) << " | " << pct(r.eq_max) << " | " << pct(r.combined) << " | "
+             << (pareto[i] ? "yes" : "") << " | " << r.status
              << (r.same_as >= 0 ? " (run " + std::to_string(r.same_as) + ")" : "") << " |\n";
   }
   markdown << "\n";
@@ -356,8 +361,12 @@ int cmd_study(const Args& args) {
     std::ofstream o(dir / "study.md");
     o << markdown.str();
   }
-  Figure fig{"study_error_vs_time", "Error against run time - " + std::filesystem::path(scene).stem().string(),
-             "wall-clock run time [s] (scene settings: median over seeds)", "combined error (largest relative measure) [%]", "", {}};
+  Figure fig{"study_error_vs_time",
+             "Error against run time - " + std::filesystem::path(scene).stem().string(),
+             "wall-clock run time [s] (scene settings: median over seeds)",
+             "combined error (largest relative measure) [%]",
+             "",
+             {}};
   std::map<std::string, Series> by_key;
   std::map<std::string, std::vector<std::pair<double, double>>> fronts;
   for (std::size_t i = 0; i < runs.size(); ++i) {

@@ -120,7 +120,8 @@ std::string body_of(const Figure& fig, const std::string& csv, bool has_y2) {
     << "set multiplot\nset lmargin at screen 0.08\nset rmargin at screen 0.60\n"
     << "set tmargin at screen 0.93\nset bmargin at screen 0.42\nset format x ''\nunset xlabel\n"
     << "set ylabel " << gp_quote(fig.ylabel) << "\n"
-    << plot_lines(fig, csv, 0) << "unset title\nset format x '%g'\nset tmargin at screen 0.36\nset bmargin at screen 0.08\n"
+    << plot_lines(fig, csv, 0)
+    << "unset title\nset format x '%g'\nset tmargin at screen 0.36\nset bmargin at screen 0.08\n"
     << "set xlabel " << gp_quote(fig.xlabel) << " offset 0,0.6\nset ylabel " << gp_quote(fig.lower_ylabel) << "\n"
     << "set key at screen 0.62,0.36 left top vertical Left reverse nobox\nset xzeroaxis linetype -1 linewidth 1\n"
     << plot_lines(fig, csv, 1) << "unset multiplot\n";
@@ -141,11 +142,12 @@ std::filesystem::path render(const Figure& fig, const std::filesystem::path& dir
   const bool two = !fig.lower_ylabel.empty();
   const std::string size = two ? "1400,1000" : "1000,760";
   std::ostringstream script;
-  script << "# " << fig.title << "\n# data: " << csv.filename().string() << "\n" << header
-         << "set terminal pngcairo noenhanced size " << size << " font 'DejaVu Sans,12'\nset output "
+  script << "# " << fig.title << "\n# data: " << csv.filename().string() << "\n"
+         << header << "set terminal pngcairo noenhanced size " << size << " font 'DejaVu Sans,12'\nset output "
          << gp_quote(png.filename().string()) << "\n"
          << body << "set terminal svg noenhanced size " << size << " dynamic font 'DejaVu Sans,12'\nset output "
-         << gp_quote(svg.filename().string()) << "\n"
+         << gp_quote(svg.filename().string())
+         << "\n"
          // a multiplot cannot be replotted: draw it again
          << (two ? body : "replot\n") << "unset output\n";
   {
@@ -156,7 +158,8 @@ std::filesystem::path render(const Figure& fig, const std::filesystem::path& dir
   {
     // gnuplot runs in the figure's folder so the script's relative paths resolve.
     const std::filesystem::path adir = std::filesystem::absolute(dir);
-    Gnuplot g("cd " + gp_quote(adir.string()) + " && gnuplot 2>" + gp_quote((adir / (fig.name + ".gnuplot.log")).string()));
+    Gnuplot g("cd " + gp_quote(adir.string()) + " && gnuplot 2>" +
+              gp_quote((adir / (fig.name + ".gnuplot.log")).string()));
     g << "load " << gp_quote(gp.filename().string()) << "\n";
     g.flush();
   }  // closing the pipe waits for gnuplot

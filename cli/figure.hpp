@@ -18,14 +18,14 @@ struct Series {
   /// between y and y_high filled, translucent)
   std::string style = "lines";
   std::vector<double> y_high = {};  ///< upper edge of a "band"
-  std::string color = {};      ///< gnuplot colour ("#1f77b4"); empty = gnuplot's sequence
-  int panel = 0;               ///< 0 = main panel, 1 = the panel below (Figure::lower_ylabel)
-  double width = 2;            ///< line width
+  std::string color = {};           ///< gnuplot colour ("#1f77b4"); empty = gnuplot's sequence
+  int panel = 0;                    ///< 0 = main panel, 1 = the panel below (Figure::lower_ylabel)
+  double width = 2;                 ///< line width
 };
 
 struct Figure {
-  std::string name;     ///< file stem, e.g. "fig08_stress_strain"
-  std::string title;    ///< includes the run name
+  std::string name;   ///< file stem, e.g. "fig08_stress_strain"
+  std::string title;  ///< includes the run name
   std::string xlabel, ylabel, y2label;
   std::vector<Series> series;
   std::string key_position = "below";  ///< gnuplot "set key" position (below the plot: never over the data)

@@ -24,7 +24,8 @@ const char* const kDemColours[] = {"#d62728", "#ff7f0e", "#8c564b", "#e377c2", "
 const char* colour(const char* const (&palette)[5], std::size_t k) { return palette[k % 5]; }
 // Corrected lab curves: thin shell, ASTM (dots with crosses: its q equals the thin shell's),
 // and a third variant (geometric term, hoop tension).
-const char* const kCorrectedStyles[] = {"dashed", "linespoints pointtype 2 pointsize 0.8 dashtype 3", "lines dashtype 5"};
+const char* const kCorrectedStyles[] = {"dashed", "linespoints pointtype 2 pointsize 0.8 dashtype 3",
+                                        "lines dashtype 5"};
 
 struct Plotted {
   Quantity what;
@@ -156,8 +157,9 @@ LabCurveSet lab_curve_set(const tc::LabTest& t, double membrane_e, double membra
   set.corrected.emplace_back("thin shell", corrected(tc::MembraneModel::thin_shell, tc::CurvatureTerm::none));
   set.corrected.emplace_back("ASTM", corrected(tc::MembraneModel::astm, tc::CurvatureTerm::none));
   if (curvature != tc::CurvatureTerm::none)
-    set.corrected.emplace_back(curvature == tc::CurvatureTerm::eq7 ? "thin shell + Eq. 7 term" : "thin shell + geometric term",
-                               corrected(tc::MembraneModel::thin_shell, curvature));
+    set.corrected.emplace_back(
+        curvature == tc::CurvatureTerm::eq7 ? "thin shell + Eq. 7 term" : "thin shell + geometric term",
+        corrected(tc::MembraneModel::thin_shell, curvature));
   return set;
 }
 
@@ -222,15 +224,17 @@ DemCurveSet dem_curve_set(const AnalysedRun& run, std::vector<std::string>* note
   return d;
 }
 
-std::vector<std::filesystem::path> lab_figures(const std::vector<LabCurveSet>& labs, const std::vector<DemCurveSet>& runs,
-                                               const LabFigureOptions& opt, const std::filesystem::path& dir) {
+std::vector<std::filesystem::path> lab_figures(const std::vector<LabCurveSet>& labs,
+                                               const std::vector<DemCurveSet>& runs, const LabFigureOptions& opt,
+                                               const std::filesystem::path& dir) {
   struct Spec {
     Quantity what;
     const char* stem;
     const char* title;
     std::string ylabel, diff_unit;
   };
-  const std::string qlabel = opt.normalise_q ? "q / sigma_3c [-] (normalised: the cell pressures differ)" : "deviator stress q [kPa]";
+  const std::string qlabel =
+      opt.normalise_q ? "q / sigma_3c [-] (normalised: the cell pressures differ)" : "deviator stress q [kPa]";
   const Spec specs[] = {
       {Quantity::q, "_q", "Deviator stress", qlabel, opt.normalise_q ? "q / sigma_3c [-]" : "q [kPa]"},
       {Quantity::q_over_p, "_q_over_p", "Stress ratio q/p", "stress ratio q/p [-]", "q/p [-]"},
@@ -238,7 +242,8 @@ std::vector<std::filesystem::path> lab_figures(const std::vector<LabCurveSet>& l
       {Quantity::eps_v, "_eps_v", "Volumetric strain", "volumetric strain eps_v [%] (contraction +)", "eps_v [%]"},
   };
   char window[160];
-  std::snprintf(window, sizeof window, "critical state: mean over the last %.3g %% of eps_a", 100 * opt.states.cs_window);
+  std::snprintf(window, sizeof window, "critical state: mean over the last %.3g %% of eps_a",
+                100 * opt.states.cs_window);
   char peak[160] = "peak: largest phi";
   if (opt.eps_max < 1) std::snprintf(peak, sizeof peak, "peak: largest phi (eps_a <= %.3g %%)", 100 * opt.eps_max);
   std::vector<std::filesystem::path> out;
@@ -250,7 +255,10 @@ std::vector<std::filesystem::path> lab_figures(const std::vector<LabCurveSet>& l
     f.title = std::string(sp.title) + " - " + names(labs, runs);
     f.xlabel = "axial strain eps_a [%]";
     f.ylabel = sp.ylabel;
-    f.lower_ylabel = (runs.empty() ? "corrected - measured: " : labs.size() == 1 ? "DEM - " + labs[0].measured.name + ": " : "DEM - lab: ") + sp.diff_unit;
+    f.lower_ylabel = (runs.empty()       ? "corrected - measured: "
+                      : labs.size() == 1 ? "DEM - " + labs[0].measured.name + ": "
+                                         : "DEM - lab: ") +
+                     sp.diff_unit;
     Markers mk{false, false, peak, window};
     for (std::size_t i = 0; i < labs.size(); ++i) {
       const LabCurveSet& l = labs[i];
@@ -258,7 +266,8 @@ std::vector<std::filesystem::path> lab_figures(const std::vector<LabCurveSet>& l
       f.series.push_back(curve(l.measured, q, n + ": as measured", c, "lines"));
       if (!strain) {
         for (std::size_t k = 0; k < l.corrected.size(); ++k)
-          f.series.push_back(curve(l.corrected[k].second, q, n + ": " + l.corrected[k].first, c, kCorrectedStyles[k % 3]));
+          f.series.push_back(
+              curve(l.corrected[k].second, q, n + ": " + l.corrected[k].first, c, kCorrectedStyles[k % 3]));
         if (!l.corrected.empty())
           f.series.push_back(band(l.measured, l.corrected.front().second, q,
                                   n + ": " + l.corrected.front().first + " correction (shaded)", c));
@@ -276,12 +285,14 @@ std::vector<std::filesystem::path> lab_figures(const std::vector<LabCurveSet>& l
         f.series.push_back(curve(d.internal, q, d.name + ": internal (Love-Weber)", c, "dashed", 3));
         // one legend line for the bands of every run: they mean the same, in each run's colour
         f.series.push_back(band(d.lab_like, d.internal, q,
-                                j > 0 ? "" : (runs.size() > 1 ? "DEM" : d.name) + ": membrane and end effects (shaded)", c));
+                                j > 0 ? "" : (runs.size() > 1 ? "DEM" : d.name) + ": membrane and end effects (shaded)",
+                                c));
       }
     }
     for (std::size_t i = 0; i < labs.size(); ++i) {
       mk.add(f, labs[i].measured, q, colour(kLabColours, i), opt);
-      if (!strain && !labs[i].corrected.empty()) mk.add(f, labs[i].corrected.front().second, q, colour(kLabColours, i), opt);
+      if (!strain && !labs[i].corrected.empty())
+        mk.add(f, labs[i].corrected.front().second, q, colour(kLabColours, i), opt);
     }
     for (std::size_t j = 0; j < runs.size(); ++j) {
       mk.add(f, runs[j].lab_like, q, colour(kDemColours, j), opt);
@@ -301,7 +312,7 @@ std::vector<std::filesystem::path> lab_figures(const std::vector<LabCurveSet>& l
       }
       for (std::size_t j = 0; j < runs.size(); ++j, ++pair) {
         const DemCurveSet& d = runs[j];
-        const std::string c = runs.size() == 1 ? colour(kLabColours, i)
+        const std::string c = runs.size() == 1   ? colour(kLabColours, i)
                               : labs.size() == 1 ? colour(kDemColours, j)
                                                  : colour(pair % 2 ? kDemColours : kLabColours, pair / 2);
         // with one lab test the panel's axis names it ("DEM - lab")
@@ -313,9 +324,9 @@ std::vector<std::filesystem::path> lab_figures(const std::vector<LabCurveSet>& l
         f.series.push_back(difference(l.measured, d.lab_like, q, who + ": as measured", c, "lines"));
         if (!d.internal.eps_a.empty()) {
           const bool corr = !l.corrected.empty();
-          f.series.push_back(difference(corr ? l.corrected.front().second : l.measured, d.internal, q,
-                                        who + (corr ? ": internal vs " + l.corrected.front().first : ": internal vs measured"),
-                                        c, "dashed"));
+          f.series.push_back(difference(
+              corr ? l.corrected.front().second : l.measured, d.internal, q,
+              who + (corr ? ": internal vs " + l.corrected.front().first : ": internal vs measured"), c, "dashed"));
         }
       }
     }

@@ -34,8 +34,9 @@ struct LabFigureOptions {
 };
 
 /// Writes the four figures into `dir` (PNG, SVG, CSV, .gp each); returns the PNGs.
-std::vector<std::filesystem::path> lab_figures(const std::vector<LabCurveSet>& labs, const std::vector<DemCurveSet>& runs,
-                                               const LabFigureOptions& opt, const std::filesystem::path& dir);
+std::vector<std::filesystem::path> lab_figures(const std::vector<LabCurveSet>& labs,
+                                               const std::vector<DemCurveSet>& runs, const LabFigureOptions& opt,
+                                               const std::filesystem::path& dir);
 
 /// A lab test's corrected variants for membrane E_m, t_m (Pa, m): ASTM (q only) and thin
 /// shell (sigma_ax and sigma_rad), the thin shell first; with `curvature` != none also the

@@ -9,10 +9,11 @@
 namespace tx::cli {
 
 void add_lab_options(po::options_description& opts, LabArgs& a) {
-  opts.add_options()("lab", po::value(&a.files)->composing(),
-                     "lab test: CSV (with the mapping below) or a GDSLAB export (repeat --lab for several tests where the "
-                     "command takes them)")(
-      "axial", po::value(&a.axial), "axial column as NAME:UNIT or INDEX:UNIT (1-based), e.g. 1:mm")(
+  opts.add_options()(
+      "lab", po::value(&a.files)->composing(),
+      "lab test: CSV (with the mapping below) or a GDSLAB export (repeat --lab for several tests where the "
+      "command takes them)")("axial", po::value(&a.axial),
+                             "axial column as NAME:UNIT or INDEX:UNIT (1-based), e.g. 1:mm")(
       "axial-kind", po::value(&a.axial_kind)->default_value("displacement"), "displacement or strain")(
       "load", po::value(&a.load), "deviator load/stress column, e.g. 2:kN")(
       "load-kind", po::value(&a.load_kind)->default_value("force"), "force (piston load net of cell) or stress (q)")(
@@ -21,8 +22,8 @@ void add_lab_options(po::options_description& opts, LabArgs& a) {
       "contraction (positive = sample loses volume) or expansion")(
       "cell", po::value(&a.cell),
       "constant cell pressure, e.g. 100kPa (several --lab: one for all CSVs, or a list 100kPa,200kPa; '-' for a GDSLAB "
-      "export, which records its own)")(
-      "cell-column", po::value(&a.cell_column), "cell pressure column, e.g. 'Radial Pressure:kPa'")(
+      "export, which records its own)")("cell-column", po::value(&a.cell_column),
+                                        "cell pressure column, e.g. 'Radial Pressure:kPa'")(
       "pore-column", po::value(&a.pore_column), "pore pressure column")(
       "height", po::value(&a.height), "sample height after consolidation, e.g. 200mm")(
       "diameter", po::value(&a.diameter), "sample diameter after consolidation, e.g. 100mm")(
@@ -69,8 +70,9 @@ corrections::LabTest read_one(const LabArgs& a, const std::string& file, std::st
                                    "': give the cell pressure as a constant or as a column, not both");
   if (is_gdslab(file)) {
     if (!cell.empty() && !shared)
-      throw InputError("--cell", "'" + cell + "' contradicts the GDSLAB export " + file +
-                                     ", which records its cell pressure (Radial Pressure): leave it out (or '-' in a list)");
+      throw InputError("--cell",
+                       "'" + cell + "' contradicts the GDSLAB export " + file +
+                           ", which records its cell pressure (Radial Pressure): leave it out (or '-' in a list)");
     corrections::GdsOptions o;
     o.stage = a.gds_stage;
     return corrections::read_gdslab(file, o);
@@ -80,22 +82,32 @@ corrections::LabTest read_one(const LabArgs& a, const std::string& file, std::st
     throw InputError(file, "not a GDSLAB export: give the column mapping --axial and --load (see --help)");
   m.axial = column_ref(a.axial, "axial");
   m.load = column_ref(a.load, "load");
-  if (a.axial_kind == "displacement") m.axial_kind = corrections::AxialKind::displacement;
-  else if (a.axial_kind == "strain") m.axial_kind = corrections::AxialKind::strain;
-  else throw InputError("--axial-kind", "'" + a.axial_kind + "': expected displacement or strain");
-  if (a.load_kind == "force") m.load_kind = corrections::LoadKind::deviator_force;
-  else if (a.load_kind == "stress") m.load_kind = corrections::LoadKind::deviator_stress;
-  else throw InputError("--load-kind", "'" + a.load_kind + "': expected force or stress");
+  if (a.axial_kind == "displacement")
+    m.axial_kind = corrections::AxialKind::displacement;
+  else if (a.axial_kind == "strain")
+    m.axial_kind = corrections::AxialKind::strain;
+  else
+    throw InputError("--axial-kind", "'" + a.axial_kind + "': expected displacement or strain");
+  if (a.load_kind == "force")
+    m.load_kind = corrections::LoadKind::deviator_force;
+  else if (a.load_kind == "stress")
+    m.load_kind = corrections::LoadKind::deviator_stress;
+  else
+    throw InputError("--load-kind", "'" + a.load_kind + "': expected force or stress");
   if (!a.volume.empty()) m.volume = column_ref(a.volume, "volume");
-  if (a.volume_sign == "contraction") m.volume_sign = corrections::VolumeSign::contraction_positive;
-  else if (a.volume_sign == "expansion") m.volume_sign = corrections::VolumeSign::expansion_positive;
-  else throw InputError("--volume-sign", "'" + a.volume_sign + "': expected contraction or expansion");
-  if (!a.cell_column.empty()) m.cell_pressure = column_ref(a.cell_column, "cell-column");
+  if (a.volume_sign == "contraction")
+    m.volume_sign = corrections::VolumeSign::contraction_positive;
+  else if (a.volume_sign == "expansion")
+    m.volume_sign = corrections::VolumeSign::expansion_positive;
+  else
+    throw InputError("--volume-sign", "'" + a.volume_sign + "': expected contraction or expansion");
+  if (!a.cell_column.empty())
+    m.cell_pressure = column_ref(a.cell_column, "cell-column");
   else if (!cell.empty()) {
     m.cell_pressure_value = parse_quantity(cell, Dim::pressure, "--cell", true);
     if (!(m.cell_pressure_value >= 0)) throw InputError("--cell", "'" + cell + "': must be >= 0");
-  }
-  else throw InputError("--cell", "give the cell pressure (--cell 100kPa or --cell-column)");
+  } else
+    throw InputError("--cell", "give the cell pressure (--cell 100kPa or --cell-column)");
   if (!a.pore_column.empty()) m.pore_pressure = column_ref(a.pore_column, "pore-column");
   if (a.height.empty() || a.diameter.empty())
     throw InputError(file, "give the sample size after consolidation: --height and --diameter");
@@ -130,7 +142,8 @@ std::vector<corrections::LabTest> read_labs(const LabArgs& a) {
                                    std::to_string(a.files.size()) + " --lab files (give one for all, or one per file)");
   std::vector<corrections::LabTest> out;
   for (std::size_t k = 0; k < a.files.size(); ++k)
-    out.push_back(read_one(a, a.files[k], cells.size() > 1 ? cells[k] : a.cell, cells.size() == 1 && a.files.size() > 1));
+    out.push_back(
+        read_one(a, a.files[k], cells.size() > 1 ? cells[k] : a.cell, cells.size() == 1 && a.files.size() > 1));
   return out;
 }
 

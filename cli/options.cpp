@@ -23,9 +23,9 @@ double parse_bytes(const std::string& text, const std::string& option) {
   }
   std::string unit = text.substr(used);
   unit.erase(0, unit.find_first_not_of(' '));
-  static const std::pair<const char*, double> kUnits[] = {{"B", 1},      {"kB", 1e3},  {"KB", 1e3},   {"MB", 1e6},
-                                                          {"GB", 1e9},   {"TB", 1e12}, {"KiB", 1024.}, {"MiB", 1048576.},
-                                                          {"GiB", 1073741824.}, {"TiB", 1099511627776.}};
+  static const std::pair<const char*, double> kUnits[] = {
+      {"B", 1},     {"kB", 1e3},    {"KB", 1e3},       {"MB", 1e6},          {"GB", 1e9},
+      {"TB", 1e12}, {"KiB", 1024.}, {"MiB", 1048576.}, {"GiB", 1073741824.}, {"TiB", 1099511627776.}};
   if (used > 0 && std::isfinite(v) && v > 0)
     for (const auto& [name, factor] : kUnits)
       if (unit == name) return v * factor;

@@ -90,7 +90,8 @@ corrections::Eq7Data eq7_data(const AnalysedRun& r) {
   auto need = [&](const std::string& name) -> const Vec& {
     const Column* c = r.table.find(name);
     if (!c)
-      throw InputError(r.source.empty() ? r.name : r.source, "analysis column '" + name + "' is missing (is this an analysis of a triaxkit run?)");
+      throw InputError(r.source.empty() ? r.name : r.source,
+                       "analysis column '" + name + "' is missing (is this an analysis of a triaxkit run?)");
     return c->values;
   };
   auto maybe = [&](const std::string& name) -> const Vec* {
@@ -108,7 +109,9 @@ corrections::Eq7Data eq7_data(const AnalysedRun& r) {
   const Vec& g5 = need("sigma_g5_ax");
   bool any = false;
   for (double v : g5) any = any || !std::isnan(v);
-  if (!any) throw InputError(r.source.empty() ? r.name : r.source, "group (5) fluid_membrane is absent: Eq. 7 needs a run with a membrane");
+  if (!any)
+    throw InputError(r.source.empty() ? r.name : r.source,
+                     "group (5) fluid_membrane is absent: Eq. 7 needs a run with a membrane");
   d.sigma_zz_app_lat = g5;
   // p of the analysis (its column states the source); runs analysed before issue 15: the meta.
   if (const Vec* pc = maybe("confining_pressure")) {
@@ -129,7 +132,8 @@ corrections::Eq7Data eq7_data(const AnalysedRun& r) {
 }
 
 std::string sample_line(const AnalysedRun& r) {
-  const Column *v = r.table.find("volume_source"), *h = r.table.find("height_source"), *p = r.table.find("confining_pressure");
+  const Column *v = r.table.find("volume_source"), *h = r.table.find("height_source"),
+               *p = r.table.find("confining_pressure");
   if (!v || !h || !p) return "";
   return r.name + ": volume " + v->unit + "; height " + h->unit + "; p" + p->unit.substr(p->unit.find(';') + 1);
 }
@@ -141,8 +145,9 @@ AnalysedRun load_analysed_run(const std::filesystem::path& path, const RunSource
   const bool fresh = options.sample_given();
   if (options.reader.format.empty() && is_analysis_csv(path)) {
     if (fresh)
-      throw InputError(path.string(), "an analysis table cannot take --confining-pressure or sample geometry options: "
-                                      "give the run itself (or analyse it again with them)");
+      throw InputError(path.string(),
+                       "an analysis table cannot take --confining-pressure or sample geometry options: "
+                       "give the run itself (or analyse it again with them)");
     r.table = Table::read_csv(path);
     return r;
   }
@@ -174,7 +179,8 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs_in, const std::file
   for (std::size_t i = 0; i < runs.size(); ++i)
     for (std::size_t j = 0; j < runs.size(); ++j)
       if (i != j && runs_in[i].name == runs_in[j].name) {
-        const std::string model = runs_in[i].meta.membrane ? runs_in[i].meta.membrane->model : runs_in[i].meta.lateral_boundary;
+        const std::string model =
+            runs_in[i].meta.membrane ? runs_in[i].meta.membrane->model : runs_in[i].meta.lateral_boundary;
         runs[i].name = runs_in[i].name + " (" + (model.empty() ? std::to_string(i + 1) : model) + ")";
         break;
       }
@@ -190,8 +196,8 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs_in, const std::file
   const std::string eps_a = "axial strain eps_a [%]";
 
   {  // Fig. 8: stress-strain and volumetric response
-    Figure f{"fig08_stress_strain", title_of(runs, "Deviator stress and volumetric strain"), eps_a,
-             "deviator stress q [kPa]", "volumetric strain eps_v [%] (contraction +)", {}};
+    Figure f{"fig08_stress_strain",     title_of(runs, "Deviator stress and volumetric strain"), eps_a,
+             "deviator stress q [kPa]", "volumetric strain eps_v [%] (contraction +)",           {}};
     for (const auto& r : runs) {
       add_vs_eps_a(f, r, "q_int", 1e-3, label(r, "q internal (Love-Weber)"));
       add_vs_eps_a(f, r, "q_meas", 1e-3, label(r, "q as measured (platens, A = V/H)"), false, "dashed");
@@ -200,14 +206,22 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs_in, const std::file
     emit(f, "no q or eps_v columns");
   }
   {  // Fig. 9: membrane radial stress vs eps_a
-    Figure f{"fig09_membrane_radial_stress", title_of(runs, "Membrane radial stress (Eq. 6)"), eps_a,
-             "membrane radial stress [kPa]", "", {}};
+    Figure f{"fig09_membrane_radial_stress",
+             title_of(runs, "Membrane radial stress (Eq. 6)"),
+             eps_a,
+             "membrane radial stress [kPa]",
+             "",
+             {}};
     for (const auto& r : runs) add_vs_eps_a(f, r, "eq6_left_rad", 1e-3, label(r, "sigma_rad membrane"));
     emit(f, "no membrane in the run(s)");
   }
   {  // Fig. 10: eps_v with the membrane radial stress on two axes
-    Figure f{"fig10_volumetric_vs_membrane", title_of(runs, "Volumetric strain and membrane radial stress"), eps_a,
-             "volumetric strain eps_v [%] (contraction +)", "membrane radial stress [kPa]", {}};
+    Figure f{"fig10_volumetric_vs_membrane",
+             title_of(runs, "Volumetric strain and membrane radial stress"),
+             eps_a,
+             "volumetric strain eps_v [%] (contraction +)",
+             "membrane radial stress [kPa]",
+             {}};
     for (const auto& r : runs) {
       if (!col(r, "eq6_left_rad")) continue;
       add_vs_eps_a(f, r, "eps_v", 100, label(r, "eps_v"));
@@ -216,8 +230,12 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs_in, const std::file
     emit(f, "no membrane in the run(s)");
   }
   {  // Fig. 12: membrane models compared (radial and axial membrane stress of every run)
-    Figure f{"fig12_membrane_models", title_of(runs, "Membrane stress of the models"), eps_a, "membrane stress [kPa]",
-             "", {}};
+    Figure f{"fig12_membrane_models",
+             title_of(runs, "Membrane stress of the models"),
+             eps_a,
+             "membrane stress [kPa]",
+             "",
+             {}};
     for (const auto& r : runs) {
       add_vs_eps_a(f, r, "eq6_left_rad", 1e-3, r.name + ": radial");
       add_vs_eps_a(f, r, "eq6_left_ax", 1e-3, r.name + ": axial", false, "dashed");
@@ -225,8 +243,12 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs_in, const std::file
     emit(f, "no membrane in the run(s)");
   }
   {  // Figs. 13-14: vertical stress components
-    Figure f{"fig14_vertical_components", title_of(runs, "Vertical stress components"), eps_a,
-             "vertical stress sigma_zz [kPa]", "", {}};
+    Figure f{"fig14_vertical_components",
+             title_of(runs, "Vertical stress components"),
+             eps_a,
+             "vertical stress sigma_zz [kPa]",
+             "",
+             {}};
     for (const auto& r : runs) {
       add_vs_eps_a(f, r, "sigma_g1_ax", 1e-3, label(r, "platens on grains (1)"));
       const Vec *g1 = col(r, "sigma_g1_ax"), *g4 = col(r, "sigma_g4_ax"), *g5 = col(r, "sigma_g5_ax"),
@@ -243,8 +265,12 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs_in, const std::file
     emit(f, "no vertical stress columns");
   }
   {  // Fig. 15: sigma_zz^app,lat vs radial strain with the Eq. 7 fit and the closed form
-    Figure f{"fig15_eq7_fit", title_of(runs, "Axial part of the confining pressure (Eq. 7)"),
-             "radial expansion -eps_r [%]", "sigma_zz^app,lat [kPa]", "", {}};
+    Figure f{"fig15_eq7_fit",
+             title_of(runs, "Axial part of the confining pressure (Eq. 7)"),
+             "radial expansion -eps_r [%]",
+             "sigma_zz^app,lat [kPa]",
+             "",
+             {}};
     for (const auto& r : runs) {
       const Vec *g5 = col(r, "sigma_g5_ax"), *er = col(r, "eps_r"), *ea = col(r, "eps_a"),
                 *cf = col(r, "app_zz_closed");
@@ -261,21 +287,26 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs_in, const std::file
       try {
         const corrections::Eq7Fit fit = corrections::fit_eq7(d);
         Vec y(er->size());
-        for (std::size_t k = 0; k < y.size(); ++k)
-          y[k] = corrections::eq7_sigma_zz(fit.k, d.p[k], (*er)[k]) * 1e-3;
+        for (std::size_t k = 0; k < y.size(); ++k) y[k] = corrections::eq7_sigma_zz(fit.k, d.p[k], (*er)[k]) * 1e-3;
         char buf[96];
         std::snprintf(buf, sizeof buf, "Eq. 7 fit k = %.3f +- %.3f", fit.k, fit.k_stderr);
         f.series.push_back(Series{label(r, buf), mer, y, false, "lines"});
       } catch (const InputError&) {
         // too few frames for a fit: plot the data only
       }
-      if (cf) f.series.push_back(Series{label(r, "closed form p (V_p - H A_end) / V"), mer, scaled(*cf, 1e-3), false, "dashed"});
+      if (cf)
+        f.series.push_back(
+            Series{label(r, "closed form p (V_p - H A_end) / V"), mer, scaled(*cf, 1e-3), false, "dashed"});
     }
     emit(f, "no confining-pressure group (5) in the run(s)");
   }
   {  // Figs. 16-17: q and p internal vs as measured with the standard Delta_q
-    Figure f{"fig16_q_p_internal_vs_measured", title_of(runs, "q and p: internal vs as measured"), eps_a,
-             "stress [kPa]", "", {}};
+    Figure f{"fig16_q_p_internal_vs_measured",
+             title_of(runs, "q and p: internal vs as measured"),
+             eps_a,
+             "stress [kPa]",
+             "",
+             {}};
     for (const auto& r : runs) {
       add_vs_eps_a(f, r, "q_int", 1e-3, label(r, "q internal"));
       add_vs_eps_a(f, r, "q_meas", 1e-3, label(r, "q as measured"), false, "dashed");
@@ -289,15 +320,19 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs_in, const std::file
           y[k] = ((*qm)[k] - corrections::astm_delta_q(r.meta.membrane->youngs_modulus, r.meta.membrane->thickness,
                                                        (*ea)[k], r.meta.initial_diameter)) *
                  1e-3;
-        f.series.push_back(Series{label(r, "q measured - standard Delta_q (ASTM)"), scaled(*ea, 100), y, false,
-                                  "linespoints"});
+        f.series.push_back(
+            Series{label(r, "q measured - standard Delta_q (ASTM)"), scaled(*ea, 100), y, false, "linespoints"});
       }
     }
     emit(f, "no invariants in the run(s)");
   }
   {  // Fig. 18: phi and the cylindrical components
-    Figure f{"fig18_phi_and_components", title_of(runs, "Mobilised friction angle and stress components"), eps_a,
-             "sigma_ax, sigma_rad [kPa]", "mobilised friction angle phi [deg]", {}};
+    Figure f{"fig18_phi_and_components",
+             title_of(runs, "Mobilised friction angle and stress components"),
+             eps_a,
+             "sigma_ax, sigma_rad [kPa]",
+             "mobilised friction angle phi [deg]",
+             {}};
     for (const auto& r : runs) {
       add_vs_eps_a(f, r, "sigma_ax_int", 1e-3, label(r, "sigma_ax internal"));
       add_vs_eps_a(f, r, "sigma_rad_int", 1e-3, label(r, "sigma_rad internal"));

@@ -56,7 +56,8 @@ bool same_scene(const std::filesystem::path& run, const std::map<std::string, st
 
 /// --resume: the wall time of an earlier, complete run of exactly this scene, or NaN if it
 /// must run (or continue).
-double reusable_time(const std::filesystem::path& dir, std::size_t index, const std::map<std::string, std::string>& want) {
+double reusable_time(const std::filesystem::path& dir, std::size_t index,
+                     const std::map<std::string, std::string>& want) {
   std::ifstream t(time_path(dir, index));
   double seconds = NAN;
   if (!(t >> seconds)) return NAN;
@@ -66,7 +67,8 @@ double reusable_time(const std::filesystem::path& dir, std::size_t index, const 
 /// Whether the user chose the threads (a run's own or a common --set); else the pool does.
 bool threads_given(const SceneRun& r, const std::vector<std::string>& base_sets) {
   auto is_threads = [](const std::string& x) { return x.rfind("numerics.threads", 0) == 0; };
-  return std::any_of(r.sets.begin(), r.sets.end(), is_threads) || std::any_of(base_sets.begin(), base_sets.end(), is_threads);
+  return std::any_of(r.sets.begin(), r.sets.end(), is_threads) ||
+         std::any_of(base_sets.begin(), base_sets.end(), is_threads);
 }
 
 std::vector<std::string> all_sets(const std::vector<std::string>& base_sets, const SceneRun& r) {
@@ -110,10 +112,10 @@ void simulate_here(const std::filesystem::path& scene_path, const std::vector<st
 }
 
 /// `triaxkit simulate` of run `r` as a child process, one thread. Returns the pid.
-pid_t spawn_simulation(const std::filesystem::path& scene_path, const std::vector<std::string>& base_sets,
-                       SceneRun& r, const std::filesystem::path& dir) {
+pid_t spawn_simulation(const std::filesystem::path& scene_path, const std::vector<std::string>& base_sets, SceneRun& r,
+                       const std::filesystem::path& dir) {
   std::vector<std::string> args = {"triaxkit", "simulate", scene_path.string(), "-o", run_path(dir, r.index).string(),
-                                   "-q", "--no-xdmf"};
+                                   "-q",       "--no-xdmf"};
   if (prepare(dir, r)) args.push_back("--resume");
   for (const auto& x : all_sets(base_sets, r)) args.insert(args.end(), {"--set", x});
   if (!threads_given(r, base_sets)) args.insert(args.end(), {"--set", "numerics.threads=1"});
@@ -159,13 +161,14 @@ std::filesystem::path run_path(const std::filesystem::path& dir, std::size_t ind
   return dir / ("run_" + std::to_string(index) + ".h5");
 }
 
-std::map<std::string, std::string> canonical_scene(const std::filesystem::path& scene, const std::vector<std::string>& base_sets,
-                                                   const SceneRun& run) {
+std::map<std::string, std::string> canonical_scene(const std::filesystem::path& scene,
+                                                   const std::vector<std::string>& base_sets, const SceneRun& run) {
   return sim::load_scene(scene, all_sets(base_sets, run)).canonical;
 }
 
-void run_scenes(const std::filesystem::path& scene, const std::vector<std::string>& base_sets, std::vector<SceneRun*> runs,
-                const std::filesystem::path& dir, int jobs, bool resume, const std::function<void(SceneRun&)>& finished) {
+void run_scenes(const std::filesystem::path& scene, const std::vector<std::string>& base_sets,
+                std::vector<SceneRun*> runs, const std::filesystem::path& dir, int jobs, bool resume,
+                const std::function<void(SceneRun&)>& finished) {
   std::vector<SceneRun*> todo;
   for (SceneRun* r : runs) {
     if (resume) {

@@ -16,8 +16,8 @@ struct SceneRun {
   std::size_t index = 0;          ///< file names run_<index>.*
   std::vector<std::string> sets;  ///< key=value overrides on top of the common --set list
   double wall_seconds = NAN;
-  std::string status = "ok";      ///< "ok", "unstable: ...", "refused: ..."
-  bool reused = false;            ///< kept from an earlier study (--resume)
+  std::string status = "ok";  ///< "ok", "unstable: ...", "refused: ..."
+  bool reused = false;        ///< kept from an earlier study (--resume)
   /// continued from the .partial an interrupted earlier study left (--resume); its time is
   /// that of the continuation only
   bool continued = false;
@@ -27,8 +27,8 @@ struct SceneRun {
 std::filesystem::path run_path(const std::filesystem::path& dir, std::size_t index);
 
 /// The resolved scene of a run (every key = value), as --resume compares it.
-std::map<std::string, std::string> canonical_scene(const std::filesystem::path& scene, const std::vector<std::string>& base_sets,
-                                                   const SceneRun& run);
+std::map<std::string, std::string> canonical_scene(const std::filesystem::path& scene,
+                                                   const std::vector<std::string>& base_sets, const SceneRun& run);
 
 /// The resolved scene a triaxkit run stored (provenance scene_canonical, one "key = value" a
 /// line); empty for runs of other codes or written before it was stored.
@@ -44,7 +44,8 @@ std::map<std::string, std::string> stored_scene(const std::map<std::string, std:
 /// time file of a new run is written after it returns, if the status is still ok.
 /// Threads: unless the user chose numerics.threads (in base_sets or a run's sets), every run
 /// gets the same number, so that the times compare.
-void run_scenes(const std::filesystem::path& scene, const std::vector<std::string>& base_sets, std::vector<SceneRun*> runs,
-                const std::filesystem::path& dir, int jobs, bool resume, const std::function<void(SceneRun&)>& finished);
+void run_scenes(const std::filesystem::path& scene, const std::vector<std::string>& base_sets,
+                std::vector<SceneRun*> runs, const std::filesystem::path& dir, int jobs, bool resume,
+                const std::function<void(SceneRun&)>& finished);
 
 }  // namespace tx::cli

@@ -70,17 +70,18 @@ void add_reader_options(po::options_description& opts, readers::ReaderOptions& r
       }),
       "role of each LIGGGHTS mesh: bottom, top, lateral")(
       "source-timestep", po::value(&ro.timestep)->default_value(0)->notifier([](double v) {
-        if (!(std::isfinite(v) && v >= 0)) throw InputError("--source-timestep", std::to_string(v) + ": must be >= 0 (s)");
+        if (!(std::isfinite(v) && v >= 0))
+          throw InputError("--source-timestep", std::to_string(v) + ": must be >= 0 (s)");
       }),
       "timestep of the source in s (0 = unknown)")(
       "length-unit", po::value(&ro.length_unit)->default_value(1.0)->notifier([](double v) {
-        if (!(std::isfinite(v) && v > 0)) throw InputError("--length-unit", std::to_string(v) + ": must be > 0 (metres per unit)");
+        if (!(std::isfinite(v) && v > 0))
+          throw InputError("--length-unit", std::to_string(v) + ": must be > 0 (metres per unit)");
       }),
-      "metres per length unit (unitless CSV)")(
-      "axis", po::value(&ro.axial_axis)->notifier([](const std::string& a) {
-        if (a != "x" && a != "y" && a != "z") throw InputError("--axis", "'" + a + "': expected x, y or z");
-      }),
-      "axial direction of the source: x, y or z (default: the source's own)")(
+      "metres per length unit (unitless CSV)")("axis", po::value(&ro.axial_axis)->notifier([](const std::string& a) {
+    if (a != "x" && a != "y" && a != "z") throw InputError("--axis", "'" + a + "': expected x, y or z");
+  }),
+                                               "axial direction of the source: x, y or z (default: the source's own)")(
       "wall-normal-only", po::bool_switch(&ro.wall_normal_force_only),
       "use only the normal part of wall contact forces (LIGGGHTS local computes add a tangential damping term "
       "that frictionless walls never applied)");
@@ -91,11 +92,13 @@ void add_run_source_options(po::options_description& opts, RunSourceOptions& o, 
   const std::string pre = lab_clashes ? "run-" : "";
   opts.add_options()("confining-pressure", po::value(&o.confining_pressure),
                      "confining pressure of a run whose source does not carry it, e.g. 60kPa")(
-      "radius", po::value(&o.radius), "sample radius of a run without its own sample geometry, e.g. 5.5mm: V = pi R^2 H "
-                                      "per frame with H from the platens (or --height)")(
-      (pre + "diameter").c_str(), po::value(&o.diameter), "sample diameter (instead of --radius), e.g. 11mm")(
+      "radius", po::value(&o.radius),
+      "sample radius of a run without its own sample geometry, e.g. 5.5mm: V = pi R^2 H "
+      "per frame with H from the platens (or --height)")((pre + "diameter").c_str(), po::value(&o.diameter),
+                                                         "sample diameter (instead of --radius), e.g. 11mm")(
       (pre + "volume").c_str(), po::value(&o.volume), "sample volume of every frame, e.g. 2.3cm3")(
-      (pre + "height").c_str(), po::value(&o.height), "sample height of every frame (when the source has no platens), e.g. 24mm")(
+      (pre + "height").c_str(), po::value(&o.height),
+      "sample height of every frame (when the source has no platens), e.g. 24mm")(
       "mesh", po::value(&o.mesh)->multitoken(),
       "lateral wall or membrane mesh closed by the platens: one STL/VTK file, or one per frame (the step in the name, "
       "e.g. LIGGGHTS dump mesh/vtk mesh_*.vtk)")(
@@ -105,7 +108,8 @@ void add_run_source_options(po::options_description& opts, RunSourceOptions& o, 
       "platens", po::value(&o.reader.platen_file),
       "table of platen positions per step (LIGGGHTS/LAMMPS fix print), columns in --platen-columns")(
       "platen-columns", po::value(&o.reader.platen_columns),
-      "roles of the --platens columns: step zbot ztop fbx fby fbz ftx fty ftz - (default: step ztop fbx fby fbz ftx fty ftz - - -)");
+      "roles of the --platens columns: step zbot ztop fbx fby fbz ftx fty ftz - (default: step ztop fbx fby fbz ftx "
+      "fty ftz - - -)");
 }
 
 bool RunSourceOptions::sample_given() const {
@@ -175,19 +179,21 @@ corrections::SampleGeometry sample_geometry(const RunSourceOptions& o) {
     g.height = length(o.height, "--height");
     g.height_label = "--height " + o.height;
   }
-  if (o.volume_from == "hull") g.convex_hull = true;
+  if (o.volume_from == "hull")
+    g.convex_hull = true;
   else if (o.volume_from != "source")
     throw InputError("--volume-from", "'" + o.volume_from + "': expected source or hull");
   if (!o.mesh.empty()) {
     const double unit = readers::lammps_units(o.reader.units, "--units").length * o.reader.length_unit;
-    auto series = std::make_shared<readers::MeshSeries>(std::vector<std::filesystem::path>(o.mesh.begin(), o.mesh.end()),
-                                                        unit, o.reader.axial_axis);
+    auto series = std::make_shared<readers::MeshSeries>(
+        std::vector<std::filesystem::path>(o.mesh.begin(), o.mesh.end()), unit, o.reader.axial_axis);
     g.mesh = [series](std::int64_t step) { return series->at_step(step); };
     g.mesh_label = series->label();
   }
   const int volumes = (g.radius ? 1 : 0) + (g.volume ? 1 : 0) + (g.mesh ? 1 : 0) + (g.convex_hull ? 1 : 0);
   if (volumes > 1)
-    throw InputError("--volume-from", "give one sample volume: --radius/--diameter, --volume, --mesh or --volume-from hull");
+    throw InputError("--volume-from",
+                     "give one sample volume: --radius/--diameter, --volume, --mesh or --volume-from hull");
   return g;
 }
 

@@ -29,9 +29,8 @@ std::filesystem::path write_xdmf(const std::filesystem::path& run, const std::fi
   check_not_an_input(out, {run}, "-o");  // `xdmf run.xdmf` or `-o run.h5` would replace the run
   RunReader reader(run);
   // Dataset paths are relative to the XDMF file's folder, so the pair can be moved together.
-  const std::string h5 = std::filesystem::relative(std::filesystem::absolute(run),
-                                                   std::filesystem::absolute(out).parent_path())
-                             .string();
+  const std::string h5 =
+      std::filesystem::relative(std::filesystem::absolute(run), std::filesystem::absolute(out).parent_path()).string();
   std::ostringstream x;
   x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n"
     << "<Grid Name=\"" << reader.meta().name << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";

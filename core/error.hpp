@@ -15,7 +15,8 @@ class InputError : public std::runtime_error {
   /// \param message  what is wrong, naming the field
   InputError(const std::string& location, const std::string& message)
       : std::runtime_error(location.empty() ? message : location + ": " + message),
-        location_(location), message_(message) {}
+        location_(location),
+        message_(message) {}
   /// Convenience: file and line number.
   InputError(const std::string& file, long line, const std::string& message)
       : InputError(file + ":" + std::to_string(line), message) {}

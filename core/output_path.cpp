@@ -30,8 +30,10 @@ void check_not_an_input(const fs::path& out, const std::vector<fs::path>& inputs
   auto check = [&](const fs::path& in) {
     for (const fs::path& o : {out, partial})
       if (same_file(o, in))
-        throw InputError(where(out, option), (o == out ? std::string("is the input ") : "its temporary " + o.string() + " is the input ") +
-                                                 in.string() + " (the same file): writing it would destroy the input; choose another output name");
+        throw InputError(where(out, option),
+                         (o == out ? std::string("is the input ") : "its temporary " + o.string() + " is the input ") +
+                             in.string() +
+                             " (the same file): writing it would destroy the input; choose another output name");
   };
   for (const fs::path& in : inputs) {
     std::error_code ec;
@@ -48,13 +50,16 @@ void check_output_file(const fs::path& out, const std::string& option) {
   std::error_code ec;
   const fs::file_status st = fs::status(out, ec);
   if (fs::is_directory(st))
-    throw InputError(where(out, option), "is a directory; give a file name (inside it, e.g. " + (out / "out.csv").string() + ")");
+    throw InputError(where(out, option),
+                     "is a directory; give a file name (inside it, e.g. " + (out / "out.csv").string() + ")");
   if (fs::exists(st) && !fs::is_regular_file(st))
     throw InputError(where(out, option), "exists and is not a regular file");
   const fs::path dir = folder_of(out);
   if (!fs::is_directory(dir, ec))
-    throw InputError(where(out, option), "folder " + dir.string() + (fs::exists(dir, ec) ? " is not a folder" : " does not exist"));
-  if (!writable_dir(dir)) throw InputError(where(out, option), "folder " + dir.string() + " is not writable (permission denied)");
+    throw InputError(where(out, option),
+                     "folder " + dir.string() + (fs::exists(dir, ec) ? " is not a folder" : " does not exist"));
+  if (!writable_dir(dir))
+    throw InputError(where(out, option), "folder " + dir.string() + " is not writable (permission denied)");
 }
 
 void check_output_dir(const fs::path& dir, const std::string& option) {
@@ -70,7 +75,8 @@ void check_output_dir(const fs::path& dir, const std::string& option) {
     d = d.parent_path();
   }
   if (!fs::is_directory(d, ec)) throw InputError(where(dir, option), d.string() + " is not a folder");
-  if (!writable_dir(d)) throw InputError(where(dir, option), "folder " + d.string() + " is not writable (permission denied)");
+  if (!writable_dir(d))
+    throw InputError(where(dir, option), "folder " + d.string() + " is not writable (permission denied)");
 }
 
 }  // namespace tx

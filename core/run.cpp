@@ -21,8 +21,9 @@ std::string_view group_name(ForceGroup g) {
 ForceGroup group_from_name(std::string_view name) {
   for (ForceGroup g : kAllGroups)
     if (group_name(g) == name) return g;
-  throw InputError("", "unknown force group '" + std::string(name) +
-                           "' (known: platen_grain, membrane_grain, grain_grain, oring, fluid_membrane, membrane_internal)");
+  throw InputError(
+      "", "unknown force group '" + std::string(name) +
+              "' (known: platen_grain, membrane_grain, grain_grain, oring, fluid_membrane, membrane_internal)");
 }
 
 std::string_view membrane_kind_name(MembraneKind k) { return k == MembraneKind::faceted ? "faceted" : "bonded"; }
@@ -92,8 +93,8 @@ void validate_frame(const Frame& f, const std::string& loc) {
                                 " must be > 0");
   for (Eigen::Index k = 0; k < g.mass.size(); ++k)
     if (!(g.mass[k] > 0))
-      throw InputError(loc, "grains/mass: mass " + std::to_string(g.mass[k]) + " of grain " + std::to_string(k) +
-                                " must be > 0");
+      throw InputError(
+          loc, "grains/mass: mass " + std::to_string(g.mass[k]) + " of grain " + std::to_string(k) + " must be > 0");
   if (f.platens) {
     const PlatenState& p = *f.platens;
     const Eigen::Vector2d z(p.bottom_z, p.top_z), v(p.bottom_velocity, p.top_velocity);
@@ -125,12 +126,12 @@ void validate_frame(const Frame& f, const std::string& loc) {
                                   std::to_string(k) + " must be -1, 0 or 1");
     for (Eigen::Index k = 0; k < ms.facets.size(); ++k)
       if (ms.facets.data()[k] < 0 || ms.facets.data()[k] >= m)
-        throw InputError(loc, "membrane/facets: node index " + std::to_string(ms.facets.data()[k]) + " out of range [0, " +
-                                  std::to_string(m) + ")");
+        throw InputError(loc, "membrane/facets: node index " + std::to_string(ms.facets.data()[k]) +
+                                  " out of range [0, " + std::to_string(m) + ")");
     for (Eigen::Index k = 0; k < ms.bonds.size(); ++k)
       if (ms.bonds.data()[k] < 0 || ms.bonds.data()[k] >= m)
-        throw InputError(loc, "membrane/bonds: node index " + std::to_string(ms.bonds.data()[k]) + " out of range [0, " +
-                                  std::to_string(m) + ")");
+        throw InputError(loc, "membrane/bonds: node index " + std::to_string(ms.bonds.data()[k]) +
+                                  " out of range [0, " + std::to_string(m) + ")");
     if (f.membrane_resultant) {
       require_cols(f.membrane_resultant->cols(), m, loc, "membrane_resultant");
       require_finite(*f.membrane_resultant, loc, "membrane_resultant");
@@ -148,8 +149,8 @@ void validate_frame(const Frame& f, const std::string& loc) {
     require_finite(fs.force, loc, base + "/force");
     require_finite(fs.point, loc, base + "/point");
     require_finite(fs.branch, loc, base + "/branch");
-    const bool on_grain = grp == ForceGroup::platen_grain || grp == ForceGroup::membrane_grain ||
-                          grp == ForceGroup::grain_grain;
+    const bool on_grain =
+        grp == ForceGroup::platen_grain || grp == ForceGroup::membrane_grain || grp == ForceGroup::grain_grain;
     if (on_grain) require_index(fs.body, 0, n, loc, base + "/body");
     if (grp == ForceGroup::grain_grain) require_index(fs.other, 0, n, loc, base + "/other");
     if ((grp == ForceGroup::oring) && f.membrane) require_index(fs.body, 0, m, loc, base + "/body");

@@ -75,8 +75,8 @@ std::string_view membrane_kind_name(MembraneKind k);
 /// Membrane state in a frame (faceted CST mesh or bonded-sphere lattice).
 struct MembraneState {
   MembraneKind kind = MembraneKind::faceted;
-  Matrix3X node_position;   ///< m (faceted: vertices; bonded: sphere centres)
-  Matrix3X node_velocity;   ///< m/s; may be empty
+  Matrix3X node_position;       ///< m (faceted: vertices; bonded: sphere centres)
+  Matrix3X node_velocity;       ///< m/s; may be empty
   Eigen::VectorXd node_mass;    ///< kg; may be empty
   Eigen::VectorXd node_radius;  ///< m; bonded spheres only (empty for faceted)
   /// Attachment: -1 free, 0 attached to the bottom platen, 1 to the top platen.
@@ -91,10 +91,10 @@ struct MembraneState {
 
 /// The two rigid platens (axis z; bottom face at z = bottom_z, top face at z = top_z).
 struct PlatenState {
-  double bottom_z = 0;           ///< m, z of the bottom platen's face touching the sample
-  double top_z = 0;              ///< m
-  double bottom_velocity = 0;    ///< m/s along +z
-  double top_velocity = 0;       ///< m/s along +z
+  double bottom_z = 0;                                     ///< m, z of the bottom platen's face touching the sample
+  double top_z = 0;                                        ///< m
+  double bottom_velocity = 0;                              ///< m/s along +z
+  double top_velocity = 0;                                 ///< m/s along +z
   Eigen::Vector3d bottom_force = Eigen::Vector3d::Zero();  ///< N, force of grains+membrane on the bottom platen
   Eigen::Vector3d top_force = Eigen::Vector3d::Zero();     ///< N, on the top platen
 };
@@ -141,24 +141,25 @@ struct Frame {
 
 /// Membrane material as given to the producer.
 struct MembraneParams {
-  std::string model;              ///< "faceted" or "bonded" (or a peer's name)
-  double youngs_modulus = 0;      ///< E_m, Pa
-  double poisson_ratio = 0;       ///< nu_m
-  double thickness = 0;           ///< t_m, m
+  std::string model;          ///< "faceted" or "bonded" (or a peer's name)
+  double youngs_modulus = 0;  ///< E_m, Pa
+  double poisson_ratio = 0;   ///< nu_m
+  double thickness = 0;       ///< t_m, m
 };
 
 /// Run metadata: scene parameters and provenance.
 struct RunMeta {
   static constexpr int kSchemaVersion = 1;
-  std::string name;                 ///< run name (figure titles)
-  std::string producer;             ///< "triaxkit", "liggghts", "lammps", "yade", ...
+  std::string name;      ///< run name (figure titles)
+  std::string producer;  ///< "triaxkit", "liggghts", "lammps", "yade", ...
   std::string producer_version;
-  std::string scene_text;           ///< the scene file as given (may be empty)
-  std::string lateral_boundary;     ///< "faceted_membrane", "bonded_membrane", "rigid_servo_cylinder", "walls", "periodic", "unknown"
-  double initial_height = 0;        ///< H0, m
-  double initial_diameter = 0;      ///< D0, m
-  double confining_pressure = 0;    ///< p, Pa
-  double timestep = 0;              ///< s (0 if unknown)
+  std::string scene_text;  ///< the scene file as given (may be empty)
+  std::string
+      lateral_boundary;  ///< "faceted_membrane", "bonded_membrane", "rigid_servo_cylinder", "walls", "periodic", "unknown"
+  double initial_height = 0;      ///< H0, m
+  double initial_diameter = 0;    ///< D0, m
+  double confining_pressure = 0;  ///< p, Pa
+  double timestep = 0;            ///< s (0 if unknown)
   std::optional<MembraneParams> membrane;
   std::optional<Eigen::Vector3d> gravity;  ///< m/s^2; absent for runs without gravity
   /// Further provenance key/values (source files, box, units mode of the source, ...).

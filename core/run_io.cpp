@@ -90,8 +90,8 @@ Hid open_group(hid_t parent, const Where& w, const std::string& name) {
 
 // ---- writing -------------------------------------------------------------------------
 
-void write_raw(hid_t parent, const Where& w, const std::string& name, hid_t mem_type, hid_t file_type,
-               const void* data, hsize_t rows, hsize_t cols, int deflate) {
+void write_raw(hid_t parent, const Where& w, const std::string& name, hid_t mem_type, hid_t file_type, const void* data,
+               hsize_t rows, hsize_t cols, int deflate) {
   const Where wd = w.sub(name);
   hsize_t dims[2] = {rows, cols};
   Hid space(H5Screate_simple(cols ? 2 : 1, dims, nullptr), H5Sclose);
@@ -208,7 +208,10 @@ void read_into(const Hid& ds, const Where& w, hid_t mem_type, void* buf, hsize_t
   Hid ft(H5Dget_type(ds.get()), H5Tclose);
   const H5T_class_t got = ft.ok() ? H5Tget_class(ft.get()) : H5T_NO_CLASS;
   if (got != want)
-    w.fail(std::string("expected ") + class_name(want) + " values (" + (want == H5T_FLOAT ? "float64" : H5Tget_size(mem_type) == 1 ? "int8" : "int64") +
+    w.fail(std::string("expected ") + class_name(want) + " values (" +
+           (want == H5T_FLOAT            ? "float64"
+            : H5Tget_size(mem_type) == 1 ? "int8"
+                                         : "int64") +
            " in the run format), got a dataset of " + class_name(got) + " type");
   if (count == 0) return;
   if (H5Dread(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
@@ -687,7 +690,8 @@ RunWriter::RunWriter(const std::filesystem::path& path, const RunMeta& meta, Run
       std::filesystem::remove(impl_->partial, ec);
       if (ec) throw InputError(impl_->partial.string(), "cannot replace the leftover: " + ec.message());
     } else if (!opts.resumable) {
-      throw InputError(impl_->partial.string(), "exists (left by an interrupted run): delete it, or replace it with --overwrite");
+      throw InputError(impl_->partial.string(),
+                       "exists (left by an interrupted run): delete it, or replace it with --overwrite");
     } else {
       throw InputError(impl_->partial.string(),
                        "exists (an interrupted run?): continue it with --resume, or delete it to start over");
@@ -749,11 +753,12 @@ void RunWriter::finish() {
   impl_->frames.reset();
   impl_->file.reset();
   if (std::filesystem::exists(impl_->final_path) && !impl_->opts.overwrite)
-    throw InputError(impl_->final_path.string(), "output appeared while the run was written; result left in " +
-                                                     impl_->partial.string());
+    throw InputError(impl_->final_path.string(),
+                     "output appeared while the run was written; result left in " + impl_->partial.string());
   std::error_code ec;
   std::filesystem::rename(impl_->partial, impl_->final_path, ec);
-  if (ec) throw InputError(impl_->final_path.string(), "cannot rename " + impl_->partial.string() + ": " + ec.message());
+  if (ec)
+    throw InputError(impl_->final_path.string(), "cannot rename " + impl_->partial.string() + ": " + ec.message());
   impl_->finished = true;
 }
 

@@ -15,8 +15,8 @@
 namespace tx {
 
 struct RunWriterOptions {
-  int deflate_level = 1;            ///< 0 = no compression; applies to datasets of >= 4096 rows
-  bool overwrite = false;           ///< replace an existing final file in finish()
+  int deflate_level = 1;   ///< 0 = no compression; applies to datasets of >= 4096 rows
+  bool overwrite = false;  ///< replace an existing final file in finish()
   /// The writer's caller can continue a `.partial` (simulate --resume). If false (convert), a
   /// `.partial` left by an interrupted writer is only a leftover: overwrite replaces it, and
   /// the message without overwrite does not offer --resume.

@@ -39,7 +39,8 @@ void Table::write_csv(const std::filesystem::path& path) const {
   tmp += ".partial";
   {
     std::ofstream out(tmp);
-    if (!out) throw InputError(path.string(), "cannot open " + tmp.string() + " for writing (folder missing or not writable?)");
+    if (!out)
+      throw InputError(path.string(), "cannot open " + tmp.string() + " for writing (folder missing or not writable?)");
     for (std::size_t k = 0; k < columns_.size(); ++k)
       out << (k ? "," : "") << columns_[k].name << " [" << columns_[k].unit << "]";
     out << '\n';

@@ -52,18 +52,18 @@ struct UnitRow {
   double factor;
 };
 constexpr std::array<UnitRow, 36> kUnits{{
-    {"Pa", Dim::pressure, 1.0},      {"kPa", Dim::pressure, 1e3},   {"MPa", Dim::pressure, 1e6},
-    {"GPa", Dim::pressure, 1e9},     {"m", Dim::length, 1.0},       {"cm", Dim::length, 1e-2},
-    {"mm", Dim::length, 1e-3},       {"um", Dim::length, 1e-6},     {"s", Dim::time, 1.0},
-    {"ms", Dim::time, 1e-3},         {"us", Dim::time, 1e-6},       {"ns", Dim::time, 1e-9},
-    {"N", Dim::force, 1.0},          {"kN", Dim::force, 1e3},       {"kg", Dim::mass, 1.0},
-    {"g", Dim::mass, 1e-3},          {"kg/m3", Dim::density, 1.0},  {"g/cm3", Dim::density, 1e3},
-    {"m/s", Dim::velocity, 1.0},     {"mm/s", Dim::velocity, 1e-3}, {"mm/min", Dim::velocity, 1e-3 / 60},
-    {"1/s", Dim::rate, 1.0},         {"%/s", Dim::rate, 1e-2},      {"%/min", Dim::rate, 1e-2 / 60},
-    {"m2", Dim::area, 1.0},          {"cm2", Dim::area, 1e-4},      {"mm2", Dim::area, 1e-6},
-    {"m3", Dim::volume, 1.0},        {"cm3", Dim::volume, 1e-6},    {"mm3", Dim::volume, 1e-9},
+    {"Pa", Dim::pressure, 1.0},      {"kPa", Dim::pressure, 1e3},    {"MPa", Dim::pressure, 1e6},
+    {"GPa", Dim::pressure, 1e9},     {"m", Dim::length, 1.0},        {"cm", Dim::length, 1e-2},
+    {"mm", Dim::length, 1e-3},       {"um", Dim::length, 1e-6},      {"s", Dim::time, 1.0},
+    {"ms", Dim::time, 1e-3},         {"us", Dim::time, 1e-6},        {"ns", Dim::time, 1e-9},
+    {"N", Dim::force, 1.0},          {"kN", Dim::force, 1e3},        {"kg", Dim::mass, 1.0},
+    {"g", Dim::mass, 1e-3},          {"kg/m3", Dim::density, 1.0},   {"g/cm3", Dim::density, 1e3},
+    {"m/s", Dim::velocity, 1.0},     {"mm/s", Dim::velocity, 1e-3},  {"mm/min", Dim::velocity, 1e-3 / 60},
+    {"1/s", Dim::rate, 1.0},         {"%/s", Dim::rate, 1e-2},       {"%/min", Dim::rate, 1e-2 / 60},
+    {"m2", Dim::area, 1.0},          {"cm2", Dim::area, 1e-4},       {"mm2", Dim::area, 1e-6},
+    {"m3", Dim::volume, 1.0},        {"cm3", Dim::volume, 1e-6},     {"mm3", Dim::volume, 1e-9},
     {"%", Dim::dimensionless, 1e-2}, {"1", Dim::dimensionless, 1.0}, {"bar", Dim::pressure, 1e5},
-    {"N/m", Dim::stiffness, 1.0},    {"kN/m", Dim::stiffness, 1e3}, {"MN/m", Dim::stiffness, 1e6},
+    {"N/m", Dim::stiffness, 1.0},    {"kN/m", Dim::stiffness, 1e3},  {"MN/m", Dim::stiffness, 1e6},
 }};
 }  // namespace
 
@@ -78,10 +78,11 @@ double parse_quantity(std::string_view text, Dim dim, const std::string& locatio
   const char* end = s.data() + s.size();
   auto [ptr, ec] = std::from_chars(s.data(), end, value);
   if (ec != std::errc() || ptr == s.data())
-    throw InputError(location, "'" + std::string(text) + "': " +
-                                   (dim == Dim::dimensionless ? std::string("expected a number (e.g. 0.5 or 50 %)")
-                                                              : "expected a number with a unit of " + std::string(dim_name(dim)) +
-                                                                    " (e.g. 1.0 " + std::string(si_unit(dim)) + ")"));
+    throw InputError(location,
+                     "'" + std::string(text) + "': " +
+                         (dim == Dim::dimensionless ? std::string("expected a number (e.g. 0.5 or 50 %)")
+                                                    : "expected a number with a unit of " + std::string(dim_name(dim)) +
+                                                          " (e.g. 1.0 " + std::string(si_unit(dim)) + ")"));
   if (!std::isfinite(value)) throw InputError(location, "'" + std::string(text) + "': not a finite number");
   const std::string_view unit = trim(std::string_view(ptr, static_cast<size_t>(end - ptr)));
   if (unit.empty()) {

@@ -18,7 +18,6 @@ std::string_view si_unit(Dim d);
 /// `require_unit`: then a bare number other than 0 of a quantity with a dimension throws).
 /// Units come from a closed table; a unit of another dimension or an unknown unit throws
 /// InputError(location, ...). Returns the value in SI.
-double parse_quantity(std::string_view text, Dim dim, const std::string& location = "",
-                      bool require_unit = false);
+double parse_quantity(std::string_view text, Dim dim, const std::string& location = "", bool require_unit = false);
 
 }  // namespace tx

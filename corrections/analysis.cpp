@@ -63,10 +63,14 @@ class RowWriter {
 
 std::string csv_safe(std::string s) {
   for (char& c : s) {
-    if (c == ',') c = ';';
-    else if (c == '[') c = '(';
-    else if (c == ']') c = ')';
-    else if (c == '\n' || c == '\r') c = ' ';
+    if (c == ',')
+      c = ';';
+    else if (c == '[')
+      c = '(';
+    else if (c == ']')
+      c = ')';
+    else if (c == '\n' || c == '\r')
+      c = ' ';
   }
   return s;
 }
@@ -110,9 +114,10 @@ AnalysisReport analyze_run_report(FrameSource& source, const AnalysisOptions& op
     const FrameGeometry geo = frame_geometry(*frame, meta, gopt, where);
     if (geo.self_intersects) {
       if (!first_fold) first_fold = where;
-      note("membrane surface self-intersects (a fold; the membrane has no self-contact): the volume counts the "
-           "folded part with its sign; first in " + *first_fold + "; checked on the first and every " +
-           std::to_string(every) + "th frame");
+      note(
+          "membrane surface self-intersects (a fold; the membrane has no self-contact): the volume counts the "
+          "folded part with its sign; first in " +
+          *first_fold + "; checked on the first and every " + std::to_string(every) + "th frame");
     }
     const FrameDecomposition d = decompose_frame(*frame, meta, geo, options.decomposition);
     note("volume: " + geo.volume_method + " (" + geo.volume_source + "); height: " + geo.height_method + " (" +
@@ -121,8 +126,8 @@ AnalysisReport analyze_run_report(FrameSource& source, const AnalysisOptions& op
       overridden_noted = true;
       char b[64];
       std::snprintf(b, sizeof b, "%+.3g %%", 100.0 * (geo.volume / geo.source_volume - 1.0));
-      note("volume: the given sample geometry overrides the source's own volume (" + geo.source_volume_method + "): " + b +
-           " in the first frame where both exist");
+      note("volume: the given sample geometry overrides the source's own volume (" + geo.source_volume_method +
+           "): " + b + " in the first frame where both exist");
     }
     for (const std::string& s : d.notes) note(s);
     if (!d.transfer_reference.empty()) note("transfer term l(2) from the " + d.transfer_reference);
@@ -161,7 +166,8 @@ AnalysisReport analyze_run_report(FrameSource& source, const AnalysisOptions& op
     w.put_closure("eq5", d.eq5);
     w.put_closure("eq6", d.eq6);
     for (const auto& [name, c] : {std::pair<const char*, const Closure*>{"eq4_static", &d.eq4_static},
-                                  {"eq5_static", &d.eq5_static}, {"eq6_static", &d.eq6_static}}) {
+                                  {"eq5_static", &d.eq5_static},
+                                  {"eq6_static", &d.eq6_static}}) {
       w.put_cyl(std::string(name) + "_res", c->residual);
       w.put(std::string(name) + "_res_norm", "Pa", c->residual_norm);
       w.put(std::string(name) + "_res_frac", "1", c->residual_fraction);
@@ -189,7 +195,8 @@ AnalysisReport analyze_run_report(FrameSource& source, const AnalysisOptions& op
   }
   w.end();
   if (k == 0)
-    throw InputError(options.source_name, "no complete frame: nothing to analyse (a run interrupted before its first frame?)");
+    throw InputError(options.source_name,
+                     "no complete frame: nothing to analyse (a run interrupted before its first frame?)");
 
   // Strains against the reference state.
   if (k > 0) {
@@ -204,7 +211,8 @@ AnalysisReport analyze_run_report(FrameSource& source, const AnalysisOptions& op
     }
     if (options.strain_reference == StrainReference::run_meta) {
       if (!(meta.initial_height > 0) || !(meta.initial_diameter > 0))
-        throw InputError(options.source_name, "strain reference run_meta: initial_height and initial_diameter must be > 0");
+        throw InputError(options.source_name,
+                         "strain reference run_meta: initial_height and initial_diameter must be > 0");
       h0 = meta.initial_height;
       v0 = std::numbers::pi * 0.25 * meta.initial_diameter * meta.initial_diameter * h0;
     } else {

@@ -16,8 +16,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 void check_monotone(std::span<const double> x, const std::string& what) {
   for (std::size_t i = 1; i < x.size(); ++i)
     if (x[i] < x[i - 1])
-      throw InputError(what, "eps_a decreases at row " + std::to_string(i) + " (" + std::to_string(x[i - 1]) +
-                                 " -> " + std::to_string(x[i]) + "): sort or trim the series first");
+      throw InputError(what, "eps_a decreases at row " + std::to_string(i) + " (" + std::to_string(x[i - 1]) + " -> " +
+                                 std::to_string(x[i]) + "): sort or trim the series first");
 }
 }  // namespace
 
@@ -35,8 +35,7 @@ double interpolate(std::span<const double> x, std::span<const double> y, double 
 
 CurveDiff compare_curves(std::span<const double> xa, std::span<const double> ya, std::span<const double> xb,
                          std::span<const double> yb, const std::string& what) {
-  if (xa.size() != ya.size() || xb.size() != yb.size())
-    throw InputError(what, "x and y columns differ in length");
+  if (xa.size() != ya.size() || xb.size() != yb.size()) throw InputError(what, "x and y columns differ in length");
   if (xa.empty() || xb.empty()) throw InputError(what, "empty curve");
   check_monotone(xa, what + ": reference");
   check_monotone(xb, what + ": other");
@@ -125,14 +124,18 @@ Table comparison_table(std::span<const TestComparison> rows) {
       {"eps_a_max", "1", [](const TestComparison& c) { return c.q.x_max; }},
       {"ref_peak_eps_a", "1", [](const TestComparison& c) { return c.reference_states.peak.eps_a; }},
       {"ref_peak_q", "Pa", [](const TestComparison& c) { return c.reference_states.peak.q; }},
-      {"ref_peak_phi", "deg", [](const TestComparison& c) { return c.reference_states.peak.phi * 180 / std::numbers::pi; }},
+      {"ref_peak_phi", "deg",
+       [](const TestComparison& c) { return c.reference_states.peak.phi * 180 / std::numbers::pi; }},
       {"ref_cs_q", "Pa", [](const TestComparison& c) { return c.reference_states.critical.q; }},
-      {"ref_cs_phi", "deg", [](const TestComparison& c) { return c.reference_states.critical.phi * 180 / std::numbers::pi; }},
+      {"ref_cs_phi", "deg",
+       [](const TestComparison& c) { return c.reference_states.critical.phi * 180 / std::numbers::pi; }},
       {"other_peak_eps_a", "1", [](const TestComparison& c) { return c.other_states.peak.eps_a; }},
       {"other_peak_q", "Pa", [](const TestComparison& c) { return c.other_states.peak.q; }},
-      {"other_peak_phi", "deg", [](const TestComparison& c) { return c.other_states.peak.phi * 180 / std::numbers::pi; }},
+      {"other_peak_phi", "deg",
+       [](const TestComparison& c) { return c.other_states.peak.phi * 180 / std::numbers::pi; }},
       {"other_cs_q", "Pa", [](const TestComparison& c) { return c.other_states.critical.q; }},
-      {"other_cs_phi", "deg", [](const TestComparison& c) { return c.other_states.critical.phi * 180 / std::numbers::pi; }},
+      {"other_cs_phi", "deg",
+       [](const TestComparison& c) { return c.other_states.critical.phi * 180 / std::numbers::pi; }},
       {"q_over_p_rmse", "1", [](const TestComparison& c) { return c.q_over_p.rmse; }},
       {"q_norm_rmse", "1", [](const TestComparison& c) { return c.qn.n ? c.qn.rmse : kNaN; }},
   };

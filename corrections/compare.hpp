@@ -21,12 +21,12 @@ double interpolate(std::span<const double> x, std::span<const double> y, double 
 
 /// Difference of two curves, b - a, at a's abscissae inside the common range.
 struct CurveDiff {
-  std::size_t n = 0;        ///< points compared
+  std::size_t n = 0;            ///< points compared
   double x_min = 0, x_max = 0;  ///< common range used
-  double rmse = 0;          ///< sqrt(mean (b - a)^2)
-  double max_abs = 0;       ///< max |b - a|
-  double x_at_max = 0;      ///< abscissa of max_abs
-  double mean = 0;          ///< mean (b - a) (bias)
+  double rmse = 0;              ///< sqrt(mean (b - a)^2)
+  double max_abs = 0;           ///< max |b - a|
+  double x_at_max = 0;          ///< abscissa of max_abs
+  double mean = 0;              ///< mean (b - a) (bias)
 };
 /// \throws InputError when the curves do not overlap (no point of a inside b's range).
 CurveDiff compare_curves(std::span<const double> xa, std::span<const double> ya, std::span<const double> xb,

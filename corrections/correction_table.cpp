@@ -41,17 +41,26 @@ Table correction_table(const CorrectionTableSpec& s, std::span<const double> eps
   const bool filter = s.filter_load_per_perimeter > 0;
   Table t;
   // Column order as documented in the header; filled row by row below.
-  const std::vector<std::pair<const char*, const char*>> names = {
-      {"cell_pressure", "Pa"},          {"eps_a", "1"},
-      {"eps_v", "1"},                   {"eps_r", "1"},
-      {"height", "m"},                  {"area_right_cylinder", "m2"},
-      {"area_parabolic_mid", "m2"},     {"diameter", "m"},
-      {"d_q_astm", "Pa"},               {"d_sigma_ax_thin_shell", "Pa"},
-      {"d_sigma_rad_thin_shell", "Pa"}, {"d_q_thin_shell", "Pa"},
-      {"d_p_thin_shell", "Pa"},         {"d_sigma_rad_hoop", "Pa"},
-      {"d_q_hoop", "Pa"},               {"d_p_hoop", "Pa"},
-      {"sigma_zz_eq7", "Pa"},           {"sigma_zz_closed_form", "Pa"},
-      {"d_q_filter_paper", "Pa"},       {"d_q_astm_rel_cell", "1"}};
+  const std::vector<std::pair<const char*, const char*>> names = {{"cell_pressure", "Pa"},
+                                                                  {"eps_a", "1"},
+                                                                  {"eps_v", "1"},
+                                                                  {"eps_r", "1"},
+                                                                  {"height", "m"},
+                                                                  {"area_right_cylinder", "m2"},
+                                                                  {"area_parabolic_mid", "m2"},
+                                                                  {"diameter", "m"},
+                                                                  {"d_q_astm", "Pa"},
+                                                                  {"d_sigma_ax_thin_shell", "Pa"},
+                                                                  {"d_sigma_rad_thin_shell", "Pa"},
+                                                                  {"d_q_thin_shell", "Pa"},
+                                                                  {"d_p_thin_shell", "Pa"},
+                                                                  {"d_sigma_rad_hoop", "Pa"},
+                                                                  {"d_q_hoop", "Pa"},
+                                                                  {"d_p_hoop", "Pa"},
+                                                                  {"sigma_zz_eq7", "Pa"},
+                                                                  {"sigma_zz_closed_form", "Pa"},
+                                                                  {"d_q_filter_paper", "Pa"},
+                                                                  {"d_q_astm_rel_cell", "1"}};
   for (const auto& [name, unit] : names) {
     if (!filter && std::string(name) == "d_q_filter_paper") continue;
     t.add(name, unit);
@@ -62,8 +71,8 @@ Table correction_table(const CorrectionTableSpec& s, std::span<const double> eps
       const double eps_r = radial_strain(ea[i], ev[i]);
       const double d = s.diameter * (1 - eps_r);
       const double dq_astm = astm_delta_q(s.youngs_modulus, s.thickness, ea[i], s.diameter);
-      const ThinShellMembrane m = thin_shell_membrane(s.youngs_modulus, s.thickness, s.poisson_ratio, s.diameter,
-                                                      ea[i], eps_r);
+      const ThinShellMembrane m =
+          thin_shell_membrane(s.youngs_modulus, s.thickness, s.poisson_ratio, s.diameter, ea[i], eps_r);
       const double hoop = hoop_tension_delta_sigma_r(s.youngs_modulus, s.thickness, d, s.diameter);
       put("cell_pressure", p);
       put("eps_a", ea[i]);
@@ -120,9 +129,19 @@ Table dem_vs_standard_table(const Table& a, const CorrectionTableSpec& s, const 
   const double p = s.cell_pressures.front();
   const double nan = std::nan("");
   Table t;
-  const char* names[] = {"eps_a", "eps_v", "eps_r", "delta_q_dem", "delta_p_dem", "d_q_astm", "d_q_thin_shell",
-                         "d_p_thin_shell", "d_sigma_rad_thin_shell", "membrane_rad", "sigma_zz_app_lat",
-                         "sigma_zz_eq7", "sigma_zz_closed_form"};
+  const char* names[] = {"eps_a",
+                         "eps_v",
+                         "eps_r",
+                         "delta_q_dem",
+                         "delta_p_dem",
+                         "d_q_astm",
+                         "d_q_thin_shell",
+                         "d_p_thin_shell",
+                         "d_sigma_rad_thin_shell",
+                         "membrane_rad",
+                         "sigma_zz_app_lat",
+                         "sigma_zz_eq7",
+                         "sigma_zz_closed_form"};
   for (const char* n : names) {
     if ((!mem && std::string(n) == "membrane_rad") || (!g5 && std::string(n) == "sigma_zz_app_lat")) continue;
     t.add(n, std::string(n).rfind("eps_", 0) == 0 ? "1" : "Pa");
@@ -173,9 +192,16 @@ std::string to_markdown(const Table& table, const MarkdownOptions& opt) {
     const Column& c = table.columns()[k];
     std::string unit = c.unit;
     if (opt.pa_as_kpa) {
-      if (unit == "Pa") { unit = "kPa"; scale[k] = 1e-3; }
-      else if (unit == "m") { unit = "mm"; scale[k] = 1e3; }
-      else if (unit == "m2") { unit = "mm2"; scale[k] = 1e6; }
+      if (unit == "Pa") {
+        unit = "kPa";
+        scale[k] = 1e-3;
+      } else if (unit == "m") {
+        unit = "mm";
+        scale[k] = 1e3;
+      } else if (unit == "m2") {
+        unit = "mm2";
+        scale[k] = 1e6;
+      }
     }
     head += " " + c.name + " [" + unit + "] |";
     rule += " ---: |";

@@ -14,15 +14,15 @@ namespace tx::corrections {
 
 /// Inputs of correction_table().
 struct CorrectionTableSpec {
-  double youngs_modulus = 0;       ///< E_m [Pa] > 0
-  double thickness = 0;            ///< t_m [m] > 0
-  double poisson_ratio = 0.5;      ///< nu_m (thin shell), in [0, 0.5]
-  double diameter = 0;             ///< D_c [m] > 0
-  double height = 0;               ///< H_c [m] > 0
+  double youngs_modulus = 0;           ///< E_m [Pa] > 0
+  double thickness = 0;                ///< t_m [m] > 0
+  double poisson_ratio = 0.5;          ///< nu_m (thin shell), in [0, 0.5]
+  double diameter = 0;                 ///< D_c [m] > 0
+  double height = 0;                   ///< H_c [m] > 0
   std::vector<double> cell_pressures;  ///< [Pa], one block of rows per pressure (>= 1 value)
   /// eps_a values to tabulate; eps_v is interpolated linearly on the path. Empty = every row.
   std::vector<double> eps_a_steps;
-  double k = 1.8;                  ///< Eq. 7 constant
+  double k = 1.8;                        ///< Eq. 7 constant
   double filter_load_per_perimeter = 0;  ///< K_fp [N/m]; 0 = no filter-paper columns
   double filter_covered_perimeter = 0;   ///< P_fp [m]
 };
@@ -54,8 +54,8 @@ Table dem_vs_standard_table(const Table& analysis, const CorrectionTableSpec& sp
 
 /// Options of the Markdown writer.
 struct MarkdownOptions {
-  bool pa_as_kpa = true;   ///< show "Pa" columns in kPa, "m" in mm, "m2" in mm2
-  int significant = 4;     ///< significant digits
+  bool pa_as_kpa = true;  ///< show "Pa" columns in kPa, "m" in mm, "m2" in mm2
+  int significant = 4;    ///< significant digits
 };
 /// A GitHub-flavoured Markdown table: header "name [unit]", one line per row, empty cell for NaN.
 std::string to_markdown(const Table& table, const MarkdownOptions& opt = {});

@@ -94,7 +94,8 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
       throw InputError(where, "grains.mass: needed for the weight term of Eq. 3 (the run has gravity)");
     Rp = resultant_sum(*frame.grain_resultant, frame.grains.position, frame.grains.mass, meta.gravity);
   } else {
-    notes.push_back("grain resultants absent: Eq. 3 resultant term left out of sigma_internal; Eqs. 4-5 right side not computed");
+    notes.push_back(
+        "grain resultants absent: Eq. 3 resultant term left out of sigma_internal; Eqs. 4-5 right side not computed");
   }
   if (frame.membrane_resultant) {
     if (!frame.membrane || frame.membrane_resultant->cols() != frame.membrane->node_position.cols())
@@ -112,11 +113,17 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
   for (ForceGroup g : kAllGroups)
     if (!frame.has(g)) {
       switch (g) {
-        case ForceGroup::platen_grain: notes.push_back(group_label(g) + " absent: Eqs. 4-5 left side not computed"); break;
+        case ForceGroup::platen_grain:
+          notes.push_back(group_label(g) + " absent: Eqs. 4-5 left side not computed");
+          break;
         case ForceGroup::membrane_grain: notes.push_back(group_label(g) + " absent: Eqs. 4-6 not computed"); break;
-        case ForceGroup::grain_grain: notes.push_back(group_label(g) + " absent: internal stress (Eq. 3), Eqs. 4-5 right side not computed"); break;
+        case ForceGroup::grain_grain:
+          notes.push_back(group_label(g) + " absent: internal stress (Eq. 3), Eqs. 4-5 right side not computed");
+          break;
         case ForceGroup::oring: notes.push_back(group_label(g) + " absent: Eqs. 5-6 not computed"); break;
-        case ForceGroup::fluid_membrane: notes.push_back(group_label(g) + " absent: Eqs. 5-6 and the applied lateral pressure tensor not computed"); break;
+        case ForceGroup::fluid_membrane:
+          notes.push_back(group_label(g) + " absent: Eqs. 5-6 and the applied lateral pressure tensor not computed");
+          break;
         case ForceGroup::membrane_internal: notes.push_back(group_label(g) + " absent: Eqs. 5-6 not computed"); break;
       }
     }
@@ -149,7 +156,8 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
       L2.setZero();
       for (std::size_t k = 0; k < g2->size(); ++k) {
         const auto c = static_cast<Eigen::Index>(k);
-        const Eigen::Vector3d l = frame.membrane->node_position.col(g2->other[k]) - frame.grains.position.col(g2->body[k]);
+        const Eigen::Vector3d l =
+            frame.membrane->node_position.col(g2->other[k]) - frame.grains.position.col(g2->body[k]);
         L2.noalias() += g2->force.col(c) * l.transpose();
       }
       d.transfer_reference = "membrane_sphere_centre";
@@ -189,15 +197,14 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
     d.eq4_static = make_closure(left, right_static, p);
   }
   // Eq. 5
-  const bool membrane_groups = has(G::oring) && has(G::fluid_membrane) && has(G::membrane_internal) && has(G::membrane_grain);
+  const bool membrane_groups =
+      has(G::oring) && has(G::fluid_membrane) && has(G::membrane_internal) && has(G::membrane_grain);
   {
     OptTensor left, right;
     if (has(G::platen_grain) && has(G::oring) && has(G::fluid_membrane))
       left = to_stress(X(G::platen_grain) + raw_b.at(G::oring) + raw_b.at(G::fluid_membrane), V);
     if (has(G::grain_grain) && has(G::membrane_internal) && has(G::membrane_grain) && Rp && Rm)
-      right = to_stress(raw_i.at(G::grain_grain) + raw_i.at(G::membrane_internal) +
-                            L2 + *Rp + *Rm,
-                        V);
+      right = to_stress(raw_i.at(G::grain_grain) + raw_i.at(G::membrane_internal) + L2 + *Rp + *Rm, V);
     d.eq5 = make_closure(left, right, p);
     OptTensor right_static;
     if (has(G::grain_grain) && has(G::membrane_internal) && has(G::membrane_grain))
@@ -215,7 +222,8 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
   if (Rm) d.mem_unbalanced = to_stress(*Rm, V);
   {
     OptTensor right;
-    if (membrane_groups && Rm) right = Eigen::Matrix3d(*d.mem_oring + *d.mem_internal + *d.mem_transfer + *d.mem_unbalanced);
+    if (membrane_groups && Rm)
+      right = Eigen::Matrix3d(*d.mem_oring + *d.mem_internal + *d.mem_transfer + *d.mem_unbalanced);
     d.eq6 = make_closure(d.membrane_stress, right, p);
     OptTensor right_static;
     if (membrane_groups) right_static = Eigen::Matrix3d(*d.mem_oring + *d.mem_internal + *d.mem_transfer);
@@ -249,12 +257,14 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
     d.sigma_lw = to_stress(raw, V);
   }
   if (!(p > 0))
-    notes.push_back("confining pressure unknown (the source does not carry it and none was given): sigma_rad_meas, "
-                    "q_meas, p_meas, q_over_p_meas, phi_meas, delta_q, delta_p, app_zz_closed, app_rad_over_p and the "
-                    "closure fractions eqN_res_frac are left empty; give --confining-pressure");
+    notes.push_back(
+        "confining pressure unknown (the source does not carry it and none was given): sigma_rad_meas, "
+        "q_meas, p_meas, q_over_p_meas, phi_meas, delta_q, delta_p, app_zz_closed, app_rad_over_p and the "
+        "closure fractions eqN_res_frac are left empty; give --confining-pressure");
   double f_top = NAN, f_bot = NAN;
   if (const ForceSet* g1 = frame.group(G::platen_grain)) {
-    const bool by_platen = std::all_of(g1->other.begin(), g1->other.end(), [](std::int64_t o) { return o == 0 || o == 1; });
+    const bool by_platen =
+        std::all_of(g1->other.begin(), g1->other.end(), [](std::int64_t o) { return o == 0 || o == 1; });
     if (by_platen) {
       f_top = 0;
       f_bot = 0;
@@ -270,7 +280,8 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
   if (!std::isfinite(f_top) && frame.platens) {
     f_top = frame.platens->top_force.z();
     f_bot = -frame.platens->bottom_force.z();
-    notes.push_back("axial stress as measured from the platen forces (grains + membrane): group (1) absent or without platen ids");
+    notes.push_back(
+        "axial stress as measured from the platen forces (grains + membrane): group (1) absent or without platen ids");
   }
   if (std::isfinite(f_top)) {
     const double area = V / geometry.height;

@@ -86,8 +86,8 @@ struct DecompositionOptions {
 };
 
 struct FrameDecomposition {
-  double volume = NAN;             ///< V used for every tensor, m3
-  double confining_pressure = 0;   ///< p of the run, Pa
+  double volume = NAN;            ///< V used for every tensor, m3
+  double confining_pressure = 0;  ///< p of the run, Pa
   /// Eq. 2 of groups 1, 2, 4, 5 at application points: sigma^(g) = -B_g / V.
   std::map<ForceGroup, Eigen::Matrix3d> boundary;
   /// Groups 1, 2: -X_g / V (grain centres) and -r_g / V (Eq. 2 second term).
@@ -114,7 +114,7 @@ struct FrameDecomposition {
   /// Particle-centred Love-Weber stress over all contacts of the grains: -(I_3 + r_1 + r_2)/V
   /// (the r-terms of the boundary groups present); what YADE's bodyStressTensors sum to.
   OptTensor sigma_lw;
-  Invariants internal_inv;   ///< from sigma_internal
+  Invariants internal_inv;  ///< from sigma_internal
   /// "As measured in experiments": sigma_ax = (F_top + F_bot)/(2A), A = V/H, from the platen
   /// contact forces on grains (group 1, by platen) or, without group 1, the platen forces;
   /// sigma_rad = p (NaN with q, p, phi when the run's p is unknown: RunMeta::confining_pressure 0).

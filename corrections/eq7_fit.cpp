@@ -30,8 +30,8 @@ struct Pairs {
 Pairs finite_pairs(std::span<const double> x, std::span<const double> y, const std::string& what,
                    std::size_t min_points) {
   if (x.size() != y.size())
-    throw InputError(what, "x and y differ in length (" + std::to_string(x.size()) + " vs " +
-                               std::to_string(y.size()) + ")");
+    throw InputError(what,
+                     "x and y differ in length (" + std::to_string(x.size()) + " vs " + std::to_string(y.size()) + ")");
   std::vector<double> xs, ys;
   for (std::size_t i = 0; i < x.size(); ++i)
     if (std::isfinite(x[i]) && std::isfinite(y[i])) {
@@ -39,8 +39,8 @@ Pairs finite_pairs(std::span<const double> x, std::span<const double> y, const s
       ys.push_back(y[i]);
     }
   if (xs.size() < min_points)
-    throw InputError(what, "needs at least " + std::to_string(min_points) + " finite points, got " +
-                               std::to_string(xs.size()));
+    throw InputError(
+        what, "needs at least " + std::to_string(min_points) + " finite points, got " + std::to_string(xs.size()));
   Pairs p;
   p.x = Eigen::Map<const Eigen::VectorXd>(xs.data(), static_cast<Eigen::Index>(xs.size()));
   p.y = Eigen::Map<const Eigen::VectorXd>(ys.data(), static_cast<Eigen::Index>(ys.size()));

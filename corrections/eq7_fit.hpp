@@ -29,13 +29,13 @@ double closed_form_sigma_zz_eps_r(double p, double eps_r);
 /// A least-squares line, y = slope x (+ intercept).
 struct LineFit {
   double slope = 0;
-  double intercept = 0;           ///< 0 for a fit through the origin
-  double slope_stderr = 0;        ///< standard error of the slope (s / sqrt(Sxx); n-1 or n-2 dof)
-  double intercept_stderr = 0;    ///< 0 for a fit through the origin
-  double r2 = 0;                  ///< 1 - SS_res / SS_tot, SS_tot about the mean of y (centred)
-  double pearson_r = 0;           ///< Pearson correlation coefficient of x and y
-  double rmse = 0;                ///< sqrt(SS_res / n), units of y
-  std::size_t n = 0;              ///< points used
+  double intercept = 0;         ///< 0 for a fit through the origin
+  double slope_stderr = 0;      ///< standard error of the slope (s / sqrt(Sxx); n-1 or n-2 dof)
+  double intercept_stderr = 0;  ///< 0 for a fit through the origin
+  double r2 = 0;                ///< 1 - SS_res / SS_tot, SS_tot about the mean of y (centred)
+  double pearson_r = 0;         ///< Pearson correlation coefficient of x and y
+  double rmse = 0;              ///< sqrt(SS_res / n), units of y
+  std::size_t n = 0;            ///< points used
 };
 
 /// Least squares through the origin (Eigen QR). NaN pairs are skipped.
@@ -46,12 +46,12 @@ LineFit fit_line(std::span<const double> x, std::span<const double> y, const std
 
 /// One run's frames for the Eq. 7 fit (all columns per frame, SI, compression positive).
 struct Eq7Data {
-  std::string name;                       ///< run name, for messages
-  std::vector<double> eps_a;              ///< axial strain [1], selects the strain range
-  std::vector<double> eps_r;              ///< radial strain [1]
-  std::vector<double> p;                  ///< cell pressure [Pa]
-  std::vector<double> sigma_zz_app_lat;   ///< measured axial stress of the lateral fluid forces, group (5) [Pa]
-  std::vector<double> sigma_zz_total;     ///< total axial stress of the sample (e.g. sigma_zz internal) [Pa]
+  std::string name;                      ///< run name, for messages
+  std::vector<double> eps_a;             ///< axial strain [1], selects the strain range
+  std::vector<double> eps_r;             ///< radial strain [1]
+  std::vector<double> p;                 ///< cell pressure [Pa]
+  std::vector<double> sigma_zz_app_lat;  ///< measured axial stress of the lateral fluid forces, group (5) [Pa]
+  std::vector<double> sigma_zz_total;    ///< total axial stress of the sample (e.g. sigma_zz internal) [Pa]
   /// Optional geometry for the exact closed form p (1 - H A_end / V); empty = use the
   /// eps_r form p (1 - (1 - eps_r)^-2).
   std::vector<double> height, end_area, volume;  ///< m, m^2, m^3
@@ -66,21 +66,21 @@ struct StrainRange {
 
 /// Residual statistics of a model of sigma_zz^app,lat on the same frames.
 struct ResidualStats {
-  double rms = 0;                   ///< sqrt(mean r^2) [Pa]
-  double max_abs = 0;               ///< max |r| [Pa]
-  double max_rel_app = 0;           ///< max |r| / max |sigma_zz^app,lat| over the frames [1]
-  double max_rel_total = 0;         ///< max_i |r_i| / |sigma_zz,total_i| [1] (the paper's "< 1 %")
-  double eps_a_at_max = 0;          ///< eps_a of the frame with max |r|
+  double rms = 0;            ///< sqrt(mean r^2) [Pa]
+  double max_abs = 0;        ///< max |r| [Pa]
+  double max_rel_app = 0;    ///< max |r| / max |sigma_zz^app,lat| over the frames [1]
+  double max_rel_total = 0;  ///< max_i |r_i| / |sigma_zz,total_i| [1] (the paper's "< 1 %")
+  double eps_a_at_max = 0;   ///< eps_a of the frame with max |r|
 };
 
 /// Result of the Eq. 7 fit beside the closed form.
 struct Eq7Fit {
-  double k = 0;            ///< fitted k [1]
-  double k_stderr = 0;     ///< standard error of k [1]
-  double r2 = 0;           ///< centred R^2 of the fit
-  std::size_t n = 0;       ///< frames used
-  ResidualStats fit;       ///< residual of k p (-eps_r)
-  ResidualStats paper;     ///< residual of the paper's k = 1.8
+  double k = 0;               ///< fitted k [1]
+  double k_stderr = 0;        ///< standard error of k [1]
+  double r2 = 0;              ///< centred R^2 of the fit
+  std::size_t n = 0;          ///< frames used
+  ResidualStats fit;          ///< residual of k p (-eps_r)
+  ResidualStats paper;        ///< residual of the paper's k = 1.8
   ResidualStats closed_form;  ///< residual of p (1 - H A_end / V) (or its eps_r form)
   /// Least-squares k of the closed form itself on the same frames (what k "should" be if
   /// the sample were a volume-equivalent cylinder with fixed ends).

@@ -92,8 +92,8 @@ double hoop_tension_delta_sigma_r(double youngs_modulus, double thickness, doubl
   return 2 * youngs_modulus * thickness * eps_theta / diameter;
 }
 
-ThinShellMembrane thin_shell_membrane(double youngs_modulus, double thickness, double poisson_ratio,
-                                      double diameter, double eps_a, double eps_r) {
+ThinShellMembrane thin_shell_membrane(double youngs_modulus, double thickness, double poisson_ratio, double diameter,
+                                      double eps_a, double eps_r) {
   require_positive(youngs_modulus, "youngs_modulus");
   require_positive(thickness, "thickness");
   require_positive(diameter, "diameter");

@@ -94,8 +94,8 @@ struct ThinShellMembrane {
 /// sigma_r get a volumetric correction (dilation gives a compressive radial term, as the seed
 /// paper found in DEM). Source: literature.md Sec. 1.2(e) [drv].
 /// \param poisson_ratio nu_m in [0, 0.5] (latex ~0.5)  \param diameter D [m] (D_c to first order)
-ThinShellMembrane thin_shell_membrane(double youngs_modulus, double thickness, double poisson_ratio,
-                                      double diameter, double eps_a, double eps_r);
+ThinShellMembrane thin_shell_membrane(double youngs_modulus, double thickness, double poisson_ratio, double diameter,
+                                      double eps_a, double eps_r);
 
 /// Filter-paper side-drain correction of q (ASTM D4767 [std, verify the clause]):
 /// Delta q = K_fp P_fp / A_c for eps_a > 2 %, 50 eps_a K_fp P_fp / A_c for eps_a <= 2 % [Pa].

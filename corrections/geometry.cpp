@@ -75,8 +75,8 @@ ClosedSurface close_lateral_surface(const Matrix3X& nodes, const TriangleIndex& 
     std::int64_t v = start;
     do {
       if (!seen.insert(v).second)
-        throw InputError(location, "membrane facets: border edges do not form simple loops (node " +
-                                       std::to_string(v) + ")");
+        throw InputError(location,
+                         "membrane facets: border edges do not form simple loops (node " + std::to_string(v) + ")");
       loop.push_back(v);
       auto it = next.find(v);
       if (it == next.end())
@@ -145,10 +145,12 @@ double volume_cgal(const Matrix3X& v, const TriangleIndex& tri, const std::strin
   check_indices(tri, v.cols(), location);
   Mesh mesh;
   std::vector<Mesh::Vertex_index> vid(static_cast<std::size_t>(v.cols()));
-  for (Eigen::Index i = 0; i < v.cols(); ++i) vid[static_cast<std::size_t>(i)] = mesh.add_vertex(Point(v(0, i), v(1, i), v(2, i)));
+  for (Eigen::Index i = 0; i < v.cols(); ++i)
+    vid[static_cast<std::size_t>(i)] = mesh.add_vertex(Point(v(0, i), v(1, i), v(2, i)));
   for (Eigen::Index t = 0; t < tri.cols(); ++t) {
-    const Mesh::Face_index f = mesh.add_face(vid[static_cast<std::size_t>(tri(0, t))], vid[static_cast<std::size_t>(tri(1, t))],
-                                             vid[static_cast<std::size_t>(tri(2, t))]);
+    const Mesh::Face_index f =
+        mesh.add_face(vid[static_cast<std::size_t>(tri(0, t))], vid[static_cast<std::size_t>(tri(1, t))],
+                      vid[static_cast<std::size_t>(tri(2, t))]);
     if (f == Mesh::null_face())
       throw InputError(location, "membrane surface: facet " + std::to_string(t) +
                                      " cannot be added (non-manifold edge, inconsistent orientation or degenerate)");
@@ -161,8 +163,9 @@ double volume_cgal(const Matrix3X& v, const TriangleIndex& tri, const std::strin
   }
   if (check_self_intersection && PMP::does_self_intersect(mesh)) {
     if (!self_intersects)
-      throw InputError(location, "membrane surface self-intersects (interpenetrating facets: a broken mesh, or a "
-                                 "fold; triaxkit analyze --no-self-intersection-check takes the volume as is)");
+      throw InputError(location,
+                       "membrane surface self-intersects (interpenetrating facets: a broken mesh, or a "
+                       "fold; triaxkit analyze --no-self-intersection-check takes the volume as is)");
     *self_intersects = true;
   }
   const double vol = CGAL::to_double(PMP::volume(mesh));
@@ -280,7 +283,8 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
   FrameGeometry g;
   const SampleGeometry& user = options.sample;
   if ((user.convex_hull ? 1 : 0) + (user.volume ? 1 : 0) + (user.radius ? 1 : 0) + (user.mesh ? 1 : 0) > 1)
-    throw InputError(location, "sample volume: give only one of --radius/--diameter, --volume, --mesh, --volume-from hull");
+    throw InputError(location,
+                     "sample volume: give only one of --radius/--diameter, --volume, --mesh, --volume-from hull");
 
   // 1. The membrane's surface: its volume, end areas and mid radius.
   std::optional<ClosedSurface> closed;
@@ -299,12 +303,14 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
         std::vector<Eigen::Index> keep;
         for (Eigen::Index t = 0; t < m.facets.cols(); ++t) {
           bool free_node = false;
-          for (int a = 0; a < 3; ++a) free_node = free_node || m.node_ring[static_cast<std::size_t>(m.facets(a, t))] < 0;
+          for (int a = 0; a < 3; ++a)
+            free_node = free_node || m.node_ring[static_cast<std::size_t>(m.facets(a, t))] < 0;
           if (free_node) keep.push_back(t);
         }
         if (!keep.empty() && static_cast<Eigen::Index>(keep.size()) < m.facets.cols()) {
           lateral.resize(3, static_cast<Eigen::Index>(keep.size()));
-          for (std::size_t k = 0; k < keep.size(); ++k) lateral.col(static_cast<Eigen::Index>(k)) = m.facets.col(keep[k]);
+          for (std::size_t k = 0; k < keep.size(); ++k)
+            lateral.col(static_cast<Eigen::Index>(k)) = m.facets.col(keep[k]);
           membrane_method = "membrane_facets_free_height";
           membrane_source += " (the facets beyond the platen faces left out)";
         }
@@ -314,8 +320,9 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
       membrane_method = "bonded_lattice";
       membrane_source = "surface through the bonded-sphere centres (3-cycles of the bonds) closed by the end rows";
       if (lateral.cols() == 0)
-        throw InputError(location, "membrane bonds: the bonded lattice has no triangles (square arrangement?): "
-                                   "the frame must give membrane facets for the volume");
+        throw InputError(location,
+                         "membrane bonds: the bonded lattice has no triangles (square arrangement?): "
+                         "the frame must give membrane facets for the volume");
     }
     if (lateral.cols() > 0) {
       closed = close_lateral_surface(m.node_position, lateral, location + ": " + membrane_method);
@@ -331,7 +338,9 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
                               c = m.node_position.col(lateral(2, t));
         const double area = 0.5 * (b - a).cross(c - a).norm();
         g.lateral_area += area;
-        if (radii) radius_area += area * (m.node_radius(lateral(0, t)) + m.node_radius(lateral(1, t)) + m.node_radius(lateral(2, t))) / 3.0;
+        if (radii)
+          radius_area +=
+              area * (m.node_radius(lateral(0, t)) + m.node_radius(lateral(1, t)) + m.node_radius(lateral(2, t))) / 3.0;
       }
       if (membrane_method == "bonded_lattice" && options.subtract_node_radius && m.node_radius.size() > 0) {
         membrane_volume -= m.node_radius.mean() * g.lateral_area;
@@ -342,8 +351,9 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
         // touch the surface offset inwards by the node radius.
         membrane_volume -= radius_area;
         membrane_method = "membrane_inner_surface";
-        membrane_source = "membrane inner surface: facets through the node centres closed by the end rows minus "
-                          "node radius x facet area (the grains' side of a membrane of nodes with a radius)";
+        membrane_source =
+            "membrane inner surface: facets through the node centres closed by the end rows minus "
+            "node radius x facet area (the grains' side of a membrane of nodes with a radius)";
       }
       g.a_end_bottom = closed->a_end_bottom;
       g.a_end_top = closed->a_end_top;
@@ -374,7 +384,8 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
     g.top_z = g.bottom_z + g.height;
   } else if (frame.platens) {
     g.height_method = "platens";
-    g.height_source = "platen faces (top_z - bottom_z): " + provenance_or(meta, "platen_positions", "positions of the run");
+    g.height_source =
+        "platen faces (top_z - bottom_z): " + provenance_or(meta, "platen_positions", "positions of the run");
   } else if (auto it = frame.scalars.find("sample_height"); it != frame.scalars.end()) {
     g.bottom_z = 0;
     g.top_z = it->second;
@@ -389,8 +400,9 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
     g.height_method = "mesh_platens";
     g.height_source = "the horizontal (platen) facets of the mesh (" + user.mesh_label + ")";
   } else {
-    throw InputError(location, "no sample height: the frame has no platen positions, no membrane and no periodic cell; "
-                               "give --height H (or the platen positions: --platens FILE)");
+    throw InputError(location,
+                     "no sample height: the frame has no platen positions, no membrane and no periodic cell; "
+                     "give --height H (or the platen positions: --platens FILE)");
   }
   if (g.height_method != "user_height") g.height = g.top_z - g.bottom_z;
   if (!(g.height > 0)) throw InputError(location, "sample height " + std::to_string(g.height) + " m: must be > 0");
@@ -406,7 +418,8 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
     source_volume = it->second;
     source_method = "frame_scalar";
     source_text = provenance_or(meta, "sample_volume_source", "the run's frame scalar sample_volume");
-  } else if (auto r = frame.scalars.count("cylinder_radius") ? frame.scalars.find("cylinder_radius") : frame.scalars.find("wall_radius");
+  } else if (auto r = frame.scalars.count("cylinder_radius") ? frame.scalars.find("cylinder_radius")
+                                                             : frame.scalars.find("wall_radius");
              r != frame.scalars.end() || meta.lateral_boundary == "rigid_servo_cylinder") {
     // triaxkit's rigid cylinder: the servo wall of a rigid_servo_cylinder run, or the container
     // of any run before its membrane is put on (frame scalar wall_radius).
@@ -436,8 +449,9 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
     g.volume_source = "pi R^2 H with R = " + short_number(*user.radius * 1e3) + " mm (" + user.radius_label + ")";
   } else if (user.mesh) {
     if (!planes_known)
-      throw InputError(location, "--mesh: no platen positions to close the mesh (the frame has no platens and the mesh "
-                                 "no platen facets): give --platens FILE");
+      throw InputError(location,
+                       "--mesh: no platen positions to close the mesh (the frame has no platens and the mesh "
+                       "no platen facets): give --platens FILE");
     const MeshSample ms = mesh_sample(mesh_triangles, g.bottom_z, g.top_z, location + ": " + user.mesh_label);
     g.volume = ms.volume;
     g.volume_method = "mesh";
@@ -459,14 +473,16 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
   g.source_volume = source_volume;
   g.source_volume_method = source_method;
   if (!(g.volume > 0))
-    throw InputError(location, "sample volume " + std::to_string(g.volume) + " m3 (" + g.volume_method + "): must be > 0");
+    throw InputError(location,
+                     "sample volume " + std::to_string(g.volume) + " m3 (" + g.volume_method + "): must be > 0");
   if (closed) {
     const double zmid = 0.5 * (closed->z_end_bottom + closed->z_end_top);
-    g.radius_mid = std::sqrt(std::abs(section_area(frame.membrane->node_position, frame.membrane->facets.cols() > 0
-                                                                                      ? frame.membrane->facets
-                                                                                      : lattice_triangles_from_bonds(*frame.membrane),
-                                                   zmid)) /
-                             std::numbers::pi);
+    g.radius_mid = std::sqrt(
+        std::abs(section_area(
+            frame.membrane->node_position,
+            frame.membrane->facets.cols() > 0 ? frame.membrane->facets : lattice_triangles_from_bonds(*frame.membrane),
+            zmid)) /
+        std::numbers::pi);
   }
   return g;
 }

@@ -52,13 +52,13 @@ using TriangleIndex = Eigen::Matrix<std::int64_t, 3, Eigen::Dynamic>;
 
 /// A lateral tube surface closed by two fan caps.
 struct ClosedSurface {
-  Matrix3X vertices;             ///< m; the input nodes, then the bottom and top cap centres
-  TriangleIndex triangles;       ///< lateral triangles first, then the cap triangles
+  Matrix3X vertices;               ///< m; the input nodes, then the bottom and top cap centres
+  TriangleIndex triangles;         ///< lateral triangles first, then the cap triangles
   Eigen::Index lateral_count = 0;  ///< number of lateral triangles
-  double a_end_bottom = 0;       ///< m2, area of the bottom end-loop polygon projected on xy
-  double a_end_top = 0;          ///< m2
-  double z_end_bottom = 0;       ///< m, area-weighted mean z of the bottom cap
-  double z_end_top = 0;          ///< m
+  double a_end_bottom = 0;         ///< m2, area of the bottom end-loop polygon projected on xy
+  double a_end_top = 0;            ///< m2
+  double z_end_bottom = 0;         ///< m, area-weighted mean z of the bottom cap
+  double z_end_top = 0;            ///< m
 };
 
 /// Closes a tube of outward-oriented triangles by two caps through its two boundary loops.
@@ -119,19 +119,19 @@ struct GeometryOptions {
 
 /// Geometry of one frame.
 struct FrameGeometry {
-  double height = 0;              ///< H, m
-  double volume = 0;              ///< V, m3
-  std::string volume_method;      ///< key, see the file comment
-  std::string height_method;      ///< "user_height", "platens", "frame_scalar", "membrane_end_rows"
-  std::string volume_source;      ///< in words, e.g. "pi R^2 H with R = 5.5 mm (--radius 5.5mm)"
-  std::string height_source;      ///< in words, e.g. "platen faces (top_z - bottom_z)"
-  double a_end = NAN;             ///< m2, mean of the two end-loop areas (NaN without membrane surface)
-  double a_end_bottom = NAN;      ///< m2
-  double a_end_top = NAN;         ///< m2
-  double radius_mid = NAN;        ///< m, sqrt(A_section/pi) at mid height (NaN without membrane surface)
-  double lateral_area = NAN;      ///< m2, membrane surface area (NaN without membrane surface)
+  double height = 0;                   ///< H, m
+  double volume = 0;                   ///< V, m3
+  std::string volume_method;           ///< key, see the file comment
+  std::string height_method;           ///< "user_height", "platens", "frame_scalar", "membrane_end_rows"
+  std::string volume_source;           ///< in words, e.g. "pi R^2 H with R = 5.5 mm (--radius 5.5mm)"
+  std::string height_source;           ///< in words, e.g. "platen faces (top_z - bottom_z)"
+  double a_end = NAN;                  ///< m2, mean of the two end-loop areas (NaN without membrane surface)
+  double a_end_bottom = NAN;           ///< m2
+  double a_end_top = NAN;              ///< m2
+  double radius_mid = NAN;             ///< m, sqrt(A_section/pi) at mid height (NaN without membrane surface)
+  double lateral_area = NAN;           ///< m2, membrane surface area (NaN without membrane surface)
   double bottom_z = NAN, top_z = NAN;  ///< m, the ends used for H
-  bool self_intersects = false;   ///< the membrane surface was checked and self-intersects
+  bool self_intersects = false;        ///< the membrane surface was checked and self-intersects
   /// Volume enclosed by the membrane surface the confining fluid acts on (its node surface closed
   /// by the end rows, before any node-radius offset), m3; NaN without membrane surface. The
   /// exact identity of the applied pressure holds for this surface (physics notes).

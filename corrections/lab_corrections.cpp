@@ -12,8 +12,8 @@ namespace tx::corrections {
 namespace {
 void same_length(std::size_t n, std::size_t m, const char* name) {
   if (n != m)
-    throw InputError("", std::string("column '") + name + "': " + std::to_string(m) + " values, expected " +
-                             std::to_string(n));
+    throw InputError(
+        "", std::string("column '") + name + "': " + std::to_string(m) + " values, expected " + std::to_string(n));
 }
 }  // namespace
 
@@ -168,9 +168,8 @@ CorrectionSummary summarise(std::span<const double> eps_a, const CorrectedPath& 
 
 MembraneStrainRelation fit_membrane_radial_stress(std::span<const double> eps_a, std::span<const double> eps_v,
                                                   std::span<const double> eps_r,
-                                                  std::span<const double> sigma_rad_membrane,
-                                                  const StrainRange& range, double youngs_modulus, double thickness,
-                                                  double diameter) {
+                                                  std::span<const double> sigma_rad_membrane, const StrainRange& range,
+                                                  double youngs_modulus, double thickness, double diameter) {
   const std::size_t n = eps_a.size();
   same_length(n, eps_v.size(), "eps_v");
   same_length(n, eps_r.size(), "eps_r");
@@ -191,9 +190,8 @@ MembraneStrainRelation fit_membrane_radial_stress(std::span<const double> eps_a,
   return rel;
 }
 
-MembraneStrainRelation membrane_relation_from_table(const Table& table, const StrainRange& range,
-                                                    double youngs_modulus, double thickness, double diameter,
-                                                    const std::string& what) {
+MembraneStrainRelation membrane_relation_from_table(const Table& table, const StrainRange& range, double youngs_modulus,
+                                                    double thickness, double diameter, const std::string& what) {
   auto need = [&](const std::string& name) -> const std::vector<double>& {
     const Column* c = table.find(name);
     if (!c) throw InputError(what, "column '" + name + "': not in the table");

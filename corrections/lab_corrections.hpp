@@ -42,9 +42,9 @@ InvariantSeries invariants(std::span<const double> sigma_ax, std::span<const dou
 
 /// Which membrane tension model corrects the stresses.
 enum class MembraneModel {
-  none,         ///< no membrane tension term
-  astm,         ///< ASTM D4767/D7181: Delta sigma_ax = 4 E t eps_a / D_c, sigma_rad untouched
-  thin_shell,   ///< thin-shell membrane (literature.md 1.2(e)): both directions, from eps_a and eps_r
+  none,          ///< no membrane tension term
+  astm,          ///< ASTM D4767/D7181: Delta sigma_ax = 4 E t eps_a / D_c, sigma_rad untouched
+  thin_shell,    ///< thin-shell membrane (literature.md 1.2(e)): both directions, from eps_a and eps_r
   hoop_tension,  ///< Henkel & Gilbert buckled membrane: hoop tension on sigma_rad only
   /// The paper's recommendation: sigma_rad term from the membrane radial stress fitted against
   /// eps_v on a DEM run (fit_membrane_radial_stress: a + b eps_v), transferred to this membrane
@@ -96,7 +96,7 @@ CorrectedPath correct_stress_path(const StressPath& measured, std::span<const do
 
 /// A point of a test curve.
 struct StatePoint {
-  std::size_t index = 0;  ///< row (peak) or first row of the critical-state window
+  std::size_t index = 0;                    ///< row (peak) or first row of the critical-state window
   double eps_a = 0, q = 0, p = 0, phi = 0;  ///< [1, Pa, Pa, rad]
 };
 /// How peak and critical state are picked.
@@ -110,7 +110,8 @@ struct PeakAndCritical {
   StatePoint peak, critical;
 };
 /// \throws InputError when the columns differ in length or are empty.
-PeakAndCritical peak_and_critical(std::span<const double> eps_a, const InvariantSeries& inv, const StateOptions& opt = {});
+PeakAndCritical peak_and_critical(std::span<const double> eps_a, const InvariantSeries& inv,
+                                  const StateOptions& opt = {});
 
 /// Measured vs corrected at peak and at critical state.
 struct CorrectionSummary {

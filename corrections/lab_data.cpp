@@ -142,8 +142,8 @@ Resolved resolve(const ColumnRef& ref, Dim dim, const std::vector<std::string>* 
     r.index = static_cast<std::size_t>(ref.index - 1);
     r.label = "#" + std::to_string(ref.index);
     if (header && r.index >= header->size())
-      throw InputError(hloc, "column '" + r.label + "': the header has only " +
-                                        std::to_string(header->size()) + " columns");
+      throw InputError(hloc,
+                       "column '" + r.label + "': the header has only " + std::to_string(header->size()) + " columns");
   }
   r.factor = unit_factor(ref, dim, r.label, file);
   return r;
@@ -166,15 +166,15 @@ LabTest read_lab_csv(const std::filesystem::path& path, const LabCsvMapping& map
   std::vector<Resolved> cols;  // axial, load, [volume], [cell], [pore]
   int i_volume = -1, i_cell = -1, i_pore = -1;
   auto setup = [&](const std::vector<std::string>* h) {
-    cols.push_back(resolve(map.axial, map.axial_kind == AxialKind::displacement ? Dim::length : Dim::dimensionless,
-                           h, file, "axial", lineno));
-    cols.push_back(resolve(map.load, map.load_kind == LoadKind::deviator_force ? Dim::force : Dim::pressure, h,
-                           file, "load", lineno));
+    cols.push_back(resolve(map.axial, map.axial_kind == AxialKind::displacement ? Dim::length : Dim::dimensionless, h,
+                           file, "axial", lineno));
+    cols.push_back(resolve(map.load, map.load_kind == LoadKind::deviator_force ? Dim::force : Dim::pressure, h, file,
+                           "load", lineno));
     if (map.volume) {
       i_volume = static_cast<int>(cols.size());
       cols.push_back(resolve(*map.volume,
-                             map.volume_kind == VolumeKind::volume_change ? Dim::volume : Dim::dimensionless, h,
-                             file, "volume", lineno));
+                             map.volume_kind == VolumeKind::volume_change ? Dim::volume : Dim::dimensionless, h, file,
+                             "volume", lineno));
     }
     if (map.cell_pressure) {
       i_cell = static_cast<int>(cols.size());
@@ -210,8 +210,8 @@ LabTest read_lab_csv(const std::filesystem::path& path, const LabCsvMapping& map
       throw InputError(loc, "expected " + std::to_string(header.size()) + " fields (as the header), got " +
                                 std::to_string(fields.size()));
     if (fields.size() < need_fields)
-      throw InputError(loc, "expected at least " + std::to_string(need_fields) + " fields, got " +
-                                std::to_string(fields.size()));
+      throw InputError(
+          loc, "expected at least " + std::to_string(need_fields) + " fields, got " + std::to_string(fields.size()));
     for (std::size_t k = 0; k < cols.size(); ++k) {
       double v = 0;
       const std::string& text = fields[cols[k].index];
@@ -222,8 +222,7 @@ LabTest read_lab_csv(const std::filesystem::path& path, const LabCsvMapping& map
     lines.push_back(lineno);
   }
   if (map.has_header && !have_header) throw InputError(file, "empty file: no header line");
-  if (lines.size() < 2)
-    throw InputError(file, "needs at least 2 data rows, got " + std::to_string(lines.size()));
+  if (lines.size() < 2) throw InputError(file, "needs at least 2 data rows, got " + std::to_string(lines.size()));
 
   LabTest t;
   t.name = path.stem().string();
@@ -250,8 +249,8 @@ LabTest read_lab_csv(const std::filesystem::path& path, const LabCsvMapping& map
       const double v = raw[static_cast<std::size_t>(i_volume)][i];
       const double v0 = rel ? raw[static_cast<std::size_t>(i_volume)][0] : 0.0;
       const double sign = map.volume_sign == VolumeSign::contraction_positive ? 1.0 : -1.0;
-      t.eps_v[i] = map.volume_kind == VolumeKind::volume_change ? sign * (v - v0) / volume_c
-                                                                : sign * (v - v0) / (1 - sign * v0);
+      t.eps_v[i] =
+          map.volume_kind == VolumeKind::volume_change ? sign * (v - v0) / volume_c : sign * (v - v0) / (1 - sign * v0);
     }
     if (!(t.eps_a[i] < 1)) throw InputError(loc, "column '" + cols[0].label + "': axial strain >= 1");
     if (!(t.eps_v[i] < 1)) throw InputError(loc, "volume: volumetric strain >= 1");

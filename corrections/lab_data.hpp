@@ -18,12 +18,12 @@ namespace tx::corrections {
 
 /// One mapped CSV column: by header name (when the file has a header) or by 1-based index.
 struct ColumnRef {
-  std::string name;   ///< header text, compared after trimming and ignoring case; or empty
-  int index = 0;      ///< 1-based column number, used when name is empty
-  std::string unit;   ///< unit of the values ("mm", "kN", "kPa", "cm3", "%", "1", ...)
+  std::string name;  ///< header text, compared after trimming and ignoring case; or empty
+  int index = 0;     ///< 1-based column number, used when name is empty
+  std::string unit;  ///< unit of the values ("mm", "kN", "kPa", "cm3", "%", "1", ...)
 };
 
-enum class AxialKind { displacement, strain };           ///< axial column: shortening [length] or eps_a
+enum class AxialKind { displacement, strain };            ///< axial column: shortening [length] or eps_a
 enum class LoadKind { deviator_force, deviator_stress };  ///< piston load net of cell pressure, or q
 enum class VolumeKind { volume_change, volumetric_strain };
 /// Sign of the volume column's increments: contraction_positive = the value grows when the
@@ -34,21 +34,21 @@ enum class VolumeSign { contraction_positive, expansion_positive };
 
 /// How to read a lab CSV.
 struct LabCsvMapping {
-  bool has_header = true;          ///< first non-comment line names the columns
+  bool has_header = true;  ///< first non-comment line names the columns
   char delimiter = ',';
-  bool decimal_comma = false;      ///< numbers written as 1,5 (then the delimiter must not be ',')
-  ColumnRef axial;                 ///< required
+  bool decimal_comma = false;  ///< numbers written as 1,5 (then the delimiter must not be ',')
+  ColumnRef axial;             ///< required
   AxialKind axial_kind = AxialKind::displacement;
-  ColumnRef load;                  ///< required
+  ColumnRef load;  ///< required
   LoadKind load_kind = LoadKind::deviator_force;
-  std::optional<ColumnRef> volume; ///< absent = undrained / constant volume
+  std::optional<ColumnRef> volume;  ///< absent = undrained / constant volume
   VolumeKind volume_kind = VolumeKind::volume_change;
   VolumeSign volume_sign = VolumeSign::contraction_positive;
   std::optional<ColumnRef> cell_pressure;  ///< a column, or the constant below
   double cell_pressure_value = 0;          ///< [Pa], used without a cell_pressure column
   std::optional<ColumnRef> pore_pressure;  ///< absent = drained with zero back pressure
-  double height = 0;    ///< H_c [m] at the first data row (after consolidation), > 0
-  double diameter = 0;  ///< D_c [m] at the first data row, > 0
+  double height = 0;                       ///< H_c [m] at the first data row (after consolidation), > 0
+  double diameter = 0;                     ///< D_c [m] at the first data row, > 0
   /// Displacement and volume readings are offsets from the first row (true) or already
   /// changes from the consolidated state (false).
   bool relative_to_first_row = true;
@@ -56,16 +56,16 @@ struct LabCsvMapping {
 
 /// A lab shear stage in SI.
 struct LabTest {
-  std::string name;     ///< file stem
-  std::string source;   ///< file path
-  double height_c = 0, diameter_c = 0;  ///< [m]
-  std::vector<double> eps_a, eps_v;     ///< [1]
-  std::vector<double> q;                ///< deviator stress as measured [Pa]
-  std::vector<double> area;             ///< area used for q [m^2] (NaN when q was given directly)
-  std::vector<double> cell_pressure;    ///< total radial stress [Pa]
+  std::string name;                                  ///< file stem
+  std::string source;                                ///< file path
+  double height_c = 0, diameter_c = 0;               ///< [m]
+  std::vector<double> eps_a, eps_v;                  ///< [1]
+  std::vector<double> q;                             ///< deviator stress as measured [Pa]
+  std::vector<double> area;                          ///< area used for q [m^2] (NaN when q was given directly)
+  std::vector<double> cell_pressure;                 ///< total radial stress [Pa]
   std::optional<std::vector<double>> pore_pressure;  ///< [Pa], when recorded
-  std::vector<long> line;               ///< source line of each row
-  std::map<std::string, std::string> header;  ///< key/value header (GDSLAB), else empty
+  std::vector<long> line;                            ///< source line of each row
+  std::map<std::string, std::string> header;         ///< key/value header (GDSLAB), else empty
   std::size_t size() const { return eps_a.size(); }
 };
 

@@ -106,7 +106,8 @@ TestDescription describe_run(const std::string& name, const RunMeta& meta, const
       hi = std::max(hi, v);
     }
   d.drained = true;  // dry grains: the sample's volume follows the grains
-  d.drainage_evidence = lo <= hi ? "drained (dry grains; eps_v " + pct(lo) + " to " + pct(hi) + ")" : "drained (dry grains)";
+  d.drainage_evidence =
+      lo <= hi ? "drained (dry grains; eps_v " + pct(lo) + " to " + pct(hi) + ")" : "drained (dry grains)";
   for (double v : curves.eps_a)
     if (std::isfinite(v)) d.eps_a_max = std::isnan(d.eps_a_max) ? v : std::max(d.eps_a_max, v);
   d.has_membrane = meta.membrane.has_value() || meta.lateral_boundary.find("membrane") != std::string::npos;
@@ -119,7 +120,8 @@ TestDescription describe_run(const std::string& name, const RunMeta& meta, const
 }
 
 bool cell_pressures_differ(double a, double b, const ConsistencyTolerances& tol) {
-  return std::isfinite(a) && std::isfinite(b) && std::abs(a - b) > tol.cell_pressure * std::max(std::abs(a), std::abs(b));
+  return std::isfinite(a) && std::isfinite(b) &&
+         std::abs(a - b) > tol.cell_pressure * std::max(std::abs(a), std::abs(b));
 }
 
 std::vector<ConsistencyWarning> check_consistency(const TestDescription& lab, const TestDescription& dem,
@@ -131,15 +133,17 @@ std::vector<ConsistencyWarning> check_consistency(const TestDescription& lab, co
                                       ": q cannot agree; q is compared normalised, as q / sigma_3c (phi, q/p and eps_v "
                                       "as they are)"});
   else if (std::isnan(dem.cell_pressure))
-    w.push_back({"cell pressure", both + ": cell pressure " + kpa(lab.cell_pressure) +
-                                      " vs unknown (the run does not record it): the run's q / sigma_3c cannot be formed"});
+    w.push_back(
+        {"cell pressure", both + ": cell pressure " + kpa(lab.cell_pressure) +
+                              " vs unknown (the run does not record it): the run's q / sigma_3c cannot be formed"});
   if (std::isfinite(lab.diameter) && std::isfinite(dem.diameter)) {
     const double ratio = std::max(lab.diameter, dem.diameter) / std::min(lab.diameter, dem.diameter);
     if (ratio > tol.size)
-      w.push_back({"sample size", both + ": sample D x H " + mm(lab.diameter) + " x " + mm(lab.height) + " vs " +
-                                      mm(dem.diameter) + " x " + mm(dem.height) + " (diameters " + fmt("%.3g", ratio) +
-                                      "x apart): membrane and end effects differ in size; compare corrected or internal "
-                                      "stresses"});
+      w.push_back(
+          {"sample size", both + ": sample D x H " + mm(lab.diameter) + " x " + mm(lab.height) + " vs " +
+                              mm(dem.diameter) + " x " + mm(dem.height) + " (diameters " + fmt("%.3g", ratio) +
+                              "x apart): membrane and end effects differ in size; compare corrected or internal "
+                              "stresses"});
     const double sl = lab.height / lab.diameter, sd = dem.height / dem.diameter;
     if (std::isfinite(sl) && std::isfinite(sd) && std::abs(sl - sd) > tol.slenderness * std::max(sl, sd))
       w.push_back({"slenderness", both + ": slenderness H/D " + fmt("%.3g", sl) + " vs " + fmt("%.3g", sd) +
@@ -165,19 +169,20 @@ std::vector<ConsistencyWarning> check_consistency(const TestDescription& lab, co
   };
   if (!dem.has_membrane)
     w.push_back({"membrane", both + ": lab membrane vs none (lateral boundary " + dem.lateral_boundary +
-                                    "): the DEM stresses carry no membrane term; compare the lab's corrected curves"});
+                                 "): the DEM stresses carry no membrane term; compare the lab's corrected curves"});
   else if (std::isnan(lab.membrane_e) || std::isnan(lab.membrane_t))
     w.push_back({"membrane", both + ": lab membrane not given (--membrane-E, --membrane-t) vs " +
-                                    (std::isnan(dem.membrane_e) ? std::string("unknown") : props(dem)) +
-                                    ": the lab curves are not corrected"});
+                                 (std::isnan(dem.membrane_e) ? std::string("unknown") : props(dem)) +
+                                 ": the lab curves are not corrected"});
   else if (std::isnan(dem.membrane_e) || std::isnan(dem.membrane_t))
     w.push_back({"membrane", both + ": " + props(lab) + " vs unknown (the run does not record its membrane)"});
   else if (std::isfinite(share(lab)) && std::isfinite(share(dem)) &&
            std::abs(share(lab) - share(dem)) > tol.membrane * std::max(share(lab), share(dem)))
-    w.push_back({"membrane", both + ": " + props(lab) + " vs " + props(dem) + ": the membrane's share of the measured "
-                                    "stress differs " + fmt("%.3g", std::max(share(lab), share(dem)) /
-                                                                     std::min(share(lab), share(dem))) +
-                                    "x; compare the lab's corrected curves with the DEM's internal ones"});
+    w.push_back({"membrane", both + ": " + props(lab) + " vs " + props(dem) +
+                                 ": the membrane's share of the measured "
+                                 "stress differs " +
+                                 fmt("%.3g", std::max(share(lab), share(dem)) / std::min(share(lab), share(dem))) +
+                                 "x; compare the lab's corrected curves with the DEM's internal ones"});
   return w;
 }
 
@@ -272,8 +277,9 @@ std::vector<double> BracketSearch::next() const {
 
 void BracketSearch::tell(std::span<const double> f) {
   const std::vector<double> x = next();
-  if (f.size() != x.size()) throw InternalError("BracketSearch::tell: " + std::to_string(f.size()) + " values for " +
-                                                std::to_string(x.size()) + " points");
+  if (f.size() != x.size())
+    throw InternalError("BracketSearch::tell: " + std::to_string(f.size()) + " values for " + std::to_string(x.size()) +
+                        " points");
   const bool grid = xs_.empty();
   for (std::size_t k = 0; k < x.size(); ++k) {
     xs_.push_back(x[k]);
@@ -312,8 +318,8 @@ CalibrationFit fit_calibration(std::span<const CalibrationPoint> points, const C
   CalibrationFit out;
   std::vector<Term> terms;
   if (opt.peak)
-    terms.push_back({lab.states.peak.phi, kDeg, [](const CurveStates& s) { return s.states.peak.phi; }, &out.dphi_peak_dx,
-                     &out.phi_peak_scatter});
+    terms.push_back({lab.states.peak.phi, kDeg, [](const CurveStates& s) { return s.states.peak.phi; },
+                     &out.dphi_peak_dx, &out.phi_peak_scatter});
   if (opt.critical)
     terms.push_back({lab.states.critical.phi, kDeg, [](const CurveStates& s) { return s.states.critical.phi; },
                      &out.dphi_cs_dx, &out.phi_cs_scatter});

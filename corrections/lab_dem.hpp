@@ -39,17 +39,17 @@ StressPath lab_like_stress_path(const Table& table, std::vector<std::string>* no
 
 /// What the consistency checks need to know of one test.
 struct TestDescription {
-  std::string name;                    ///< "lab CD_100kPa", "DEM faceted"
+  std::string name;                                                 ///< "lab CD_100kPa", "DEM faceted"
   double cell_pressure = std::numeric_limits<double>::quiet_NaN();  ///< effective sigma_3 at the start of shear [Pa]
   double height = std::numeric_limits<double>::quiet_NaN();         ///< at the start of shear [m]
   double diameter = std::numeric_limits<double>::quiet_NaN();       ///< [m]
-  bool drained = true;                 ///< the sample's volume can change
-  std::string drainage_evidence;       ///< why drained / undrained, e.g. "eps_v = 0 on every reading"
-  double eps_a_max = std::numeric_limits<double>::quiet_NaN();      ///< end of the strain range [1]
-  bool has_membrane = true;            ///< false: rigid or periodic lateral boundary (DEM)
-  std::string lateral_boundary;        ///< the run's, e.g. "rigid_servo_cylinder"
-  double membrane_e = std::numeric_limits<double>::quiet_NaN();     ///< E_m [Pa]; NaN = not known
-  double membrane_t = std::numeric_limits<double>::quiet_NaN();     ///< t_m [m]; NaN = not known
+  bool drained = true;                                              ///< the sample's volume can change
+  std::string drainage_evidence;  ///< why drained / undrained, e.g. "eps_v = 0 on every reading"
+  double eps_a_max = std::numeric_limits<double>::quiet_NaN();   ///< end of the strain range [1]
+  bool has_membrane = true;                                      ///< false: rigid or periodic lateral boundary (DEM)
+  std::string lateral_boundary;                                  ///< the run's, e.g. "rigid_servo_cylinder"
+  double membrane_e = std::numeric_limits<double>::quiet_NaN();  ///< E_m [Pa]; NaN = not known
+  double membrane_t = std::numeric_limits<double>::quiet_NaN();  ///< t_m [m]; NaN = not known
 };
 /// A lab test: sigma_3c, H_c, D_c and the strain range of `t`; undrained when eps_v is zero on
 /// every reading (no volume measured) or stays below 1e-4 with the pore pressure recorded.
@@ -84,8 +84,9 @@ struct CurveStates {
   PeakAndCritical states;  ///< peak = largest phi; critical state = means over the last window
   double eps_v_slope = std::numeric_limits<double>::quiet_NaN();  ///< d eps_v / d eps_a over the window (dilation < 0)
   double phi_cs_spread = std::numeric_limits<double>::quiet_NaN();  ///< std of phi over the window [rad]
-  std::size_t cs_rows = 0;  ///< rows in the window
-  double cs_from = std::numeric_limits<double>::quiet_NaN(), cs_to = std::numeric_limits<double>::quiet_NaN();  ///< the window's eps_a
+  std::size_t cs_rows = 0;                                          ///< rows in the window
+  double cs_from = std::numeric_limits<double>::quiet_NaN(),
+         cs_to = std::numeric_limits<double>::quiet_NaN();  ///< the window's eps_a
 };
 /// The rows of a curve at eps_a <= eps_max (the strain range two tests share).
 TestCurves cut_curves(const TestCurves& c, double eps_max);
@@ -149,10 +150,10 @@ struct CalibrationPoint {
 /// through the model, sqrt(sum w^4 b_k^2 s_k^2) / sum w^2 b_k^2 (b_k the model's slope, s_k the
 /// scatter of one sample): how far the value moves from one sample of the scene to another.
 struct CalibrationFit {
-  double x = std::numeric_limits<double>::quiet_NaN();          ///< clamped to [lo, hi]
-  double x_unclamped = std::numeric_limits<double>::quiet_NaN();  ///< where the model meets the lab
-  double x_scatter = std::numeric_limits<double>::quiet_NaN();  ///< one sample's scatter of the value
-  double x_stderr = std::numeric_limits<double>::quiet_NaN();   ///< of the mean over the seeds used
+  double x = std::numeric_limits<double>::quiet_NaN();                 ///< clamped to [lo, hi]
+  double x_unclamped = std::numeric_limits<double>::quiet_NaN();       ///< where the model meets the lab
+  double x_scatter = std::numeric_limits<double>::quiet_NaN();         ///< one sample's scatter of the value
+  double x_stderr = std::numeric_limits<double>::quiet_NaN();          ///< of the mean over the seeds used
   double phi_peak_scatter = std::numeric_limits<double>::quiet_NaN();  ///< pooled std over seeds [rad]
   double phi_cs_scatter = std::numeric_limits<double>::quiet_NaN();
   double slope_scatter = std::numeric_limits<double>::quiet_NaN();

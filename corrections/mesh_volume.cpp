@@ -33,9 +33,13 @@ std::string num(double v) {
   return b;
 }
 
-bool horizontal(const Eigen::Ref<const Matrix3X>& c, double tol) { return c.row(2).maxCoeff() - c.row(2).minCoeff() <= tol; }
+bool horizontal(const Eigen::Ref<const Matrix3X>& c, double tol) {
+  return c.row(2).maxCoeff() - c.row(2).minCoeff() <= tol;
+}
 
-double z_tolerance(const Matrix3X& tri) { return 1e-9 * std::max(tri.row(2).maxCoeff() - tri.row(2).minCoeff(), 1e-300); }
+double z_tolerance(const Matrix3X& tri) {
+  return 1e-9 * std::max(tri.row(2).maxCoeff() - tri.row(2).minCoeff(), 1e-300);
+}
 
 }  // namespace
 
@@ -55,7 +59,8 @@ std::optional<std::pair<double, double>> mesh_platen_planes(const Matrix3X& tri)
 
 MeshSample mesh_sample(const Matrix3X& tri, double z_bottom, double z_top, const std::string& location) {
   if (tri.cols() % 3 != 0 || tri.cols() == 0)
-    throw InputError(location, "mesh: expected 3 vertices per triangle, got " + std::to_string(tri.cols()) + " vertices");
+    throw InputError(location,
+                     "mesh: expected 3 vertices per triangle, got " + std::to_string(tri.cols()) + " vertices");
   const double tol = z_tolerance(tri);
   // Lateral triangles only: a platen facet has its three vertices at one z.
   std::vector<Point> points;
@@ -92,19 +97,24 @@ MeshSample mesh_sample(const Matrix3X& tri, double z_bottom, double z_top, const
   out.z_max = closed.z_end_top;
   const double etol = 1e-9 * (out.z_max - out.z_min);
   if (z_bottom < out.z_min - etol)
-    throw InputError(location, "mesh: the bottom platen at z = " + num(z_bottom) + " m is below the lower end of the mesh (z = " +
-                                   num(out.z_min) + " m): the mesh does not enclose the sample there");
+    throw InputError(location, "mesh: the bottom platen at z = " + num(z_bottom) +
+                                   " m is below the lower end of the mesh (z = " + num(out.z_min) +
+                                   " m): the mesh does not enclose the sample there");
   if (z_top > out.z_max + etol)
-    throw InputError(location, "mesh: the top platen at z = " + num(z_top) + " m is above the upper end of the mesh (z = " +
-                                   num(out.z_max) + " m): the mesh does not enclose the sample there");
-  if (!(z_top > z_bottom)) throw InputError(location, "mesh: platen planes z = " + num(z_bottom) + ", " + num(z_top) + " m: top not above bottom");
+    throw InputError(location, "mesh: the top platen at z = " + num(z_top) +
+                                   " m is above the upper end of the mesh (z = " + num(out.z_max) +
+                                   " m): the mesh does not enclose the sample there");
+  if (!(z_top > z_bottom))
+    throw InputError(location,
+                     "mesh: platen planes z = " + num(z_bottom) + ", " + num(z_top) + " m: top not above bottom");
 
   Mesh mesh;
   std::vector<Mesh::Vertex_index> vid;
   for (Eigen::Index i = 0; i < closed.vertices.cols(); ++i)
     vid.push_back(mesh.add_vertex(Point(closed.vertices(0, i), closed.vertices(1, i), closed.vertices(2, i))));
   for (Eigen::Index t = 0; t < closed.triangles.cols(); ++t)
-    if (mesh.add_face(vid[static_cast<std::size_t>(closed.triangles(0, t))], vid[static_cast<std::size_t>(closed.triangles(1, t))],
+    if (mesh.add_face(vid[static_cast<std::size_t>(closed.triangles(0, t))],
+                      vid[static_cast<std::size_t>(closed.triangles(1, t))],
                       vid[static_cast<std::size_t>(closed.triangles(2, t))]) == Mesh::null_face())
       throw InputError(location, "mesh: triangle " + std::to_string(t) + " cannot be added (non-manifold)");
   if (!CGAL::is_closed(mesh)) throw InputError(location, "mesh: the closed tube has border edges");
@@ -121,7 +131,8 @@ MeshSample mesh_sample(const Matrix3X& tri, double z_bottom, double z_top, const
       throw InputError(location, "mesh: clipping by the platen planes did not leave a closed surface");
   }
   out.volume = CGAL::to_double(PMP::volume(mesh));
-  if (!(out.volume > 0)) throw InputError(location, "mesh: enclosed volume " + num(out.volume) + " m3 between the platens");
+  if (!(out.volume > 0))
+    throw InputError(location, "mesh: enclosed volume " + num(out.volume) + " m3 between the platens");
   // Lateral area: every face that is not in a platen plane.
   const double zb = cut_bottom ? z_bottom : out.z_min, zt = cut_top ? z_top : out.z_max;
   for (Mesh::Face_index f : mesh.faces()) {

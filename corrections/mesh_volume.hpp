@@ -12,11 +12,11 @@
 namespace tx::corrections {
 
 struct MeshSample {
-  double volume = 0;        ///< m3, between the planes
-  double lateral_area = 0;  ///< m2, of the lateral surface between the planes
-  double a_end_bottom = 0;  ///< m2, section of the tube at the bottom plane
-  double a_end_top = 0;     ///< m2
-  double radius_mid = 0;    ///< m, sqrt(section / pi) half way between the planes
+  double volume = 0;            ///< m3, between the planes
+  double lateral_area = 0;      ///< m2, of the lateral surface between the planes
+  double a_end_bottom = 0;      ///< m2, section of the tube at the bottom plane
+  double a_end_top = 0;         ///< m2
+  double radius_mid = 0;        ///< m, sqrt(section / pi) half way between the planes
   double z_min = 0, z_max = 0;  ///< m, extent of the lateral surface
 };
 

@@ -31,7 +31,8 @@ double tsuji_coefficient(double alpha) {
   // the polynomial decreases monotonically on [0, 1]: bisection to the last bit
   const double hi_alpha = tsuji_alpha(0), lo_alpha = tsuji_alpha(1);
   if (!(alpha <= hi_alpha && alpha >= lo_alpha))
-    throw std::domain_error("alpha " + num(alpha) + " outside LAMMPS' Tsuji range [" + num(lo_alpha) + ", " + num(hi_alpha) + "]");
+    throw std::domain_error("alpha " + num(alpha) + " outside LAMMPS' Tsuji range [" + num(lo_alpha) + ", " +
+                            num(hi_alpha) + "]");
   double lo = 0, hi = 1;
   for (int k = 0; k < 200 && hi - lo > 0; ++k) {
     const double mid = 0.5 * (lo + hi);
@@ -64,8 +65,8 @@ LammpsDamping lammps_damping(double restitution, const std::string& key, const s
     std::snprintf(range, sizeof range, "%.4f <= e <= %.4f or e = 1", restitution_of_alpha(tsuji_alpha(0)),
                   restitution_of_alpha(tsuji_alpha(1)));
     throw InputError(location, key + " = " + num(restitution) +
-                                   ": LAMMPS' damping tsuji cannot give this restitution (its polynomial reaches " + range +
-                                   "); the LAMMPS export cannot map it");
+                                   ": LAMMPS' damping tsuji cannot give this restitution (its polynomial reaches " +
+                                   range + "); the LAMMPS export cannot map it");
   }
   return d;
 }
@@ -85,8 +86,8 @@ std::string pair_coeff_args(const sim::ContactMaterial& g, const std::string& lo
          tangential_args(g_star, e_star, g.friction) + " damping " + d.model + " limit_damping";
 }
 
-std::string wall_args(const sim::ContactMaterial& g, const sim::ContactMaterial& w, double stiffness_factor, bool elastic,
-                      const std::string& key, const std::string& location) {
+std::string wall_args(const sim::ContactMaterial& g, const sim::ContactMaterial& w, double stiffness_factor,
+                      bool elastic, const std::string& key, const std::string& location) {
   const double e_star = sim::effective_youngs(g.youngs_modulus, g.poisson_ratio, w.youngs_modulus, w.poisson_ratio);
   const double g_star = sim::effective_shear(g.youngs_modulus, g.poisson_ratio, w.youngs_modulus, w.poisson_ratio);
   const LammpsDamping d = elastic ? LammpsDamping{"velocity", 0, 0} : lammps_damping(w.restitution, key, location);

@@ -26,9 +26,9 @@ double tsuji_coefficient(double alpha);
 /// The LAMMPS damping of a triaxkit restitution e: "damping velocity" with coefficient 0 for
 /// e = 1 (no damping), else "damping tsuji" with the coefficient that gives alpha = -sqrt(5) beta(e).
 struct LammpsDamping {
-  std::string model;         ///< "velocity" or "tsuji"
-  double coefficient = 0;    ///< the number LAMMPS reads as the normal damping coefficient
-  double alpha = 0;          ///< the prefactor it turns into
+  std::string model;       ///< "velocity" or "tsuji"
+  double coefficient = 0;  ///< the number LAMMPS reads as the normal damping coefficient
+  double alpha = 0;        ///< the prefactor it turns into
 };
 /// Throws InputError (at `location`, naming `key`) for a restitution LAMMPS cannot give:
 /// e < 0.1136 (alpha above the polynomial's 1.2728) or 0.99958 < e < 1 (alpha below its 3.0e-4).

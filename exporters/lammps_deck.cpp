@@ -48,7 +48,8 @@ std::string clamp(const std::string& x, const std::string& m) {
 
 }  // namespace
 
-std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLayout& L, std::vector<std::string>& notes) {
+std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLayout& L,
+                        std::vector<std::string>& notes) {
   const bool bonded = st.membrane.has_value();
   std::string mem_fill;  // group commands filling the membrane groups
   const bool generate = st.generate;
@@ -60,14 +61,16 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
   frictionless.friction = 0;
   const std::string pair_args_gen = pair_coeff_args(frictionless, s.location("materials.grain_grain.restitution"));
   const std::string platen_args =
-      wall_args(s.grain_grain, s.grain_platen, 1.0, false, "materials.grain_platen.restitution", s.location("materials.grain_platen.restitution"));
+      wall_args(s.grain_grain, s.grain_platen, 1.0, false, "materials.grain_platen.restitution",
+                s.location("materials.grain_platen.restitution"));
   // the rigid lateral wall: the platen material as the generation container and the servo
   // container of a membrane scene; the boundary material as the scene's rigid servo cylinder.
   // Both are elastic (no damping), as triaxkit's rigid cylinder.
   const std::string container_args = wall_args(s.grain_grain, s.grain_platen, L.curvature_factor, true, "", "");
   const std::string cylinder_args = wall_args(s.grain_grain, s.grain_membrane, L.curvature_factor, true, "", "");
-  const double kn_platen = 4.0 / 3.0 * sim::effective_youngs(s.grain_grain.youngs_modulus, s.grain_grain.poisson_ratio,
-                                                             s.grain_platen.youngs_modulus, s.grain_platen.poisson_ratio);
+  const double kn_platen = 4.0 / 3.0 *
+                           sim::effective_youngs(s.grain_grain.youngs_modulus, s.grain_grain.poisson_ratio,
+                                                 s.grain_platen.youngs_modulus, s.grain_platen.poisson_ratio);
   const double kn_cont = kn_platen * L.curvature_factor;
   const double kn_cyl = 4.0 / 3.0 *
                         sim::effective_youngs(s.grain_grain.youngs_modulus, s.grain_grain.poisson_ratio,
@@ -101,7 +104,8 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
   d.var("gain_w", num(s.wall_servo_gain), "lateral.servo_gain");
   d.var("vmax_w", num(s.wall_max_velocity), "lateral.max_velocity [m/s]");
   d.var("every_steps", std::to_string(s.output_every_steps), "output.every_steps");
-  d.var("every_strain", num(s.output_every_strain > 0 ? s.output_every_strain : 0), "output.every_strain (0: every_steps)");
+  d.var("every_strain", num(s.output_every_strain > 0 ? s.output_every_strain : 0),
+        "output.every_strain (0: every_steps)");
   d.var("check", std::to_string(s.check_every), "numerics.check_every");
   d.var("alpha", num(alpha), "damping.local (Cundall, on forces)");
   if (generate) {
@@ -136,8 +140,8 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
                                             s.location("materials.grain_membrane.restitution"));
     d.line("pair_coeff      1 3 hertz " + num(4.0 / 3.0 * e_gm) + " " + num(dm.coefficient) +
            " tangential linear_nohistory 0 0 damping " + dm.model + " limit_damping");
-    d.line("pair_coeff      3 3 hertz/material " + num(s.membrane.youngs_modulus) + " 0 " + num(s.membrane.poisson_ratio) +
-           " tangential linear_nohistory 0 0 damping velocity limit_damping");
+    d.line("pair_coeff      3 3 hertz/material " + num(s.membrane.youngs_modulus) + " 0 " +
+           num(s.membrane.poisson_ratio) + " tangential linear_nohistory 0 0 damping velocity limit_damping");
     d.line("bond_style      harmonic");
     for (std::size_t t = 0; t < L.bond_type_rest.size(); ++t)
       d.line("bond_coeff      " + std::to_string(t + 1) + " " + num(0.5 * st.membrane->normal_stiffness) + " " +
@@ -147,7 +151,8 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
   d.line("neighbor        " + num(s.skin) + " bin");
   d.line(std::string("neigh_modify    delay 0 every 1 check yes exclude type 1 2 exclude type 2 2") +
          (bonded ? " exclude type 2 3" : ""));
-  d.var("dt", num(st.timestep), "[s] " + num(st.timestep / st.critical_timestep) + " x critical (" + st.critical_pair + ")");
+  d.var("dt", num(st.timestep),
+        "[s] " + num(st.timestep / st.critical_timestep) + " x critical (" + st.critical_pair + ")");
   d.line("timestep        ${dt}");
   d.line("fix             integ grains nve/sphere");
   if (generate) {
@@ -159,8 +164,10 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
     const MembraneExport& m = *st.membrane;
     std::int64_t nb = 0, nt = 0;
     for (std::int8_t r : m.ring) {
-      if (r == 0) ++nb;
-      else if (r == 1) ++nt;
+      if (r == 0)
+        ++nb;
+      else if (r == 1)
+        ++nt;
     }
     const std::int64_t f0 = L.membrane_first, n = static_cast<std::int64_t>(m.radius.size());
     auto range = [](std::int64_t a, std::int64_t b) { return std::to_string(a) + ":" + std::to_string(b); };
@@ -171,7 +178,8 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
     d.line("group           memfree empty");
     d.line("fix             pa all property/atom d_pa");
     const std::string fill = "group           mem_bot id " + range(f0, f0 + nb - 1) + "\ngroup           mem_top id " +
-                             range(f0 + nb, f0 + nb + nt - 1) + "\ngroup           memfree id " + range(f0 + nb + nt, f0 + n - 1);
+                             range(f0 + nb, f0 + nb + nt - 1) + "\ngroup           memfree id " +
+                             range(f0 + nb + nt, f0 + n - 1);
     mem_fill = fill;
     if (mem_start) {
       d.line("read_data       membrane.data add append group mem fix pa NULL PressureAreas");
@@ -228,7 +236,8 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
   };
 
   d.section("per-atom quantities");
-  d.comment("Cundall local damping F - alpha |F| sgn(v) per component (forces only: LAMMPS has no per-atom torque fix)");
+  d.comment(
+      "Cundall local damping F - alpha |F| sgn(v) per component (forces only: LAMMPS has no per-atom torque fix)");
   d.line("variable        dfx atom -v_alpha*abs(fx)*((vx>0)-(vx<0))");
   d.line("variable        dfy atom -v_alpha*abs(fy)*((vy>0)-(vy<0))");
   d.line("variable        dfz atom -v_alpha*abs(fz)*((vz>0)-(vz<0))");
@@ -337,12 +346,12 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
   }
 
   d.section("output: every dump writes on the same steps (frames)");
-  const std::string atoms_cols =
-      "id type x y z vx vy vz omegax omegay omegaz radius mass f_fc[1] f_fc[2] f_fc[3]";
+  const std::string atoms_cols = "id type x y z vx vy vz omegax omegay omegaz radius mass f_fc[1] f_fc[2] f_fc[3]";
   std::string wall_cols = "id radius";
   for (const char* w : {"wb", "wt", "wc"})
     for (int k = 1; k <= 7; ++k) wall_cols += " f_" + std::string(w) + "[" + std::to_string(k) + "]";
-  const std::string boundary_cols = "id x y z vx vy vz v_b_stage v_b_p v_b_fbx v_b_fby v_b_fbz v_b_ftx v_b_fty v_b_ftz v_b_fr";
+  const std::string boundary_cols =
+      "id x y z vx vy vz v_b_stage v_b_p v_b_fbx v_b_fby v_b_fbz v_b_ftx v_b_fty v_b_ftz v_b_fr";
   auto dumps = [&](const std::string& every, bool append, bool membrane_on) {
     const std::string app = append ? " append yes" : "";
     d.line("dump            da grains custom " + every + " out/atoms.lammpstrj " + atoms_cols);
@@ -354,7 +363,8 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
     d.line("dump            db servo custom " + every + " out/boundary.lammpstrj " + boundary_cols);
     d.line("dump_modify     db sort id format float %.15g" + app);
     if (membrane_on) {
-      d.line("dump            dm mem custom " + every + " out/membrane.lammpstrj id type x y z vx vy vz radius mass f_fcm[1] f_fcm[2] f_fcm[3] v_pfx v_pfy");
+      d.line("dump            dm mem custom " + every +
+             " out/membrane.lammpstrj id type x y z vx vy vz radius mass f_fcm[1] f_fcm[2] f_fcm[3] v_pfx v_pfy");
       d.line("dump_modify     dm sort id format float %.15g" + app);
       d.line("dump            dmb mem local " + every + " out/bonds.local c_bp[1] c_bp[2] c_bl[*]");
       d.line("dump_modify     dmb format float %.15g" + app);
@@ -438,7 +448,9 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
   d.var("s0", "$(step)");
   d.line("run             ${max_cons}");
   d.line("unfix           halt_c");
-  d.line("if \"$(step-v_s0) >= ${max_cons}\" then \"print 'error: consolidation: no equilibrium at p within loading.max_consolidation_steps (unbalanced ratio $(v_ub), resultant $(v_rres))'\" \"quit 1\"");
+  d.line(
+      "if \"$(step-v_s0) >= ${max_cons}\" then \"print 'error: consolidation: no equilibrium at p within "
+      "loading.max_consolidation_steps (unbalanced ratio $(v_ub), resultant $(v_rres))'\" \"quit 1\"");
 
   if (servo_container) {
     const MembraneExport& m = *st.membrane;
@@ -471,7 +483,9 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
     d.var("s0", "$(step)");
     d.line("run             ${max_cons}");
     d.line("unfix           halt_m");
-    d.line("if \"$(step-v_s0) >= ${max_cons}\" then \"print 'error: consolidation with the membrane: no equilibrium within loading.max_consolidation_steps'\" \"quit 1\"");
+    d.line(
+        "if \"$(step-v_s0) >= ${max_cons}\" then \"print 'error: consolidation with the membrane: no equilibrium "
+        "within loading.max_consolidation_steps'\" \"quit 1\"");
   }
 
   // --- stage 3: shear
@@ -498,12 +512,15 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
   d.line("run             ${nshear}");
   d.line("print           \"TRIAXKIT_DONE step $(step) eps_a $(v_eps:%.6f) q $(v_stop-v_pw:%.6g) Pa\"");
   if (bonded)
-    notes.push_back("bonded membrane: normal bonds of Eq. 1 as harmonic bonds (exact at nu = 1/3); the shear springs "
-                    "k_s are left out (nu = " + num(s.membrane.poisson_ratio) + ": k_s = " + num(st.membrane->shear_stiffness) +
-                    " N/m; the lattice then has nu = 1/3 and E' = 2E/(3(1-nu)) instead of E, nu); the pressure acts "
-                    "along the horizontal outward normal on an area that follows the hoop and axial stretch");
-  notes.push_back("Cundall local damping on forces only (LAMMPS 29Sep2021 has no per-atom torque fix), with the "
-                  "sign of the half-step velocity in both half kicks");
+    notes.push_back(
+        "bonded membrane: normal bonds of Eq. 1 as harmonic bonds (exact at nu = 1/3); the shear springs "
+        "k_s are left out (nu = " +
+        num(s.membrane.poisson_ratio) + ": k_s = " + num(st.membrane->shear_stiffness) +
+        " N/m; the lattice then has nu = 1/3 and E' = 2E/(3(1-nu)) instead of E, nu); the pressure acts "
+        "along the horizontal outward normal on an area that follows the hoop and axial stretch");
+  notes.push_back(
+      "Cundall local damping on forces only (LAMMPS 29Sep2021 has no per-atom torque fix), with the "
+      "sign of the half-step velocity in both half kicks");
   return d.str();
 }
 

@@ -22,11 +22,12 @@ struct DeckLayout {
   std::int64_t membrane_first = 0;  ///< first membrane sphere id after `read_data add append` (type 3); 0 = none
   std::int64_t membrane_count = 0;
   double box[6] = {0, 0, 0, 0, 0, 0};
-  double rim_width = 0;             ///< m, grains this close to a wall are summed for its servo
-  double curvature_factor = 1;      ///< on the cylinder wall's k_n (lammps_contact.hpp)
-  std::vector<double> bond_type_rest;      ///< L0 (m) per bond type (1-based in LAMMPS)
-  std::vector<double> bond_type_h, bond_type_v;  ///< horizontal / vertical extent (m) of each type's bonds (scaled at put-on)
-  double membrane_ref_radius = 0;   ///< m, sample radius the data file's lattice was built for
+  double rim_width = 0;                ///< m, grains this close to a wall are summed for its servo
+  double curvature_factor = 1;         ///< on the cylinder wall's k_n (lammps_contact.hpp)
+  std::vector<double> bond_type_rest;  ///< L0 (m) per bond type (1-based in LAMMPS)
+  std::vector<double> bond_type_h,
+      bond_type_v;                 ///< horizontal / vertical extent (m) of each type's bonds (scaled at put-on)
+  double membrane_ref_radius = 0;  ///< m, sample radius the data file's lattice was built for
   double membrane_ref_bottom = 0, membrane_ref_top = 0;  ///< m, its platen planes
 };
 

@@ -26,22 +26,23 @@ namespace {
 /// (a newer scene, e.g. clumps) is refused rather than silently dropped.
 const std::set<std::string>& known_keys() {
   static const std::set<std::string> k = {
-      "name", "seed", "sample.height", "sample.diameter", "grains.count", "grains.void_ratio", "grains.d50", "grains.cu",
-      "grains.density", "grains.mass_scaling", "grains.placement_scale", "grains.growth_steps",
+      "name", "seed", "sample.height", "sample.diameter", "grains.count", "grains.void_ratio", "grains.d50",
+      "grains.cu", "grains.density", "grains.mass_scaling", "grains.placement_scale", "grains.growth_steps",
       // the deck's own growth protocol does not use our generation control (docs/lammps-export.md)
-      "grains.compaction_stress", "grains.handover_stress_ratio", "contact.law",
-      "materials.grain_grain.youngs_modulus", "materials.grain_grain.poisson_ratio", "materials.grain_grain.friction",
-      "materials.grain_grain.restitution", "materials.grain_platen.youngs_modulus", "materials.grain_platen.poisson_ratio",
-      "materials.grain_platen.friction", "materials.grain_platen.restitution", "materials.grain_membrane.youngs_modulus",
-      "materials.grain_membrane.poisson_ratio", "materials.grain_membrane.friction", "materials.grain_membrane.restitution",
-      "damping.local", "lateral.model", "lateral.servo_gain", "lateral.max_velocity", "membrane.youngs_modulus",
-      "membrane.poisson_ratio", "membrane.thickness", "membrane.density", "membrane.mass_scaling", "membrane.layers",
-      "membrane.rings", "membrane.nodes_per_layer", "membrane.sphere_radius", "membrane.arrangement",
-      "membrane.local_damping", "membrane.stop_on_escape", "loading.confining_pressure", "loading.ramp_time",
-      "loading.equilibrium_tolerance", "loading.resultant_tolerance", "loading.pressure_tolerance",
-      "loading.max_consolidation_steps", "loading.shear_velocity", "loading.target_axial_strain",
-      "loading.platen_servo_gain", "loading.platen_max_velocity", "output.every_steps", "output.every_strain",
-      "numerics.timestep_safety", "numerics.timestep", "numerics.skin", "numerics.threads", "numerics.check_every"};
+      "grains.compaction_stress", "grains.handover_stress_ratio", "contact.law", "materials.grain_grain.youngs_modulus",
+      "materials.grain_grain.poisson_ratio", "materials.grain_grain.friction", "materials.grain_grain.restitution",
+      "materials.grain_platen.youngs_modulus", "materials.grain_platen.poisson_ratio",
+      "materials.grain_platen.friction", "materials.grain_platen.restitution",
+      "materials.grain_membrane.youngs_modulus", "materials.grain_membrane.poisson_ratio",
+      "materials.grain_membrane.friction", "materials.grain_membrane.restitution", "damping.local", "lateral.model",
+      "lateral.servo_gain", "lateral.max_velocity", "membrane.youngs_modulus", "membrane.poisson_ratio",
+      "membrane.thickness", "membrane.density", "membrane.mass_scaling", "membrane.layers", "membrane.rings",
+      "membrane.nodes_per_layer", "membrane.sphere_radius", "membrane.arrangement", "membrane.local_damping",
+      "membrane.stop_on_escape", "loading.confining_pressure", "loading.ramp_time", "loading.equilibrium_tolerance",
+      "loading.resultant_tolerance", "loading.pressure_tolerance", "loading.max_consolidation_steps",
+      "loading.shear_velocity", "loading.target_axial_strain", "loading.platen_servo_gain",
+      "loading.platen_max_velocity", "output.every_steps", "output.every_strain", "numerics.timestep_safety",
+      "numerics.timestep", "numerics.skin", "numerics.threads", "numerics.check_every"};
   return k;
 }
 
@@ -60,8 +61,9 @@ bool law_key(const std::string& key) {
 void check_scene(const sim::Scene& s) {
   for (const auto& [key, value] : s.canonical)
     if (!known_keys().count(key) && !law_key(key))
-      throw InputError(s.location(key), key + ": the LAMMPS export does not know this scene key, so it cannot map it "
-                                             "(clumps, when they exist, would go to fix rigid/small; not exported yet)");
+      throw InputError(s.location(key), key +
+                                            ": the LAMMPS export does not know this scene key, so it cannot map it "
+                                            "(clumps, when they exist, would go to fix rigid/small; not exported yet)");
   if (s.contact_law != "hertz_mindlin")
     throw InputError(s.location("contact.law"), "contact.law = " + s.contact_law +
                                                     ": only hertz_mindlin is mapped to LAMMPS (pair_style granular "
@@ -72,10 +74,11 @@ void check_scene(const sim::Scene& s) {
                      "a follower pressure) has no counterpart in LAMMPS 29Sep2021, so it is not exported; use --set "
                      "lateral.model=rigid_servo_cylinder");
   if (s.lateral_model == "bonded")
-    throw InputError(s.location("lateral.model"),
-                     "lateral.model = bonded: not exported yet (harmonic bonds can express Eq. 1's normal springs, "
-                     "exactly only at membrane.poisson_ratio = 1/3 where its shear springs vanish, and that deck has not "
-                     "been checked against our bonded runs); use --set lateral.model=rigid_servo_cylinder");
+    throw InputError(
+        s.location("lateral.model"),
+        "lateral.model = bonded: not exported yet (harmonic bonds can express Eq. 1's normal springs, "
+        "exactly only at membrane.poisson_ratio = 1/3 where its shear springs vanish, and that deck has not "
+        "been checked against our bonded runs); use --set lateral.model=rigid_servo_cylinder");
   if (s.lateral_model != "rigid_servo_cylinder")
     throw InputError(s.location("lateral.model"), "lateral.model = " + s.lateral_model + ": not exported to LAMMPS");
 }
@@ -90,7 +93,8 @@ std::vector<std::string> scene_differences(const sim::Scene& s, const std::strin
     if (eq == std::string::npos) continue;
     const std::string key = line.substr(0, eq), value = line.substr(eq + 3);
     auto it = s.canonical.find(key);
-    if (it != s.canonical.end() && it->second != value) out.push_back(key + " (run " + value + ", now " + it->second + ")");
+    if (it != s.canonical.end() && it->second != value)
+      out.push_back(key + " (run " + value + ", now " + it->second + ")");
   }
   return out;
 }
@@ -107,7 +111,8 @@ std::string canonical_scene_toml(const sim::Scene& s) {
   o << "# The scene as exported (" << s.source << "), every key resolved, SI units.\n";
   auto quoted = [&](const std::string& table, const std::string& key, const std::string& v) {
     const std::string full = table.empty() ? key : table + "." + key;
-    const bool text = full == "name" || full == "lateral.model" || full == "membrane.arrangement" || full == "contact.law";
+    const bool text =
+        full == "name" || full == "lateral.model" || full == "membrane.arrangement" || full == "contact.law";
     if (text) return "\"" + v + "\"";
     if (full == "membrane.stop_on_escape") return std::string(v == "1" ? "true" : "false");
     return v;
@@ -132,7 +137,8 @@ std::string data_header(const std::string& comment, std::size_t atoms, int atom_
                         const std::string& extra) {
   std::ostringstream o;
   o << "# " << comment << "\n\n" << atoms << " atoms\n" << atom_types << " atom types\n" << extra << "\n";
-  o << num(box[0]) << " " << num(box[1]) << " xlo xhi\n" << num(box[2]) << " " << num(box[3]) << " ylo yhi\n"
+  o << num(box[0]) << " " << num(box[1]) << " xlo xhi\n"
+    << num(box[2]) << " " << num(box[3]) << " ylo yhi\n"
     << num(box[4]) << " " << num(box[5]) << " zlo zhi\n";
   return o.str();
 }
@@ -153,8 +159,8 @@ std::string atom_line(bool hybrid, std::int64_t id, int type, double diameter, d
 double sphere_density(double mass, double radius) { return mass / (4.0 / 3.0 * M_PI * radius * radius * radius); }
 
 struct BondTypes {
-  std::vector<int> type;                 ///< per bond, 1-based
-  std::vector<double> rest, h, v;        ///< per type
+  std::vector<int> type;           ///< per bond, 1-based
+  std::vector<double> rest, h, v;  ///< per type
 };
 
 /// Bond types: one per distinct rest length (a lattice has a few; a state's recovered lengths
@@ -166,8 +172,10 @@ BondTypes bond_types(const MembraneExport& m) {
     const Eigen::Vector3d dx = m.position.col(m.bonds(1, b)) - m.position.col(m.bonds(0, b));
     const double h = std::hypot(dx[0], dx[1]), v = std::abs(dx[2]);
     std::pair<long long, long long> key;
-    if (m.on_at_start) key = {std::llround(m.rest_length[b] * 1e12), 0};
-    else key = {std::llround(h * 1e12), std::llround(v * 1e12)};
+    if (m.on_at_start)
+      key = {std::llround(m.rest_length[b] * 1e12), 0};
+    else
+      key = {std::llround(h * 1e12), std::llround(v * 1e12)};
     auto [it, added] = index.emplace(key, static_cast<int>(bt.rest.size()) + 1);
     if (added) {
       bt.rest.push_back(m.rest_length[b]);
@@ -231,9 +239,11 @@ LammpsExportSummary export_lammps(const sim::Scene& s, const LammpsExportOptions
     RunReader reader(*opt.from_run);
     auto it = reader.meta().provenance.find("scene_canonical");
     if (it != reader.meta().provenance.end())
-      for (const std::string& d : scene_differences(s, it->second)) sum.notes.push_back("scene differs from the run's: " + d);
-    sum.notes.push_back("LAMMPS data files carry no tangential contact springs: the state's springs start at zero "
-                        "and the deck consolidates again at p before the shear");
+      for (const std::string& d : scene_differences(s, it->second))
+        sum.notes.push_back("scene differs from the run's: " + d);
+    sum.notes.push_back(
+        "LAMMPS data files carry no tangential contact springs: the state's springs start at zero "
+        "and the deck consolidates again at p before the shear");
   }
 
   // layout: ids, box, rim width, curvature factor, bond types
@@ -294,12 +304,14 @@ LammpsExportSummary export_lammps(const sim::Scene& s, const LammpsExportOptions
         extra = std::to_string(bt.rest.size()) + " bond types\n6 extra bond per atom\n12 extra special per atom\n";
       std::ostringstream o;
       o << data_header("triaxkit export of '" + s.name + "': " + std::to_string(n) +
-                           " grains (type 1, final diameters" + (st.generate ? ", grown from f0 x size in the deck" : "") +
-                           ") and 3 servo atoms (type 2)" + (hybrid ? "; membrane spheres in membrane.data (type 3)" : ""),
+                           " grains (type 1, final diameters" +
+                           (st.generate ? ", grown from f0 x size in the deck" : "") + ") and 3 servo atoms (type 2)" +
+                           (hybrid ? "; membrane spheres in membrane.data (type 3)" : ""),
                        static_cast<std::size_t>(n) + 3, hybrid ? 3 : 2, L.box, extra);
       o << "\nAtoms # " << (hybrid ? "hybrid" : "sphere") << "\n\n";
       for (Eigen::Index i = 0; i < n; ++i)
-        o << atom_line(hybrid, i + 1, 1, 2 * st.radius[i], sphere_density(st.mass[i], st.radius[i]), st.position.col(i), 0);
+        o << atom_line(hybrid, i + 1, 1, 2 * st.radius[i], sphere_density(st.mass[i], st.radius[i]), st.position.col(i),
+                       0);
       const double servo_d = 1e-3 * rmin;
       const bool parked = st.membrane && st.membrane->on_at_start;  // no rigid wall when the membrane is on
       const double rx = parked ? 0.95 * L.box[1] : st.cylinder_radius;
@@ -308,9 +320,9 @@ LammpsExportSummary export_lammps(const sim::Scene& s, const LammpsExportOptions
       o << atom_line(hybrid, n + 3, 2, servo_d, 1000, Eigen::Vector3d(0, 0, st.top_z), 0);
       o << "\nVelocities\n\n";
       for (Eigen::Index i = 0; i < n; ++i)
-        o << i + 1 << " " << num(st.velocity(0, i)) << " " << num(st.velocity(1, i)) << " " << num(st.velocity(2, i)) << " "
-          << num(st.angular_velocity(0, i)) << " " << num(st.angular_velocity(1, i)) << " " << num(st.angular_velocity(2, i))
-          << "\n";
+        o << i + 1 << " " << num(st.velocity(0, i)) << " " << num(st.velocity(1, i)) << " " << num(st.velocity(2, i))
+          << " " << num(st.angular_velocity(0, i)) << " " << num(st.angular_velocity(1, i)) << " "
+          << num(st.angular_velocity(2, i)) << "\n";
       for (Eigen::Index i = n + 1; i <= n + 3; ++i) o << i << " 0 0 0 0 0 0\n";
       write_file(stage / "grains.data", o.str());
     }
@@ -318,26 +330,31 @@ LammpsExportSummary export_lammps(const sim::Scene& s, const LammpsExportOptions
       const MembraneExport& m = *st.membrane;
       const std::vector<Eigen::Index> order = membrane_order(m);
       std::vector<std::int64_t> pos_of(static_cast<std::size_t>(m.radius.size()));
-      for (std::size_t k = 0; k < order.size(); ++k) pos_of[static_cast<std::size_t>(order[k])] = static_cast<std::int64_t>(k);
+      for (std::size_t k = 0; k < order.size(); ++k)
+        pos_of[static_cast<std::size_t>(order[k])] = static_cast<std::int64_t>(k);
       std::ostringstream o;
-      const std::string extra = std::to_string(m.bonds.cols()) + " bonds\n" + std::to_string(bt.rest.size()) + " bond types\n";
-      o << data_header("triaxkit export of '" + s.name + "': bonded membrane, bottom ring, top ring, free spheres (type 3)",
-                       order.size(), 3, L.box, extra);
+      const std::string extra =
+          std::to_string(m.bonds.cols()) + " bonds\n" + std::to_string(bt.rest.size()) + " bond types\n";
+      o << data_header(
+          "triaxkit export of '" + s.name + "': bonded membrane, bottom ring, top ring, free spheres (type 3)",
+          order.size(), 3, L.box, extra);
       o << "\nAtoms # hybrid\n\n";
       for (std::size_t k = 0; k < order.size(); ++k) {
         const Eigen::Index i = order[k];
-        o << atom_line(true, static_cast<std::int64_t>(k) + 1, 3, 2 * m.radius[i], sphere_density(m.mass[i], m.radius[i]),
-                       m.position.col(i), 1);
+        o << atom_line(true, static_cast<std::int64_t>(k) + 1, 3, 2 * m.radius[i],
+                       sphere_density(m.mass[i], m.radius[i]), m.position.col(i), 1);
       }
       o << "\nVelocities\n\n";
       for (std::size_t k = 0; k < order.size(); ++k) {
         const Eigen::Index i = order[k];
-        o << k + 1 << " " << num(m.velocity(0, i)) << " " << num(m.velocity(1, i)) << " " << num(m.velocity(2, i)) << " 0 0 0\n";
+        o << k + 1 << " " << num(m.velocity(0, i)) << " " << num(m.velocity(1, i)) << " " << num(m.velocity(2, i))
+          << " 0 0 0\n";
       }
       o << "\nBonds\n\n";
       for (Eigen::Index b = 0; b < m.bonds.cols(); ++b)
-        o << b + 1 << " " << bt.type[static_cast<std::size_t>(b)] << " " << pos_of[static_cast<std::size_t>(m.bonds(0, b))] + 1
-          << " " << pos_of[static_cast<std::size_t>(m.bonds(1, b))] + 1 << "\n";
+        o << b + 1 << " " << bt.type[static_cast<std::size_t>(b)] << " "
+          << pos_of[static_cast<std::size_t>(m.bonds(0, b))] + 1 << " "
+          << pos_of[static_cast<std::size_t>(m.bonds(1, b))] + 1 << "\n";
       o << "\nPressureAreas\n\n";
       for (std::size_t k = 0; k < order.size(); ++k) {
         const Eigen::Index i = order[k];
@@ -350,8 +367,9 @@ LammpsExportSummary export_lammps(const sim::Scene& s, const LammpsExportOptions
       t << "# triaxkit membrane topology: sphere k (0-based, membrane.data order) has LAMMPS id " << L.membrane_first
         << " + k\nspheres " << order.size() << "\ntriangles " << m.triangles.cols() << "\n";
       for (Eigen::Index c = 0; c < m.triangles.cols(); ++c)
-        t << pos_of[static_cast<std::size_t>(m.triangles(0, c))] << " " << pos_of[static_cast<std::size_t>(m.triangles(1, c))]
-          << " " << pos_of[static_cast<std::size_t>(m.triangles(2, c))] << "\n";
+        t << pos_of[static_cast<std::size_t>(m.triangles(0, c))] << " "
+          << pos_of[static_cast<std::size_t>(m.triangles(1, c))] << " "
+          << pos_of[static_cast<std::size_t>(m.triangles(2, c))] << "\n";
       write_file(stage / "membrane_topology.txt", t.str());
     }
     write_file(stage / "in.triaxkit", deck);
@@ -372,7 +390,8 @@ LammpsExportSummary export_lammps(const sim::Scene& s, const LammpsExportOptions
       o << "\n[files]\natoms = \"out/atoms.lammpstrj\"\npairs = \"out/pairs.local\"\nwalls = \"out/walls.lammpstrj\"\n"
            "boundary = \"out/boundary.lammpstrj\"\n";
       if (st.membrane)
-        o << "membrane = \"out/membrane.lammpstrj\"\nbonds = \"out/bonds.local\"\nmembrane_pairs = \"out/mempairs.local\"\n"
+        o << "membrane = \"out/membrane.lammpstrj\"\nbonds = \"out/bonds.local\"\nmembrane_pairs = "
+             "\"out/mempairs.local\"\n"
              "membrane_topology = \"membrane_topology.txt\"\n";
       o << "\n[columns]\natom_force = \"f_fc[1] f_fc[2] f_fc[3]\"   # contact forces before the local damping\n";
       o << "\n[servo]   # atom ids whose coordinates are the boundary: x = wall radius, z = platen faces\n";
@@ -384,8 +403,9 @@ LammpsExportSummary export_lammps(const sim::Scene& s, const LammpsExportOptions
         for (std::int8_t r : st.membrane->ring) (r == 0 ? nb : (r == 1 ? nt : nb)) += (r == 0 || r == 1) ? 1 : 0;
         o << "\n[membrane]   # ids first_id.. : bottom ring, top ring, free spheres\nfirst_id = " << L.membrane_first
           << "\ncount = " << L.membrane_count << "\nbottom_ring = " << nb << "\ntop_ring = " << nt << "\n";
-        o << "youngs_modulus = " << num(s.membrane.youngs_modulus) << "\npoisson_ratio = " << num(s.membrane.poisson_ratio)
-          << "\nthickness = " << num(s.membrane.thickness) << "\n";
+        o << "youngs_modulus = " << num(s.membrane.youngs_modulus)
+          << "\npoisson_ratio = " << num(s.membrane.poisson_ratio) << "\nthickness = " << num(s.membrane.thickness)
+          << "\n";
       }
       write_file(stage / kLammpsMetaFile, o.str());
     }
@@ -394,19 +414,23 @@ LammpsExportSummary export_lammps(const sim::Scene& s, const LammpsExportOptions
       sum.run_command = "cd " + out.string() + " && mpirun -np 2 lmp -in in.triaxkit";
       std::ostringstream o;
       o << "# LAMMPS export of the scene `" << s.name << "`\n\n";
-      o << "Written by `" << (opt.command_line.empty() ? std::string("triaxkit export lammps") : opt.command_line) << "`.\n";
+      o << "Written by `" << (opt.command_line.empty() ? std::string("triaxkit export lammps") : opt.command_line)
+        << "`.\n";
       o << "Start: " << st.source << "; " << n << " grains";
       if (st.membrane) o << ", " << st.membrane->radius.size() << " membrane spheres";
       o << "; dt = " << num(st.timestep) << " s.\n\n";
-      o << "## Run\n\n```\ncd " << out.string() << "\nmpirun -np 2 lmp -in in.triaxkit        # or: lmp -in in.triaxkit (one rank)\n"
+      o << "## Run\n\n```\ncd " << out.string()
+        << "\nmpirun -np 2 lmp -in in.triaxkit        # or: lmp -in in.triaxkit (one rank)\n"
         << "triaxkit analyze .                        # no options: V, H and p come from triaxkit-lammps.toml\n```\n\n";
-      o << "On a cluster: the same deck, more ranks (`mpirun -np 64 lmp -in in.triaxkit`, or `srun lmp -in in.triaxkit`);\n"
+      o << "On a cluster: the same deck, more ranks (`mpirun -np 64 lmp -in in.triaxkit`, or `srun lmp -in "
+           "in.triaxkit`);\n"
            "LAMMPS splits the box into one brick per rank. Dumps are written by rank 0 into `out/`.\n\n";
       o << "## Files\n\n"
            "| file | what |\n|---|---|\n"
            "| `in.triaxkit` | the deck: stages 1 generation (only without --from), 2 consolidation, 3 shear |\n"
            "| `grains.data` | the grains and the three servo atoms |\n";
-      if (st.membrane) o << "| `membrane.data`, `membrane_topology.txt` | the bonded membrane and its triangulation |\n";
+      if (st.membrane)
+        o << "| `membrane.data`, `membrane_topology.txt` | the bonded membrane and its triangulation |\n";
       o << "| `scene.toml` | the scene, every key resolved (SI) |\n"
            "| `triaxkit-lammps.toml` | what `triaxkit analyze` reads |\n"
            "| `out/` | dumps: atoms, pair contacts, wall contacts, boundary state per frame |\n\n";

@@ -45,9 +45,9 @@ struct LammpsExportSummary {
   std::filesystem::path out_dir;
   std::size_t grains = 0;
   std::size_t membrane_spheres = 0;
-  std::string source;               ///< "generation protocol" or "<run> frame k (step s)"
-  std::string run_command;          ///< e.g. "cd DIR && mpirun -np 2 lmp -in in.triaxkit"
-  std::vector<std::string> notes;   ///< what is approximated (also in README.md)
+  std::string source;              ///< "generation protocol" or "<run> frame k (step s)"
+  std::string run_command;         ///< e.g. "cd DIR && mpirun -np 2 lmp -in in.triaxkit"
+  std::vector<std::string> notes;  ///< what is approximated (also in README.md)
 };
 
 /// Name of the metadata file `triaxkit analyze DIR` reads (readers/lammps_export_reader.*).

@@ -44,8 +44,8 @@ void set_timestep(const sim::Scene& s, ExportState& st) {
   if (s.timestep > 0) {
     if (s.timestep > lim.critical)
       throw InputError(s.location("numerics.timestep"), "numerics.timestep = " + short_num(s.timestep) +
-                                                            " s: above the critical timestep " + short_num(lim.critical) +
-                                                            " s set by " + lim.pair);
+                                                            " s: above the critical timestep " +
+                                                            short_num(lim.critical) + " s set by " + lim.pair);
     st.timestep = s.timestep;
   } else {
     st.timestep = s.timestep_safety * lim.critical;
@@ -61,10 +61,11 @@ MembraneExport new_lattice(const sim::Scene& s, double radius, double zb, double
   spec.sphere_radius = s.membrane.sphere_radius;
   spec.per_ring = s.membrane.nodes_per_layer;
   spec.rings = s.membrane.rings;
-  spec.arrangement = s.membrane.arrangement == "square" ? b::LatticeArrangement::square : b::LatticeArrangement::hexagonal;
+  spec.arrangement =
+      s.membrane.arrangement == "square" ? b::LatticeArrangement::square : b::LatticeArrangement::hexagonal;
   const b::Lattice lat = b::make_cylinder_lattice(spec);
-  const b::BondStiffness k = b::bond_stiffness(s.membrane.youngs_modulus, s.membrane.poisson_ratio, s.membrane.thickness,
-                                               spec.arrangement);
+  const b::BondStiffness k =
+      b::bond_stiffness(s.membrane.youngs_modulus, s.membrane.poisson_ratio, s.membrane.thickness, spec.arrangement);
   MembraneExport m;
   m.position = lat.position;
   m.velocity = Matrix3X::Zero(3, lat.position.cols());
@@ -161,9 +162,9 @@ ExportState generated_state(const sim::Scene& s) {
       placed = true;
     }
     if (!placed)
-      throw InputError(s.location("grains.placement_scale"), "grains.placement_scale = " + short_num(f) +
-                                                                 ": cannot place grain " + std::to_string(i) + " of " +
-                                                                 std::to_string(n) + " without overlap; use a smaller placement_scale");
+      throw InputError(s.location("grains.placement_scale"),
+                       "grains.placement_scale = " + short_num(f) + ": cannot place grain " + std::to_string(i) +
+                           " of " + std::to_string(n) + " without overlap; use a smaller placement_scale");
   }
   st.velocity = Matrix3X::Zero(3, static_cast<Eigen::Index>(n));
   st.angular_velocity = Matrix3X::Zero(3, static_cast<Eigen::Index>(n));
@@ -199,14 +200,16 @@ ExportState frame_state(const sim::Scene& s, const std::string& run_path, std::o
   if (f.stage == Stage::shear) {
     auto it = f.scalars.find("axial_strain");
     if (it != f.scalars.end() && it->second > 1e-6)
-      throw InputError(where, "a sheared state (eps_a = " + short_num(it->second) +
-                                  "): a LAMMPS data file cannot carry the tangential contact springs, and dropping them "
-                                  "would release the shear stress they carry; export the consolidated state (the run's "
-                                  "first shear frame, the default without --frame) or a consolidation frame");
+      throw InputError(where,
+                       "a sheared state (eps_a = " + short_num(it->second) +
+                           "): a LAMMPS data file cannot carry the tangential contact springs, and dropping them "
+                           "would release the shear stress they carry; export the consolidated state (the run's "
+                           "first shear frame, the default without --frame) or a consolidation frame");
   }
   if (f.membrane && f.membrane->kind == MembraneKind::faceted && s.lateral_model != "rigid_servo_cylinder")
-    throw InputError(where, "the frame has a faceted CST membrane, which LAMMPS cannot express; export the run's state "
-                            "with --set lateral.model=rigid_servo_cylinder");
+    throw InputError(where,
+                     "the frame has a faceted CST membrane, which LAMMPS cannot express; export the run's state "
+                     "with --set lateral.model=rigid_servo_cylinder");
   if (!f.platens) throw InputError(where, "the frame has no platen positions");
   ExportState st;
   st.source = run_path + " frame " + std::to_string(k) + " (step " + std::to_string(f.step) + ", " +
@@ -226,9 +229,12 @@ ExportState frame_state(const sim::Scene& s, const std::string& run_path, std::o
     auto it = f.scalars.find(key);
     return it == f.scalars.end() ? std::nullopt : std::optional<double>(it->second);
   };
-  if (auto r = scalar("wall_radius")) st.cylinder_radius = *r;
-  else if (auto m = scalar("lateral_mean_radius")) st.cylinder_radius = *m;
-  else st.cylinder_radius = s.diameter / 2;
+  if (auto r = scalar("wall_radius"))
+    st.cylinder_radius = *r;
+  else if (auto m = scalar("lateral_mean_radius"))
+    st.cylinder_radius = *m;
+  else
+    st.cylinder_radius = s.diameter / 2;
   if (f.membrane && f.membrane->kind == MembraneKind::faceted) {
     // a faceted run's grains in a rigid cylinder: the wall goes where the outermost grain touches
     double rmax = 0;
@@ -251,13 +257,17 @@ ExportState frame_state(const sim::Scene& s, const std::string& run_path, std::o
       const MembraneState& m = *f.membrane;
       const ForceSet* g6 = f.group(ForceGroup::membrane_internal);
       if (!g6 || g6->size() < static_cast<std::size_t>(m.bonds.cols()))
-        throw InputError(where, "the frame's bonded membrane has no bond forces (group 6): the rest lengths cannot be recovered");
+        throw InputError(
+            where, "the frame's bonded membrane has no bond forces (group 6): the rest lengths cannot be recovered");
       namespace b = sim::bonded;
-      const auto arr = s.membrane.arrangement == "square" ? b::LatticeArrangement::square : b::LatticeArrangement::hexagonal;
-      const b::BondStiffness kb = b::bond_stiffness(s.membrane.youngs_modulus, s.membrane.poisson_ratio, s.membrane.thickness, arr);
+      const auto arr =
+          s.membrane.arrangement == "square" ? b::LatticeArrangement::square : b::LatticeArrangement::hexagonal;
+      const b::BondStiffness kb =
+          b::bond_stiffness(s.membrane.youngs_modulus, s.membrane.poisson_ratio, s.membrane.thickness, arr);
       MembraneExport me;
       me.position = m.node_position;
-      me.velocity = m.node_velocity.cols() == m.node_position.cols() ? m.node_velocity : Matrix3X::Zero(3, m.node_position.cols());
+      me.velocity = m.node_velocity.cols() == m.node_position.cols() ? m.node_velocity
+                                                                     : Matrix3X::Zero(3, m.node_position.cols());
       me.radius = m.node_radius;
       me.mass = m.node_mass;
       me.ring = m.node_ring;
@@ -274,7 +284,8 @@ ExportState frame_state(const sim::Scene& s, const std::string& run_path, std::o
       }
       me.pressure_area = tributary_areas(m.node_position, m.facets);
       double rc = 0;
-      for (Eigen::Index i = 0; i < m.node_position.cols(); ++i) rc += std::hypot(m.node_position(0, i), m.node_position(1, i));
+      for (Eigen::Index i = 0; i < m.node_position.cols(); ++i)
+        rc += std::hypot(m.node_position(0, i), m.node_position(1, i));
       me.centre_radius = rc / static_cast<double>(m.node_position.cols());
       me.bottom_z = st.bottom_z;
       me.top_z = st.top_z;

@@ -16,33 +16,33 @@ namespace tx::exporters {
 
 /// Bonded membrane spheres and bonds as LAMMPS atoms (type 3) and harmonic bonds.
 struct MembraneExport {
-  Matrix3X position;                  ///< m
-  Matrix3X velocity;                  ///< m/s (zero for a new lattice)
-  Eigen::VectorXd radius, mass;       ///< m, kg
-  std::vector<std::int8_t> ring;      ///< -1 free, 0 bottom, 1 top
+  Matrix3X position;              ///< m
+  Matrix3X velocity;              ///< m/s (zero for a new lattice)
+  Eigen::VectorXd radius, mass;   ///< m, kg
+  std::vector<std::int8_t> ring;  ///< -1 free, 0 bottom, 1 top
   Eigen::Matrix<std::int64_t, 2, Eigen::Dynamic> bonds;
-  Eigen::VectorXd rest_length;        ///< m per bond
+  Eigen::VectorXd rest_length;  ///< m per bond
   Eigen::Matrix<std::int64_t, 3, Eigen::Dynamic> triangles;
-  Eigen::VectorXd pressure_area;      ///< m^2 per sphere: tributary area A0 (pressure p A0 on it)
-  double centre_radius = 0;           ///< m, radius of the centre cylinder at creation
-  double bottom_z = 0, top_z = 0;     ///< m, platen planes at creation
-  double normal_stiffness = 0;        ///< k_n (N/m) of Eq. 1
-  double shear_stiffness = 0;         ///< k_s (N/m) of Eq. 1 (not in LAMMPS' harmonic bonds)
-  bool on_at_start = false;           ///< true: taken from a frame (already on); false: put on after consolidation
+  Eigen::VectorXd pressure_area;   ///< m^2 per sphere: tributary area A0 (pressure p A0 on it)
+  double centre_radius = 0;        ///< m, radius of the centre cylinder at creation
+  double bottom_z = 0, top_z = 0;  ///< m, platen planes at creation
+  double normal_stiffness = 0;     ///< k_n (N/m) of Eq. 1
+  double shear_stiffness = 0;      ///< k_s (N/m) of Eq. 1 (not in LAMMPS' harmonic bonds)
+  bool on_at_start = false;        ///< true: taken from a frame (already on); false: put on after consolidation
 };
 
 struct ExportState {
   Matrix3X position, velocity, angular_velocity;  ///< grains, m, m/s, rad/s
   Eigen::VectorXd radius, mass;                   ///< final radii (m) and masses (kg)
-  bool generate = false;           ///< run the generation stage in LAMMPS (radii start at placement_factor x radius)
+  bool generate = false;  ///< run the generation stage in LAMMPS (radii start at placement_factor x radius)
   double placement_factor = 1;
   double cylinder_radius = 0;      ///< m, lateral rigid wall (container, servo cylinder) at the start
   double bottom_z = 0, top_z = 0;  ///< m
   double timestep = 0;             ///< s
   double critical_timestep = 0;    ///< s
   std::string critical_pair;
-  std::string source;              ///< "generation protocol" or "RUN frame k (step s, stage)"
-  Stage stage = Stage::generation; ///< stage of the state (generation protocol: generation)
+  std::string source;               ///< "generation protocol" or "RUN frame k (step s, stage)"
+  Stage stage = Stage::generation;  ///< stage of the state (generation protocol: generation)
   std::optional<MembraneExport> membrane;
   std::vector<std::string> notes;
 };

@@ -10,12 +10,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using namespace tx::readers;
   std::vector<std::string_view> parts = tx::fuzz::split_parts(data, size, 2);
   try {
-    GenericCsvSource src(std::make_unique<LineReader>(memory_bytes(parts[0]), "grains.csv"),
-                         parts.size() > 1 ? std::make_unique<LineReader>(memory_bytes(parts[1]), "contacts.csv") : nullptr, {});
+    GenericCsvSource src(
+        std::make_unique<LineReader>(memory_bytes(parts[0]), "grains.csv"),
+        parts.size() > 1 ? std::make_unique<LineReader>(memory_bytes(parts[1]), "contacts.csv") : nullptr, {});
     int n = 0;
-    while (src.next() && ++n < 64) {
-    }
-  } catch (const tx::InputError&) {
-  }
+    while (src.next() && ++n < 64) {}
+  } catch (const tx::InputError&) {}
   return 0;
 }

@@ -12,7 +12,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::vector<std::string_view> parts = tx::fuzz::split_parts(data, size, 3);
   auto reader = [&](std::size_t k) -> std::unique_ptr<DumpReader> {
     if (k >= parts.size()) return nullptr;
-    return std::make_unique<DumpReader>(std::make_unique<LineReader>(memory_bytes(parts[k]), "part" + std::to_string(k)));
+    return std::make_unique<DumpReader>(
+        std::make_unique<LineReader>(memory_bytes(parts[k]), "part" + std::to_string(k)));
   };
   for (DumpFlavor flavor : {DumpFlavor::liggghts, DumpFlavor::lammps}) {
     try {
@@ -22,10 +23,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (flavor == DumpFlavor::lammps) o.axial_axis = "y";
       LammpsDumpSource src(reader(0), reader(1), reader(2), o, flavor);
       int n = 0;
-      while (src.next() && ++n < 64) {
-      }
-    } catch (const tx::InputError&) {
-    }
+      while (src.next() && ++n < 64) {}
+    } catch (const tx::InputError&) {}
   }
   return 0;
 }

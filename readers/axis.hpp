@@ -14,10 +14,14 @@ class AxisPermutation {
   AxisPermutation() = default;
   /// \param axis "x", "y", "z" or "" (= z); anything else throws InputError.
   explicit AxisPermutation(std::string_view axis, const std::string& location = "axial_axis") {
-    if (axis.empty() || axis == "z") shift_ = 0;
-    else if (axis == "y") shift_ = 1;
-    else if (axis == "x") shift_ = 2;
-    else throw InputError(location, "expected x, y or z, got '" + std::string(axis) + "'");
+    if (axis.empty() || axis == "z")
+      shift_ = 0;
+    else if (axis == "y")
+      shift_ = 1;
+    else if (axis == "x")
+      shift_ = 2;
+    else
+      throw InputError(location, "expected x, y or z, got '" + std::string(axis) + "'");
   }
   /// new component k = old component src(k).
   int src(int k) const { return (k + 2 * shift_) % 3; }

@@ -22,12 +22,14 @@ void CsvTable::read_header() {
     std::size_t b = f.find('[');
     if (b != std::string_view::npos) {
       std::size_t e = f.find(']', b);
-      if (e == std::string_view::npos) throw InputError(in_->location(), "header: unclosed '[' in column '" + std::string(f) + "'");
+      if (e == std::string_view::npos)
+        throw InputError(in_->location(), "header: unclosed '[' in column '" + std::string(f) + "'");
       unit = trim(f.substr(b + 1, e - b - 1));
       name = trim(f.substr(0, b));
     }
     if (name.empty()) throw InputError(in_->location(), "header: empty column name");
-    if (column(name) >= 0) throw InputError(in_->location(), "header: column '" + std::string(name) + "' appears twice");
+    if (column(name) >= 0)
+      throw InputError(in_->location(), "header: column '" + std::string(name) + "' appears twice");
     names_.emplace_back(name);
     units_.emplace_back(unit);
   }
@@ -42,8 +44,8 @@ int CsvTable::column(std::string_view name) const {
 int CsvTable::require(std::string_view name, std::string_view why) const {
   int k = column(name);
   if (k < 0)
-    throw InputError(in_->name() + ":1", "missing column '" + std::string(name) + "'" +
-                                             (why.empty() ? "" : " (" + std::string(why) + ")"));
+    throw InputError(in_->name() + ":1",
+                     "missing column '" + std::string(name) + "'" + (why.empty() ? "" : " (" + std::string(why) + ")"));
   return k;
 }
 
@@ -58,7 +60,8 @@ bool CsvTable::next() {
   split_char(line, sep_, fields_);
   if (fields_.size() != names_.size())
     throw InputError(in_->location(), "expected " + std::to_string(names_.size()) + " fields, got " +
-                                          std::to_string(fields_.size()) + (fields_.size() < names_.size() ? " (line cut?)" : ""));
+                                          std::to_string(fields_.size()) +
+                                          (fields_.size() < names_.size() ? " (line cut?)" : ""));
   return true;
 }
 

@@ -86,10 +86,10 @@ bool DumpReader::next(DumpFrame& f) {
   for (;;) {
     std::string_view t = trim(line);
     if (!starts_with(t, "ITEM:")) {
-      throw InputError(in_->location(), have_step ? "expected an 'ITEM:' header line, got '" + std::string(t.substr(0, 40)) + "'"
-                                                  : "expected 'ITEM: TIMESTEP' (start of a frame), got '" +
-                                                        std::string(t.substr(0, 40)) +
-                                                        "' (more rows than the frame header declared?)");
+      throw InputError(in_->location(),
+                       have_step ? "expected an 'ITEM:' header line, got '" + std::string(t.substr(0, 40)) + "'"
+                                 : "expected 'ITEM: TIMESTEP' (start of a frame), got '" +
+                                       std::string(t.substr(0, 40)) + "' (more rows than the frame header declared?)");
     }
     std::string_view item = trim(t.substr(5));
     if (item == "TIMESTEP") {
@@ -192,7 +192,8 @@ bool DumpReader::next(DumpFrame& f) {
                                               std::to_string(f.rows) + " " + kind + ", but only " + std::to_string(r) +
                                               " rows follow");
       throw InputError(in_->location(), "expected " + std::to_string(nc) + " columns, got " +
-                                            std::to_string(fields_.size()) + (fields_.size() < nc ? " (line cut?)" : ""));
+                                            std::to_string(fields_.size()) +
+                                            (fields_.size() < nc ? " (line cut?)" : ""));
     }
     for (std::size_t c = 0; c < nc; ++c) {
       double v;
@@ -209,7 +210,8 @@ bool DumpReader::next(DumpFrame& f) {
     if (!starts_with(trim(l), "ITEM:"))
       throw InputError(in_->location(), "expected 'ITEM: TIMESTEP' after the " + std::to_string(f.rows) + " " + kind +
                                             " that the frame of step " + std::to_string(f.step) + " declares (line " +
-                                            std::to_string(count_line) + "), got a data row: more rows than its NUMBER OF " +
+                                            std::to_string(count_line) +
+                                            "), got a data row: more rows than its NUMBER OF " +
                                             (f.local ? "ENTRIES" : "ATOMS") + " says?");
     pending_.assign(l.data(), l.size());
     has_pending_ = true;

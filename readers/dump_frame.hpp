@@ -22,18 +22,18 @@ namespace tx::readers {
 /// One frame of a dump, values as in the file (source units).
 struct DumpFrame {
   std::int64_t step = 0;
-  std::optional<double> time;         ///< ITEM: TIME (source time units)
-  std::string units;                  ///< ITEM: UNITS, if the file has it
-  bool local = false;                 ///< `dump local` (ENTRIES) rather than atoms
-  std::string box_flags;              ///< e.g. "pp pp pp", "ff ff ff", "xy xz yz pp pp pp"
-  std::array<double, 6> box{};        ///< xlo xhi ylo yhi zlo zhi (source units)
+  std::optional<double> time;                 ///< ITEM: TIME (source time units)
+  std::string units;                          ///< ITEM: UNITS, if the file has it
+  bool local = false;                         ///< `dump local` (ENTRIES) rather than atoms
+  std::string box_flags;                      ///< e.g. "pp pp pp", "ff ff ff", "xy xz yz pp pp pp"
+  std::array<double, 6> box{};                ///< xlo xhi ylo yhi zlo zhi (source units)
   std::optional<std::array<double, 3>> tilt;  ///< xy xz yz of a triclinic box
-  std::vector<std::string> columns;   ///< column names of the ATOMS/ENTRIES line
+  std::vector<std::string> columns;           ///< column names of the ATOMS/ENTRIES line
   std::size_t rows = 0;
-  std::vector<double> values;         ///< rows x columns, row-major
-  std::string file;                   ///< file the frame came from
-  long header_line = 0;               ///< line of "ITEM: TIMESTEP"
-  long first_row_line = 0;            ///< line of the first data row
+  std::vector<double> values;  ///< rows x columns, row-major
+  std::string file;            ///< file the frame came from
+  long header_line = 0;        ///< line of "ITEM: TIMESTEP"
+  long first_row_line = 0;     ///< line of the first data row
 
   double at(std::size_t row, std::size_t col) const { return values[row * columns.size() + col]; }
   /// Index of a column, -1 if absent.
@@ -66,8 +66,8 @@ class DumpReader {
   std::size_t next_file_ = 0;
   std::unique_ptr<LineReader> in_;
   std::uint64_t bytes_done_ = 0;
-  std::string units_;  // sticky ITEM: UNITS
-  std::string pending_;       // first line of the next frame, read ahead at the end of a frame
+  std::string units_;    // sticky ITEM: UNITS
+  std::string pending_;  // first line of the next frame, read ahead at the end of a frame
   bool has_pending_ = false;
   std::vector<std::string_view> fields_;
 };

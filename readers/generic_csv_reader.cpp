@@ -42,12 +42,13 @@ Vec3Cols vec_cols(const CsvTable& t, const char* a, const char* b, const char* c
   int n = (v.c[0] >= 0) + (v.c[1] >= 0) + (v.c[2] >= 0);
   if (n == 0 && !required) return v;
   if (n != 3)
-    throw InputError(t.file() + ":1", std::string("header: columns '") + a + "', '" + b + "', '" + c + "' must all be present" +
-                                          (required ? "" : " or all absent"));
+    throw InputError(t.file() + ":1", std::string("header: columns '") + a + "', '" + b + "', '" + c +
+                                          "' must all be present" + (required ? "" : " or all absent"));
   v.f = factor(t, v.c[0], dim, dflt);
   for (int k = 1; k < 3; ++k)
     if (factor(t, v.c[k], dim, dflt) != v.f)
-      throw InputError(t.file() + ":1", std::string("header: columns '") + a + "', '" + b + "', '" + c + "' have different units");
+      throw InputError(t.file() + ":1",
+                       std::string("header: columns '") + a + "', '" + b + "', '" + c + "' have different units");
   return v;
 }
 
@@ -110,15 +111,17 @@ struct GenericCsvSource::Impl {
 
   std::optional<Frame> next() {
     if (!g_row) {
-      if (c_row) throw InputError(contacts->location(), "contacts of step " + std::to_string(contacts->integer(k_step)) + " after the last grain frame");
+      if (c_row)
+        throw InputError(contacts->location(), "contacts of step " + std::to_string(contacts->integer(k_step)) +
+                                                   " after the last grain frame");
       return std::nullopt;
     }
     CsvTable& t = *grains;
     Frame f;
     f.step = t.integer(c_step);
     if (started && f.step <= last_step)
-      throw InputError(t.location(), "column 'step': " + std::to_string(f.step) + " after " + std::to_string(last_step) +
-                                         " (rows must be sorted by step)");
+      throw InputError(t.location(), "column 'step': " + std::to_string(f.step) + " after " +
+                                         std::to_string(last_step) + " (rows must be sorted by step)");
     started = true;
     last_step = f.step;
     f.time = c_time >= 0 ? t.number(c_time) * f_time : f.step * opts.timestep;
@@ -128,7 +131,8 @@ struct GenericCsvSource::Impl {
     while (g_row && t.integer(c_step) == f.step) {
       std::int64_t id = t.integer(c_id);
       if (!index.emplace(id, static_cast<std::int64_t>(ids.size())).second)
-        throw InputError(t.location(), "column 'id': grain " + std::to_string(id) + " twice in step " + std::to_string(f.step));
+        throw InputError(t.location(),
+                         "column 'id': grain " + std::to_string(id) + " twice in step " + std::to_string(f.step));
       ids.push_back(id);
       for (int a = 0; a < 3; ++a) {
         pos.push_back(t.number(x.c[a]) * x.f);
@@ -169,13 +173,16 @@ struct GenericCsvSource::Impl {
       acc[ForceGroup::grain_grain];
       while (c_row) {
         std::int64_t s = c.integer(k_step);
-        if (s < f.step) throw InputError(c.location(), "column 'step': contacts of step " + std::to_string(s) + " have no grain frame (or rows not sorted)");
+        if (s < f.step)
+          throw InputError(c.location(), "column 'step': contacts of step " + std::to_string(s) +
+                                             " have no grain frame (or rows not sorted)");
         if (s > f.step) break;
         std::string_view gt = c.text(k_group);
         ForceGroup grp;
         double gv;
         if (try_parse_double(gt, gv)) {
-          if (gv != 1 && gv != 2 && gv != 3) throw InputError(c.location(), "column 'group': expected 1, 2 or 3, got '" + std::string(gt) + "'");
+          if (gv != 1 && gv != 2 && gv != 3)
+            throw InputError(c.location(), "column 'group': expected 1, 2 or 3, got '" + std::string(gt) + "'");
           grp = static_cast<ForceGroup>(static_cast<int>(gv));
         } else {
           try {
@@ -183,20 +190,27 @@ struct GenericCsvSource::Impl {
           } catch (const InputError& e) {
             throw InputError(c.location(), "column 'group': " + e.message());
           }
-          if (static_cast<int>(grp) > 3) throw InputError(c.location(), "column 'group': only groups 1-3 in the generic layout");
+          if (static_cast<int>(grp) > 3)
+            throw InputError(c.location(), "column 'group': only groups 1-3 in the generic layout");
         }
         Acc& a = acc[grp];
         std::int64_t bid = c.integer(k_body), oid = c.integer(k_other);
         auto it = index.find(bid);
-        if (it == index.end()) throw InputError(c.location(), "column 'body': grain " + std::to_string(bid) + " not in step " + std::to_string(f.step));
+        if (it == index.end())
+          throw InputError(c.location(),
+                           "column 'body': grain " + std::to_string(bid) + " not in step " + std::to_string(f.step));
         std::int64_t bi = it->second, oi = oid;
         if (grp == ForceGroup::grain_grain) {
           auto jt = index.find(oid);
-          if (jt == index.end()) throw InputError(c.location(), "column 'other': grain " + std::to_string(oid) + " not in step " + std::to_string(f.step));
-          if (oid == bid) throw InputError(c.location(), "column 'other': contact of grain " + std::to_string(bid) + " with itself");
+          if (jt == index.end())
+            throw InputError(c.location(),
+                             "column 'other': grain " + std::to_string(oid) + " not in step " + std::to_string(f.step));
+          if (oid == bid)
+            throw InputError(c.location(), "column 'other': contact of grain " + std::to_string(bid) + " with itself");
           oi = jt->second;
         } else if (grp == ForceGroup::platen_grain && oid != 0 && oid != 1) {
-          throw InputError(c.location(), "column 'other': platen must be 0 (bottom) or 1 (top), got " + std::to_string(oid));
+          throw InputError(c.location(),
+                           "column 'other': platen must be 0 (bottom) or 1 (top), got " + std::to_string(oid));
         }
         a.body.push_back(bi);
         a.other.push_back(oi);

@@ -16,10 +16,10 @@ namespace tx::readers {
 namespace {
 
 const std::vector<std::string>& known_roles() {
-  static const std::vector<std::string> k{"-",   "id1", "id2", "x1",  "y1",  "z1",  "x2",  "y2",    "z2",
-                                          "fx",  "fy",  "fz",  "fnx", "fny", "fnz", "ftx", "fty",   "ftz",
-                                          "rx",  "ry",  "rz",  "cpx", "cpy", "cpz", "wx",  "wy",    "wz",
-                                          "id",  "mesh", "facet", "periodic", "dist", "delta", "fn", "ft", "area"};
+  static const std::vector<std::string> k{"-",  "id1",  "id2",   "x1",       "y1",   "z1",    "x2",  "y2",  "z2",
+                                          "fx", "fy",   "fz",    "fnx",      "fny",  "fnz",   "ftx", "fty", "ftz",
+                                          "rx", "ry",   "rz",    "cpx",      "cpy",  "cpz",   "wx",  "wy",  "wz",
+                                          "id", "mesh", "facet", "periodic", "dist", "delta", "fn",  "ft",  "area"};
   return k;
 }
 
@@ -41,8 +41,8 @@ Layout parse_layout(const std::string& spec, const DumpFrame& d, const std::stri
   const std::string loc = d.header_location();
   if (roles.size() != d.columns.size())
     throw InputError(loc, option + ": the layout '" + spec + "' has " + std::to_string(roles.size()) +
-                              " roles, the dump has " + std::to_string(d.columns.size()) +
-                              " columns (give " + option + " for this dump)");
+                              " roles, the dump has " + std::to_string(d.columns.size()) + " columns (give " + option +
+                              " for this dump)");
   Layout l;
   for (std::size_t k = 0; k < roles.size(); ++k) {
     std::string r(roles[k]);
@@ -75,13 +75,16 @@ class IdIndex {
       dense_.assign(static_cast<std::size_t>(mx) + 1, -1);
       for (std::size_t k = 0; k < ids.size(); ++k) {
         std::int64_t& slot = dense_[static_cast<std::size_t>(ids[k])];
-        if (slot >= 0) throw InputError(loc_prefix, "column 'id': atom id " + std::to_string(ids[k]) + " appears twice in one frame");
+        if (slot >= 0)
+          throw InputError(loc_prefix,
+                           "column 'id': atom id " + std::to_string(ids[k]) + " appears twice in one frame");
         slot = static_cast<std::int64_t>(k);
       }
     } else {
       for (std::size_t k = 0; k < ids.size(); ++k)
         if (!sparse_.emplace(ids[k], static_cast<std::int64_t>(k)).second)
-          throw InputError(loc_prefix, "column 'id': atom id " + std::to_string(ids[k]) + " appears twice in one frame");
+          throw InputError(loc_prefix,
+                           "column 'id': atom id " + std::to_string(ids[k]) + " appears twice in one frame");
     }
   }
   std::int64_t find(std::int64_t id) const {
@@ -100,7 +103,8 @@ class IdIndex {
 
 UnitSystem units_for(const DumpFrame& d, const ReaderOptions& opts) {
   if (!d.units.empty() && d.units != opts.units && opts.units != "si")
-    throw InputError(d.header_location(), "ITEM: UNITS says '" + d.units + "', but units = '" + opts.units + "' was given");
+    throw InputError(d.header_location(),
+                     "ITEM: UNITS says '" + d.units + "', but units = '" + opts.units + "' was given");
   return lammps_units(d.units.empty() ? opts.units : d.units, d.header_location());
 }
 
@@ -122,8 +126,8 @@ bool vector_columns(const DumpFrame& d, const char* a, const char* b, const char
   int n = (out[0] >= 0) + (out[1] >= 0) + (out[2] >= 0);
   if (n == 0) return false;
   if (n != 3)
-    throw InputError(d.header_location(), std::string("ITEM: ATOMS: has some of '") + a + "', '" + b + "', '" + c +
-                                              "' but not all three");
+    throw InputError(d.header_location(),
+                     std::string("ITEM: ATOMS: has some of '") + a + "', '" + b + "', '" + c + "' but not all three");
   return true;
 }
 
@@ -143,9 +147,11 @@ std::map<std::int64_t, PlatenRow> read_platen_table(const std::filesystem::path&
   for (std::size_t k = 0; k < roles.size(); ++k) {
     const std::string r(roles[k]);
     if (std::find(std::begin(known), std::end(known), r) == std::end(known))
-      throw InputError("--platen-columns", "unknown role '" + r + "' (known: step zbot ztop fbx fby fbz ftx fty ftz -)");
+      throw InputError("--platen-columns",
+                       "unknown role '" + r + "' (known: step zbot ztop fbx fby fbz ftx fty ftz -)");
     if (r == "-") continue;
-    if (!col.emplace(r, static_cast<int>(k)).second) throw InputError("--platen-columns", "role '" + r + "' given twice");
+    if (!col.emplace(r, static_cast<int>(k)).second)
+      throw InputError("--platen-columns", "role '" + r + "' given twice");
   }
   if (!col.count("step")) throw InputError("--platen-columns", "the role step is required");
   if (!col.count("zbot") && !col.count("ztop")) throw InputError("--platen-columns", "needs zbot or ztop");
@@ -226,7 +232,8 @@ void atoms_to_frame(const DumpFrame& d, const ReaderOptions& opts, Frame& out) {
     for (int a = 0; a < 3; ++a) {
       cf[a] = d.column(names[static_cast<std::size_t>(a)]);
       if (cf[a] < 0)
-        throw InputError(d.header_location(), "ITEM: ATOMS: missing column '" + std::string(names[static_cast<std::size_t>(a)]) +
+        throw InputError(d.header_location(), "ITEM: ATOMS: missing column '" +
+                                                  std::string(names[static_cast<std::size_t>(a)]) +
                                                   "' (atom_force_columns)");
     }
     has_f = true;
@@ -257,7 +264,8 @@ void atoms_to_frame(const DumpFrame& d, const ReaderOptions& opts, Frame& out) {
       if (has_w) g.angular_velocity(a, k) = d.at(r, static_cast<std::size_t>(cw[a])) * u.angular_velocity();
     }
     double rad = d.at(r, static_cast<std::size_t>(cr)) * rfac * u.length;
-    if (!(rad > 0)) throw InputError(d.row_location(r), "column '" + d.columns[static_cast<std::size_t>(cr)] + "': must be > 0");
+    if (!(rad > 0))
+      throw InputError(d.row_location(r), "column '" + d.columns[static_cast<std::size_t>(cr)] + "': must be > 0");
     g.radius(k) = rad;
     if (cm >= 0) {
       double m = d.at(r, static_cast<std::size_t>(cm)) * u.mass;
@@ -265,8 +273,10 @@ void atoms_to_frame(const DumpFrame& d, const ReaderOptions& opts, Frame& out) {
       g.mass(k) = m;
     }
   }
-  if (has_f) out.grain_resultant = std::move(resultant);
-  else out.grain_resultant.reset();
+  if (has_f)
+    out.grain_resultant = std::move(resultant);
+  else
+    out.grain_resultant.reset();
   out.step = d.step;
   out.time = d.time ? *d.time * u.time : out.step * opts.timestep;
   static const char* kBox[6] = {"box_xlo", "box_xhi", "box_ylo", "box_yhi", "box_zlo", "box_zhi"};
@@ -292,12 +302,12 @@ struct LammpsDumpSource::Impl {
             throw InputError(pending.header_location(), "step " + std::to_string(pending.step) + " after step " +
                                                             std::to_string(last_step) + ": frames out of order");
           if (!pending.local)
-            throw InputError(pending.header_location(), option + ": expected a local dump (ITEM: ENTRIES), got an atom dump");
+            throw InputError(pending.header_location(),
+                             option + ": expected a local dump (ITEM: ENTRIES), got an atom dump");
           if (!started) {
             layout = parse_layout(layout_spec, pending, option);
             first_step = pending.step;
-          }
-          else if (pending.columns.size() != static_cast<std::size_t>(layout_cols))
+          } else if (pending.columns.size() != static_cast<std::size_t>(layout_cols))
             throw InputError(pending.header_location(), option + ": the column count changed between frames");
           started = true;
           last_step = pending.step;
@@ -320,7 +330,8 @@ struct LammpsDumpSource::Impl {
       if (!reader || matched > 0) return;
       const std::string where = reader->files().empty() ? std::string(option) : reader->files().front().string();
       if (!started) throw InputError(where, std::string(option) + ": no frame (empty file?)");
-      throw InputError(where, std::string(option) + ": no frame has the step of an atom dump frame (first local frame: step " +
+      throw InputError(where, std::string(option) +
+                                  ": no frame has the step of an atom dump frame (first local frame: step " +
                                   std::to_string(first_step) + "); were the dumps written by the same run?");
     }
     std::int64_t first_step = 0;
@@ -356,10 +367,13 @@ struct LammpsDumpSource::Impl {
   Impl(std::vector<std::filesystem::path> files, const ReaderOptions& o, DumpFlavor f)
       : Impl(series(std::move(files)), series(o.pair_files), series(o.wall_files), o, f) {}
 
-  Impl(std::unique_ptr<DumpReader> a, std::unique_ptr<DumpReader> p, std::unique_ptr<DumpReader> w, const ReaderOptions& o,
-       DumpFlavor f)
-      : opts(o), flavor(f), atoms_reader(a ? std::move(a) : throw InputError("", "no atom dump files given")),
-        atoms(*atoms_reader), axis(o.axial_axis) {
+  Impl(std::unique_ptr<DumpReader> a, std::unique_ptr<DumpReader> p, std::unique_ptr<DumpReader> w,
+       const ReaderOptions& o, DumpFlavor f)
+      : opts(o),
+        flavor(f),
+        atoms_reader(a ? std::move(a) : throw InputError("", "no atom dump files given")),
+        atoms(*atoms_reader),
+        axis(o.axial_axis) {
     const std::string first = atoms.files().empty() ? std::string("input") : atoms.files().front().string();
     // Read the first atom frame now: the metadata (box, units) comes from its header.
     if (!atoms.next(atom_frame)) throw InputError(first, "no frame in the atom dump (empty file?)");
@@ -373,9 +387,11 @@ struct LammpsDumpSource::Impl {
       split_blanks(s.layout_spec, roles);
       s.layout_cols = static_cast<int>(roles.size());
     };
-    setup(pairs, std::move(p), opts.pair_columns, flavor == DumpFlavor::liggghts ? kLiggghtsPairColumns : kLammpsPairColumns);
+    setup(pairs, std::move(p), opts.pair_columns,
+          flavor == DumpFlavor::liggghts ? kLiggghtsPairColumns : kLammpsPairColumns);
     if (w && flavor == DumpFlavor::lammps && opts.wall_columns.empty())
-      throw InputError("wall_columns", "LAMMPS has no standard wall contact dump: give wall_columns for the wall files");
+      throw InputError("wall_columns",
+                       "LAMMPS has no standard wall contact dump: give wall_columns for the wall files");
     setup(walls, std::move(w), opts.wall_columns, kLiggghtsWallColumns);
     {
       std::vector<std::string_view> r;
@@ -429,10 +445,12 @@ struct LammpsDumpSource::Impl {
     }
     const bool planes = walls.reader && Layout_has_wall_point();
     if (!platen_table.empty())
-      pv["platen_positions"] = "the platen table " + platen_file + (planes ? " (positions it lacks: the plane of the platen wall points)" : "");
+      pv["platen_positions"] = "the platen table " + platen_file +
+                               (planes ? " (positions it lacks: the plane of the platen wall points)" : "");
     else if (planes)
-      pv["platen_positions"] = "the plane of the wall points (closest points on the facets; 6 digits as LIGGGHTS prints them) "
-                               "of each platen's contacts in the wall dump";
+      pv["platen_positions"] =
+          "the plane of the wall points (closest points on the facets; 6 digits as LIGGGHTS prints them) "
+          "of each platen's contacts in the wall dump";
   }
 
   bool Layout_has_wall_point() const {
@@ -447,7 +465,8 @@ struct LammpsDumpSource::Impl {
     const Layout& L = pairs.layout;
     const UnitSystem u = units_for(p, opts);
     const bool has_f = L.has3("f"), has_fn = L.has3("fn"), has_ft = L.has3("ft");
-    if (!L.has("id1") || !L.has("id2")) throw InputError(p.header_location(), "pair_columns: roles id1 and id2 are required");
+    if (!L.has("id1") || !L.has("id2"))
+      throw InputError(p.header_location(), "pair_columns: roles id1 and id2 are required");
     if (!has_f && !has_fn) throw InputError(p.header_location(), "pair_columns: needs fx fy fz or fnx fny fnz");
     const bool has_r = L.has3("r"), has_x12 = L.has_xyz("1") && L.has_xyz("2"), has_cp = L.has3("cp");
     double len[3];
@@ -457,8 +476,9 @@ struct LammpsDumpSource::Impl {
       per[k] = atom_frame.periodic(k);
     }
     if (atom_frame.tilt && !has_r && (per[0] || per[1] || per[2]))
-      throw InputError(p.header_location(), "pair_columns: a triclinic periodic box needs the branch columns rx ry rz "
-                                            "(minimum image x1 - x2, e.g. pair granular p10 p11 p12)");
+      throw InputError(p.header_location(),
+                       "pair_columns: a triclinic periodic box needs the branch columns rx ry rz "
+                       "(minimum image x1 - x2, e.g. pair granular p10 p11 p12)");
     ForceSet s;
     const Eigen::Index m = static_cast<Eigen::Index>(p.rows);
     s.force.resize(3, m);
@@ -497,16 +517,21 @@ struct LammpsDumpSource::Impl {
                                                   std::to_string(static_cast<std::int64_t>(v)) +
                                                   " is not in the atom dump of step " + std::to_string(p.step));
       }
-      if (ij[0] == ij[1]) throw InputError(p.row_location(r), "contact of atom " + std::to_string(g.id[static_cast<std::size_t>(ij[0])]) + " with itself");
+      if (ij[0] == ij[1])
+        throw InputError(p.row_location(r),
+                         "contact of atom " + std::to_string(g.id[static_cast<std::size_t>(ij[0])]) + " with itself");
       s.body[r] = ij[0];
       s.other[r] = ij[1];
       Eigen::Vector3d b;
       for (int a = 0; a < 3; ++a) {
         double fa = has_f ? at(r, cf[a]) : at(r, cfn[a]) + (has_ft ? at(r, cft[a]) : 0.0);
         s.force(a, k) = fa * u.force;
-        if (has_r) b(a) = -at(r, cr[a]) * u.length;
-        else if (has_x12) b(a) = min_image((at(r, cx2[a]) - at(r, cx1[a])) * u.length, len[a], per[a]);
-        else b(a) = min_image(g.position(a, ij[1]) - g.position(a, ij[0]), len[a], per[a]);
+        if (has_r)
+          b(a) = -at(r, cr[a]) * u.length;
+        else if (has_x12)
+          b(a) = min_image((at(r, cx2[a]) - at(r, cx1[a])) * u.length, len[a], per[a]);
+        else
+          b(a) = min_image(g.position(a, ij[1]) - g.position(a, ij[0]), len[a], per[a]);
       }
       s.branch.col(k) = b;
       bool cp_filled = false;
@@ -537,7 +562,8 @@ struct LammpsDumpSource::Impl {
     const bool use_fn = opts.wall_normal_force_only || !L.has3("f");
     if (use_fn && !L.has3("fn")) throw InputError(w.header_location(), "wall_columns: needs fx fy fz or fnx fny fnz");
     const bool has_cp = L.has3("cp"), has_w = L.has3("w");
-    if (!has_cp && !has_w) throw InputError(w.header_location(), "wall_columns: needs a point: cpx cpy cpz or wx wy wz");
+    if (!has_cp && !has_w)
+      throw InputError(w.header_location(), "wall_columns: needs a point: cpx cpy cpz or wx wy wz");
     struct Row {
       std::int64_t body, other;
       Eigen::Vector3d force, point;
@@ -551,18 +577,21 @@ struct LammpsDumpSource::Impl {
     static const char* kAx[3] = {"x", "y", "z"};
     for (std::size_t r = 0; r < w.rows; ++r) {
       double idv = w.at(r, static_cast<std::size_t>(L["id"]));
-      if (idv != std::floor(idv)) throw InputError(w.row_location(r), "column '" + w.columns[static_cast<std::size_t>(L["id"])] + "' (id): expected an integer atom id");
+      if (idv != std::floor(idv))
+        throw InputError(w.row_location(r), "column '" + w.columns[static_cast<std::size_t>(L["id"])] +
+                                                "' (id): expected an integer atom id");
       std::int64_t i = index.find(static_cast<std::int64_t>(idv));
       if (i < 0)
-        throw InputError(w.row_location(r), "column '" + w.columns[static_cast<std::size_t>(L["id"])] + "' (id): atom id " +
-                                                std::to_string(static_cast<std::int64_t>(idv)) + " is not in the atom dump of step " +
-                                                std::to_string(w.step));
+        throw InputError(w.row_location(r), "column '" + w.columns[static_cast<std::size_t>(L["id"])] +
+                                                "' (id): atom id " + std::to_string(static_cast<std::int64_t>(idv)) +
+                                                " is not in the atom dump of step " + std::to_string(w.step));
       std::size_t mesh = 0;
       if (L.has("mesh")) {
         double mv = w.at(r, static_cast<std::size_t>(L["mesh"]));
         if (mv < 0 || mv != std::floor(mv) || mv >= static_cast<double>(wall_roles.size()))
-          throw InputError(w.row_location(r), "column '" + w.columns[static_cast<std::size_t>(L["mesh"])] + "' (mesh): mesh index " +
-                                                  format_number(mv) + " has no role in wall_roles '" + opts.wall_roles + "'");
+          throw InputError(w.row_location(r), "column '" + w.columns[static_cast<std::size_t>(L["mesh"])] +
+                                                  "' (mesh): mesh index " + format_number(mv) +
+                                                  " has no role in wall_roles '" + opts.wall_roles + "'");
         mesh = static_cast<std::size_t>(mv);
       }
       const std::string& role = wall_roles.at(mesh);
@@ -575,12 +604,15 @@ struct LammpsDumpSource::Impl {
       }
       bool cp_filled = false;
       if (has_cp) {
-        for (int a = 0; a < 3; ++a) row.point(a) = w.at(r, static_cast<std::size_t>(L[std::string("cp") + kAx[a]])) * u.length;
+        for (int a = 0; a < 3; ++a)
+          row.point(a) = w.at(r, static_cast<std::size_t>(L[std::string("cp") + kAx[a]])) * u.length;
         cp_filled = row.point.squaredNorm() > 0;  // LIGGGHTS 3.8 leaves it 0 for walls
       }
       if (!cp_filled) {
-        if (!has_w) throw InputError(w.row_location(r), "contact point not filled and no wall point (wx wy wz) in wall_columns");
-        for (int a = 0; a < 3; ++a) row.point(a) = w.at(r, static_cast<std::size_t>(L[std::string("w") + kAx[a]])) * u.length;
+        if (!has_w)
+          throw InputError(w.row_location(r), "contact point not filled and no wall point (wx wy wz) in wall_columns");
+        for (int a = 0; a < 3; ++a)
+          row.point(a) = w.at(r, static_cast<std::size_t>(L[std::string("w") + kAx[a]])) * u.length;
       }
       if (has_w && (role == "bottom" || role == "top")) {
         // The wall point is on the platen's facet: its axial coordinate is the platen plane.
@@ -639,8 +671,9 @@ struct LammpsDumpSource::Impl {
       const PlatenRow& r = it->second;
       const UnitSystem u = units_for(atom_frame, opts);
       if (!ps && (std::isnan(r.zbot) || std::isnan(r.ztop)))
-        throw InputError(platen_file, "step " + std::to_string(f.step) + ": the table gives only one platen and the wall "
-                                      "dump has no plane for the other (add a zbot or ztop column)");
+        throw InputError(platen_file, "step " + std::to_string(f.step) +
+                                          ": the table gives only one platen and the wall "
+                                          "dump has no plane for the other (add a zbot or ztop column)");
       if (!ps) ps.emplace();
       if (!std::isnan(r.zbot)) ps->bottom_z = r.zbot * u.length;
       if (!std::isnan(r.ztop)) ps->top_z = r.ztop * u.length;
@@ -697,7 +730,8 @@ struct LammpsDumpSource::Impl {
     have_atom_frame = false;
     if (atoms_started && atom_frame.step <= last_step)
       throw InputError(atom_frame.header_location(), "step " + std::to_string(atom_frame.step) + " after step " +
-                                                         std::to_string(last_step) + ": frames out of order (files not in order?)");
+                                                         std::to_string(last_step) +
+                                                         ": frames out of order (files not in order?)");
     atoms_started = true;
     last_step = atom_frame.step;
     Frame f;
@@ -718,7 +752,8 @@ struct LammpsDumpSource::Impl {
   }
 };
 
-LammpsDumpSource::LammpsDumpSource(std::vector<std::filesystem::path> atom_files, const ReaderOptions& opts, DumpFlavor flavor)
+LammpsDumpSource::LammpsDumpSource(std::vector<std::filesystem::path> atom_files, const ReaderOptions& opts,
+                                   DumpFlavor flavor)
     : impl_(std::make_unique<Impl>(std::move(atom_files), opts, flavor)) {}
 LammpsDumpSource::LammpsDumpSource(std::unique_ptr<DumpReader> atoms, std::unique_ptr<DumpReader> pairs,
                                    std::unique_ptr<DumpReader> walls, const ReaderOptions& opts, DumpFlavor flavor)

@@ -102,7 +102,8 @@ struct LammpsExportSource::Impl {
       if (!v) throw InputError(meta_file, "missing number '" + std::string(key) + "'");
       return *v;
     };
-    if (str("format") != "triaxkit-lammps-export") throw InputError(meta_file, "format: expected \"triaxkit-lammps-export\"");
+    if (str("format") != "triaxkit-lammps-export")
+      throw InputError(meta_file, "format: expected \"triaxkit-lammps-export\"");
     if (number("version") != 1) throw InputError(meta_file, "version: this triaxkit reads version 1");
     auto file = [&](const char* key) {
       const fs::path p = dir / str(key);
@@ -191,8 +192,9 @@ struct LammpsExportSource::Impl {
 
   /// Platens, stage, wall radius and pressure from the servo atoms.
   void add_boundary(const DumpFrame& b, Frame& f) {
-    const int cid = need_column(b, "id"), cx = need_column(b, "x"), cz = need_column(b, "z"), cvx = need_column(b, "vx"),
-              cvz = need_column(b, "vz"), cst = need_column(b, "v_b_stage"), cp = need_column(b, "v_b_p");
+    const int cid = need_column(b, "id"), cx = need_column(b, "x"), cz = need_column(b, "z"),
+              cvx = need_column(b, "vx"), cvz = need_column(b, "vz"), cst = need_column(b, "v_b_stage"),
+              cp = need_column(b, "v_b_p");
     const char* fcols[6] = {"v_b_fbx", "v_b_fby", "v_b_fbz", "v_b_ftx", "v_b_fty", "v_b_ftz"};
     int cf[6];
     for (int k = 0; k < 6; ++k) cf[k] = need_column(b, fcols[k]);
@@ -213,10 +215,14 @@ struct LammpsExportSource::Impl {
     }
     f.platens = p;
     const double stage = b.at(*row[0], static_cast<std::size_t>(cst));
-    if (stage == 1) f.stage = Stage::generation;
-    else if (stage == 2) f.stage = Stage::consolidation;
-    else if (stage == 3) f.stage = Stage::shear;
-    else throw InputError(b.row_location(*row[0]), "column 'v_b_stage': expected 1, 2 or 3");
+    if (stage == 1)
+      f.stage = Stage::generation;
+    else if (stage == 2)
+      f.stage = Stage::consolidation;
+    else if (stage == 3)
+      f.stage = Stage::shear;
+    else
+      throw InputError(b.row_location(*row[0]), "column 'v_b_stage': expected 1, 2 or 3");
     f.scalars["confining_pressure"] = b.at(*row[0], static_cast<std::size_t>(cp));
     f.scalars["wall_velocity"] = b.at(*row[0], static_cast<std::size_t>(cvx));
     if (!f.membrane) {
@@ -276,10 +282,12 @@ struct LammpsExportSource::Impl {
 
   /// The bonded membrane: state, (2), (4), (5), (6), membrane resultants.
   void add_membrane(const DumpFrame& m, Frame& f, std::map<std::int64_t, std::int64_t>& grain_index) {
-    const int cid = need_column(m, "id"), cx = need_column(m, "x"), cvx = need_column(m, "vx"), cr = need_column(m, "radius"),
-              cm = need_column(m, "mass"), cf = need_column(m, "f_fcm[1]"), cpx = need_column(m, "v_pfx");
+    const int cid = need_column(m, "id"), cx = need_column(m, "x"), cvx = need_column(m, "vx"),
+              cr = need_column(m, "radius"), cm = need_column(m, "mass"), cf = need_column(m, "f_fcm[1]"),
+              cpx = need_column(m, "v_pfx");
     if (static_cast<std::int64_t>(m.rows) != mem_count)
-      throw InputError(m.header_location(), std::to_string(m.rows) + " membrane spheres, expected " + std::to_string(mem_count));
+      throw InputError(m.header_location(),
+                       std::to_string(m.rows) + " membrane spheres, expected " + std::to_string(mem_count));
     MembraneState s;
     s.kind = MembraneKind::bonded;
     const Eigen::Index n = static_cast<Eigen::Index>(mem_count);
@@ -333,7 +341,8 @@ struct LammpsExportSource::Impl {
       const int ci = need_column(*q, "c_ppm[1]"), cj = need_column(*q, "c_ppm[2]"), cti = need_column(*q, "c_ppm[3]"),
                 ctj = need_column(*q, "c_ppm[4]"), cfx = need_column(*q, "c_plm[3]");
       for (std::size_t r = 0; r < q->rows; ++r) {
-        const int ti = static_cast<int>(q->at(r, static_cast<std::size_t>(cti))), tj = static_cast<int>(q->at(r, static_cast<std::size_t>(ctj)));
+        const int ti = static_cast<int>(q->at(r, static_cast<std::size_t>(cti))),
+                  tj = static_cast<int>(q->at(r, static_cast<std::size_t>(ctj)));
         if (ti != 3 && tj != 3) continue;
         const std::int64_t ii = static_cast<std::int64_t>(q->at(r, static_cast<std::size_t>(ci))),
                            jj = static_cast<std::int64_t>(q->at(r, static_cast<std::size_t>(cj)));
@@ -352,7 +361,8 @@ struct LammpsExportSource::Impl {
         const bool grain_first = ti == 1;
         const std::int64_t gid = grain_first ? ii : jj, sid = (grain_first ? jj : ii) - mem_first;
         auto it = grain_index.find(gid);
-        if (it == grain_index.end() || sid < 0 || sid >= n) throw InputError(q->row_location(r), "contact atom id out of range");
+        if (it == grain_index.end() || sid < 0 || sid >= n)
+          throw InputError(q->row_location(r), "contact atom id out of range");
         const Eigen::Vector3d xg = f.grains.position.col(it->second), xs = s.node_position.col(sid);
         const double rg = f.grains.radius[it->second], d = (xs - xg).norm(), delta = rg + s.node_radius[sid] - d;
         b2.push_back(it->second);

@@ -268,8 +268,9 @@ void natural_sort(std::vector<std::filesystem::path>& paths) {
     }
     return a.size() - i < b.size() - j;
   };
-  std::stable_sort(paths.begin(), paths.end(),
-                   [&](const std::filesystem::path& x, const std::filesystem::path& y) { return less(x.string(), y.string()); });
+  std::stable_sort(paths.begin(), paths.end(), [&](const std::filesystem::path& x, const std::filesystem::path& y) {
+    return less(x.string(), y.string());
+  });
 }
 
 }  // namespace tx::readers

@@ -31,7 +31,8 @@ class Tokens {
   }
   std::string_view need(const char* what) {
     std::string_view t;
-    if (!next(t)) throw InputError(lr_.name() + ":" + std::to_string(lr_.line_number()), std::string("file ends before ") + what);
+    if (!next(t))
+      throw InputError(lr_.name() + ":" + std::to_string(lr_.line_number()), std::string("file ends before ") + what);
     return t;
   }
   double number(const char* what) { return parse_double(need(what), what, location()); }
@@ -116,7 +117,8 @@ Matrix3X read_stl_binary(const fs::path& p, double unit) {
     for (int v = 0; v < 9; ++v) {
       float f;
       std::memcpy(&f, rec + 12 + 4 * v, 4);
-      if (!std::isfinite(f)) throw InputError(p.string(), "binary STL: triangle " + std::to_string(t) + ": not a finite coordinate");
+      if (!std::isfinite(f))
+        throw InputError(p.string(), "binary STL: triangle " + std::to_string(t) + ": not a finite coordinate");
       xyz.push_back(f);
     }
   }
@@ -148,10 +150,12 @@ Matrix3X read_vtk(const fs::path& p, double unit) {
       const std::int64_t a = t.integer("POLYGONS count"), b = t.integer("POLYGONS size");
       if (v5) {
         // OFFSETS <type> a numbers, CONNECTIVITY <type> b numbers
-        if (lower(t.need("OFFSETS")) != "offsets") throw InputError(t.location(), "VTK 5.1: expected OFFSETS after POLYGONS");
+        if (lower(t.need("OFFSETS")) != "offsets")
+          throw InputError(t.location(), "VTK 5.1: expected OFFSETS after POLYGONS");
         t.need("OFFSETS type");
         for (std::int64_t k = 0; k < a; ++k) offsets.push_back(t.integer("offset"));
-        if (lower(t.need("CONNECTIVITY")) != "connectivity") throw InputError(t.location(), "VTK 5.1: expected CONNECTIVITY");
+        if (lower(t.need("CONNECTIVITY")) != "connectivity")
+          throw InputError(t.location(), "VTK 5.1: expected CONNECTIVITY");
         t.need("CONNECTIVITY type");
         for (std::int64_t k = 0; k < b; ++k) conn.push_back(t.integer("connectivity"));
       } else {
@@ -163,7 +167,9 @@ Matrix3X read_vtk(const fs::path& p, double unit) {
           used += k + 1;
           offsets.push_back(static_cast<std::int64_t>(conn.size()));
         }
-        if (used != b) throw InputError(t.location(), "VTK: POLYGONS size " + std::to_string(b) + " but the rows hold " + std::to_string(used));
+        if (used != b)
+          throw InputError(t.location(),
+                           "VTK: POLYGONS size " + std::to_string(b) + " but the rows hold " + std::to_string(used));
       }
       break;  // cell and point data follow: not needed
     }
@@ -175,11 +181,14 @@ Matrix3X read_vtk(const fs::path& p, double unit) {
   for (std::size_t c = 0; c + 1 < offsets.size(); ++c) {
     const std::int64_t lo = offsets[c], hi = offsets[c + 1];
     if (lo < 0 || hi > static_cast<std::int64_t>(conn.size()) || hi - lo < 3)
-      throw InputError(p.string(), "VTK: polygon " + std::to_string(c) + ": bad offsets " + std::to_string(lo) + ".." + std::to_string(hi));
+      throw InputError(p.string(), "VTK: polygon " + std::to_string(c) + ": bad offsets " + std::to_string(lo) + ".." +
+                                       std::to_string(hi));
     for (std::int64_t k = lo + 1; k + 1 < hi; ++k)  // fan
-      for (std::int64_t v : {conn[static_cast<std::size_t>(lo)], conn[static_cast<std::size_t>(k)], conn[static_cast<std::size_t>(k + 1)]}) {
+      for (std::int64_t v : {conn[static_cast<std::size_t>(lo)], conn[static_cast<std::size_t>(k)],
+                             conn[static_cast<std::size_t>(k + 1)]}) {
         if (v < 0 || v >= npts)
-          throw InputError(p.string(), "VTK: polygon " + std::to_string(c) + " uses point " + std::to_string(v) + " of " + std::to_string(npts));
+          throw InputError(p.string(), "VTK: polygon " + std::to_string(c) + " uses point " + std::to_string(v) +
+                                           " of " + std::to_string(npts));
         for (int a = 0; a < 3; ++a) xyz.push_back(pts[static_cast<std::size_t>(3 * v + a)]);
       }
   }
@@ -209,7 +218,8 @@ Matrix3X read_mesh_triangles(const fs::path& path, double length_unit) {
   const std::string low = lower(head);
   if (low.rfind("solid", 0) == 0 && low.find("facet") != std::string::npos) return read_stl_ascii(path, length_unit);
   if (!is_gzip(path) && fs::file_size(path) >= 84) return read_stl_binary(path, length_unit);
-  throw InputError(path.string(), "not a mesh file this version reads (ASCII or binary STL, legacy ASCII VTK POLYDATA)");
+  throw InputError(path.string(),
+                   "not a mesh file this version reads (ASCII or binary STL, legacy ASCII VTK POLYDATA)");
 }
 
 MeshSeries::MeshSeries(std::vector<fs::path> files, double length_unit, const std::string& axial_axis)
@@ -222,7 +232,9 @@ MeshSeries::MeshSeries(std::vector<fs::path> files, double length_unit, const st
   }
   for (const fs::path& f : files_) {
     const std::int64_t step = step_in_name(f);
-    if (step < 0) throw InputError(f.string(), "--mesh: several files are matched to frames by the step in their names; this one has no digits");
+    if (step < 0)
+      throw InputError(
+          f.string(), "--mesh: several files are matched to frames by the step in their names; this one has no digits");
     if (!by_step_.emplace(step, f).second)
       throw InputError(f.string(), "--mesh: step " + std::to_string(step) + " also in " + by_step_.at(step).string());
     if (!fs::exists(f)) throw InputError(f.string(), "no such file");
@@ -238,8 +250,9 @@ Matrix3X MeshSeries::at_step(std::int64_t step) const {
   if (by_step_.empty()) return single_;
   auto it = by_step_.find(step);
   if (it == by_step_.end())
-    throw InputError("--mesh", "no mesh file for step " + std::to_string(step) + " (the " + std::to_string(by_step_.size()) +
-                                   " files cover steps " + std::to_string(by_step_.begin()->first) + " to " +
+    throw InputError("--mesh", "no mesh file for step " + std::to_string(step) + " (the " +
+                                   std::to_string(by_step_.size()) + " files cover steps " +
+                                   std::to_string(by_step_.begin()->first) + " to " +
                                    std::to_string(by_step_.rbegin()->first) + ")");
   return rotated(read_mesh_triangles(it->second, length_unit_));
 }

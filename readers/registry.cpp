@@ -20,7 +20,9 @@ namespace {
 namespace fs = std::filesystem;
 
 bool contains(std::string_view s, std::string_view p) { return s.find(p) != std::string_view::npos; }
-bool ends_with(std::string_view s, std::string_view e) { return s.size() >= e.size() && s.substr(s.size() - e.size()) == e; }
+bool ends_with(std::string_view s, std::string_view e) {
+  return s.size() >= e.size() && s.substr(s.size() - e.size()) == e;
+}
 
 std::string_view first_line(std::string_view head) {
   std::size_t k = head.find('\n');
@@ -110,11 +112,18 @@ struct Entry {
 const std::vector<Entry>& registry() {
   static const std::vector<Entry> r{
       {{"lammps_export", "a `triaxkit export lammps` folder after its LAMMPS run (triaxkit-lammps.toml + out/ dumps)"},
-       sniff_lammps_export, open_lammps_export},
-      {{"lammps_dump", "LAMMPS dump custom atoms (+ dump local contacts via pair_files), plain or gzip"}, sniff_lammps, open_lammps},
-      {{"liggghts_dump", "LIGGGHTS dump custom atoms (+ pair/gran/local, wall/gran/local dumps), plain or gzip"}, sniff_liggghts, open_liggghts},
+       sniff_lammps_export,
+       open_lammps_export},
+      {{"lammps_dump", "LAMMPS dump custom atoms (+ dump local contacts via pair_files), plain or gzip"},
+       sniff_lammps,
+       open_lammps},
+      {{"liggghts_dump", "LIGGGHTS dump custom atoms (+ pair/gran/local, wall/gran/local dumps), plain or gzip"},
+       sniff_liggghts,
+       open_liggghts},
       {{"yade_csv", "YADE CSV export (<tag>_yade.json + <tag>_*.csv.gz; a case directory)"}, sniff_yade, open_yade},
-      {{"generic_csv", "generic CSV tables grains.csv (+ contacts.csv), docs/generic-csv.md"}, sniff_generic, open_generic},
+      {{"generic_csv", "generic CSV tables grains.csv (+ contacts.csv), docs/generic-csv.md"},
+       sniff_generic,
+       open_generic},
   };
   return r;
 }
@@ -147,7 +156,8 @@ std::string sniff_format(const fs::path& path) {
   for (const Entry& e : registry())
     if (e.sniff(path)) return std::string(e.info.name);
   if (fs::is_directory(path))
-    throw InputError(path.string(), "a folder without a known export (grains.csv: generic_csv; <tag>_yade.json: yade_csv)");
+    throw InputError(path.string(),
+                     "a folder without a known export (grains.csv: generic_csv; <tag>_yade.json: yade_csv)");
   throw InputError(path.string(), "cannot tell the format from the header (known formats: " + format_list() +
                                       "); give the format (--format)");
 }

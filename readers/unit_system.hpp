@@ -7,11 +7,11 @@ namespace tx::readers {
 
 /// Factors that multiply a source value to give SI.
 struct UnitSystem {
-  std::string name;     ///< "si", "cgs", "micro", "nano"
-  double length = 1;    ///< m per source length unit
-  double mass = 1;      ///< kg
-  double time = 1;      ///< s
-  double force = 1;     ///< N
+  std::string name;   ///< "si", "cgs", "micro", "nano"
+  double length = 1;  ///< m per source length unit
+  double mass = 1;    ///< kg
+  double time = 1;    ///< s
+  double force = 1;   ///< N
   double velocity() const { return length / time; }
   double angular_velocity() const { return 1.0 / time; }
   double torque() const { return force * length; }

@@ -164,17 +164,24 @@ struct YadeCsvSource::Impl {
       } else {
         std::string n = p.filename().string();
         fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
-        if (ends_with(n, "_yade.json")) add(dir, n.substr(0, n.size() - 10));
-        else if (ends_with(n, "_particles.csv.gz")) add(dir, n.substr(0, n.size() - 17));
-        else if (ends_with(n, "_particles.csv")) add(dir, n.substr(0, n.size() - 14));
-        else throw InputError(p.string(), "yade_csv: expected a case directory, <tag>_yade.json or <tag>_particles.csv[.gz]");
+        if (ends_with(n, "_yade.json"))
+          add(dir, n.substr(0, n.size() - 10));
+        else if (ends_with(n, "_particles.csv.gz"))
+          add(dir, n.substr(0, n.size() - 17));
+        else if (ends_with(n, "_particles.csv"))
+          add(dir, n.substr(0, n.size() - 14));
+        else
+          throw InputError(p.string(),
+                           "yade_csv: expected a case directory, <tag>_yade.json or <tag>_particles.csv[.gz]");
       }
     }
-    std::stable_sort(frames.begin(), frames.end(), [](const FrameFiles& a, const FrameFiles& b) { return a.iter < b.iter; });
+    std::stable_sort(frames.begin(), frames.end(),
+                     [](const FrameFiles& a, const FrameFiles& b) { return a.iter < b.iter; });
     for (std::size_t k = 1; k < frames.size(); ++k)
       if (frames[k].iter == frames[k - 1].iter)
         throw InputError((frames[k].dir / (frames[k].tag + "_yade.json")).string(),
-                         "iter " + std::to_string(static_cast<long long>(frames[k].iter)) + " also in frame '" + frames[k - 1].tag + "'");
+                         "iter " + std::to_string(static_cast<long long>(frames[k].iter)) + " also in frame '" +
+                             frames[k - 1].tag + "'");
     const std::string& j = frames.front().json;
     const std::string jname = (frames.front().dir / (frames.front().tag + "_yade.json")).string();
     double periodic = 0, v = 0;
@@ -200,10 +207,12 @@ struct YadeCsvSource::Impl {
     // (contacts name them), the GridConnections its links (group 6).
     meta.lateral_boundary = periodic != 0 ? "periodic" : membrane ? "faceted_membrane" : has_tsc ? "walls" : "unknown";
     std::string p_source;
-    if (std::size_t mb = j.find("\"membrane\""); mb != std::string::npos && json_number(j, "pressure", v, mb) && v > 0) {
+    if (std::size_t mb = j.find("\"membrane\"");
+        mb != std::string::npos && json_number(j, "pressure", v, mb) && v > 0) {
       meta.confining_pressure = v;
       p_source = "YADE export: membrane.pressure";
-    } else if (std::size_t pb = j.find("\"params\""); pb != std::string::npos && json_number(j, "conf", v, pb) && v != 0) {
+    } else if (std::size_t pb = j.find("\"params\"");
+               pb != std::string::npos && json_number(j, "conf", v, pb) && v != 0) {
       meta.confining_pressure = std::fabs(v);
       p_source = "YADE export: params.conf";
     }
@@ -237,8 +246,10 @@ struct YadeCsvSource::Impl {
           "YADE walls: the box between the inner faces of the six Box walls (= TSC width x height x depth = YADE's "
           "volume_used)";
     }
-    if (bottom_id >= 0) pv["platen_positions"] = "YADE: the inner faces of the bottom / top Box walls (centre +- half extent)";
-    if (bottom_id >= 0) pv["platen_ids"] = std::to_string(static_cast<long>(bottom_id)) + " " + std::to_string(static_cast<long>(top_id));
+    if (bottom_id >= 0)
+      pv["platen_positions"] = "YADE: the inner faces of the bottom / top Box walls (centre +- half extent)";
+    if (bottom_id >= 0)
+      pv["platen_ids"] = std::to_string(static_cast<long>(bottom_id)) + " " + std::to_string(static_cast<long>(top_id));
     if (periodic != 0) {
       std::size_t base = j.find("\"cell_hSize\"");
       if (base != std::string::npos) {
@@ -287,7 +298,8 @@ struct YadeCsvSource::Impl {
 
     // 1. Particles: grains and membrane nodes.
     fs::path pp = table_path(ff, "particles");
-    if (pp.empty()) throw InputError((ff.dir / (ff.tag + "_particles.csv.gz")).string(), "missing the frame's particles table");
+    if (pp.empty())
+      throw InputError((ff.dir / (ff.tag + "_particles.csv.gz")).string(), "missing the frame's particles table");
     std::unordered_map<std::int64_t, std::int64_t> grain_of, node_row;
     // GridConnections derive from Sphere in YADE, so the particles table lists them (kind 0,
     // mass 0); they are membrane bodies, not grains: take their ids from otherbodies / links.
@@ -324,7 +336,9 @@ struct YadeCsvSource::Impl {
           continue;
         }
         if (not_grain.count(id)) continue;
-        if (kind != 0) throw InputError(t.location(), "column 'kind': expected 0 (sphere) or 1 (GridNode), got " + std::to_string(kind));
+        if (kind != 0)
+          throw InputError(t.location(),
+                           "column 'kind': expected 0 (sphere) or 1 (GridNode), got " + std::to_string(kind));
         if (!grain_of.emplace(id, static_cast<std::int64_t>(ids.size())).second)
           throw InputError(t.location(), "column 'id': body id " + std::to_string(id) + " appears twice");
         ids.push_back(id);
@@ -349,7 +363,9 @@ struct YadeCsvSource::Impl {
     auto grain = [&](const CsvTable& t, int c) {
       std::int64_t id = t.integer(c);
       std::int64_t k = find_id(grain_of, id);
-      if (k < 0) throw InputError(t.location(), "column '" + t.names()[static_cast<std::size_t>(c)] + "': body " + std::to_string(id) + " is not a sphere of the particles table");
+      if (k < 0)
+        throw InputError(t.location(), "column '" + t.names()[static_cast<std::size_t>(c)] + "': body " +
+                                           std::to_string(id) + " is not a sphere of the particles table");
       return k;
     };
 
@@ -501,21 +517,26 @@ struct YadeCsvSource::Impl {
           bonds.push_back(b);
         }
         f.groups[ForceGroup::membrane_internal] = internal.build();
-        ms.bonds = Eigen::Map<Eigen::Matrix<std::int64_t, 2, Eigen::Dynamic>>(bonds.data(), 2, static_cast<Eigen::Index>(bonds.size() / 2));
+        ms.bonds = Eigen::Map<Eigen::Matrix<std::int64_t, 2, Eigen::Dynamic>>(
+            bonds.data(), 2, static_cast<Eigen::Index>(bonds.size() / 2));
       }
       if (fs::path fp = table_path(ff, "membrane_pfacets"); !fp.empty()) {
         CsvTable ft(fp);
-        const int cid = ft.require("pfacet_id"), c1 = ft.require("node1"), c2 = ft.require("node2"), c3 = ft.require("node3");
+        const int cid = ft.require("pfacet_id"), c1 = ft.require("node1"), c2 = ft.require("node2"),
+                  c3 = ft.require("node3");
         std::vector<std::int64_t> tri;
         while (ft.next()) {
           pfacet_of[ft.integer(cid)] = static_cast<std::int64_t>(tri.size() / 3);
           for (int c : {c1, c2, c3}) {
             std::int64_t k = find_id(node_of, ft.integer(c));
-            if (k < 0) throw InputError(ft.location(), "column '" + ft.names()[static_cast<std::size_t>(c)] + "': not a membrane node");
+            if (k < 0)
+              throw InputError(ft.location(),
+                               "column '" + ft.names()[static_cast<std::size_t>(c)] + "': not a membrane node");
             tri.push_back(k);
           }
         }
-        ms.facets = Eigen::Map<Eigen::Matrix<std::int64_t, 3, Eigen::Dynamic>>(tri.data(), 3, static_cast<Eigen::Index>(tri.size() / 3));
+        ms.facets = Eigen::Map<Eigen::Matrix<std::int64_t, 3, Eigen::Dynamic>>(
+            tri.data(), 3, static_cast<Eigen::Index>(tri.size() / 3));
       }
       f.membrane = std::move(ms);
     }
@@ -539,12 +560,14 @@ struct YadeCsvSource::Impl {
         } else {
           std::int64_t facet = find_id(pfacet_of, w);
           if (facet < 0 && box_row.count(w) == 0 && !pfacet_of.empty())
-            throw InputError(t.location(), "column 'wall_id': body " + std::to_string(w) + " is neither a platen, a Box wall nor a PFacet");
+            throw InputError(t.location(), "column 'wall_id': body " + std::to_string(w) +
+                                               " is neither a platen, a Box wall nor a PFacet");
           lateral.add(s, facet >= 0 ? facet : w, fv, pv);
         }
       }
       if (bottom_id >= 0 || !platen.body.empty()) f.groups[ForceGroup::platen_grain] = platen.build();
-      if (any_lateral_body || f.membrane || !lateral.body.empty()) f.groups[ForceGroup::membrane_grain] = lateral.build();
+      if (any_lateral_body || f.membrane || !lateral.body.empty())
+        f.groups[ForceGroup::membrane_grain] = lateral.build();
     }
 
     // 6. Rotate the sample axis onto z.

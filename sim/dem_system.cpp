@@ -135,15 +135,24 @@ void DemSystem::kick_drift(double dt) {
       if (!(v2 <= std::numeric_limits<double>::max()) || !std::isfinite(x[3 * i] + x[3 * i + 1] + x[3 * i + 2])) {
         if (lbad < 0) lbad = i;
       }
-      if (v2 > lvmax2) { lvmax2 = v2; limax = i; }
+      if (v2 > lvmax2) {
+        lvmax2 = v2;
+        limax = i;
+      }
       ldisp2 = std::max(ldisp2, d2);
     }
 #pragma omp critical
     {
       disp2 = std::max(disp2, ldisp2);
-      if (lvmax2 > vmax2 || (lvmax2 == vmax2 && limax >= 0 && (imax < 0 || limax < imax))) { vmax2 = lvmax2; imax = limax; }
+      if (lvmax2 > vmax2 || (lvmax2 == vmax2 && limax >= 0 && (imax < 0 || limax < imax))) {
+        vmax2 = lvmax2;
+        imax = limax;
+      }
       diss += ldiss;  // two terms for two threads: order-independent
-      if (lbad >= 0 && (!bad || lbad < ibad)) { bad = true; ibad = lbad; }
+      if (lbad >= 0 && (!bad || lbad < ibad)) {
+        bad = true;
+        ibad = lbad;
+      }
     }
   }
   dissipated_ += diss;
@@ -201,7 +210,8 @@ void DemSystem::update_pair_constants(const std::vector<std::int32_t>& start, co
         for (Eigen::Index i = 0; i < n; ++i)
           for (std::int32_t k = start[i]; k < start[i + 1]; ++k) {
             const std::int32_t j = nbj[k];
-            pair_const_[k] = law.pair_constants(radius[i] * radius[j] / (radius[i] + radius[j]), mass[i] * mass[j] / (mass[i] + mass[j]));
+            pair_const_[k] = law.pair_constants(radius[i] * radius[j] / (radius[i] + radius[j]),
+                                                mass[i] * mass[j] / (mass[i] + mass[j]));
           }
       },
       cfg_.grain_grain);
@@ -251,8 +261,7 @@ DemSystem::CellList DemSystem::cell_list() {
   clist.resize(static_cast<std::size_t>(n));
   for (Eigen::Index i = 0; i < n; ++i) {
     int c[3];
-    for (int d = 0; d < 3; ++d)
-      c[d] = std::clamp(static_cast<int>((position(d, i) - lo[d]) / csz[d]), 0, nc[d] - 1);
+    for (int d = 0; d < 3; ++d) c[d] = std::clamp(static_cast<int>((position(d, i) - lo[d]) / csz[d]), 0, nc[d] - 1);
     cell_of[i] = c[0] + nc[0] * (c[1] + nc[1] * c[2]);
     ++cstart[cell_of[i] + 1];
   }
@@ -284,7 +293,10 @@ std::vector<std::vector<std::int64_t>> DemSystem::candidate_pairs(const CellList
           bool skip = false;
           for (int d = 0; d < 3; ++d) {
             if (c[d] < 0 || c[d] >= nc[d]) {
-              if (!cfg_.periodic) { skip = true; break; }
+              if (!cfg_.periodic) {
+                skip = true;
+                break;
+              }
               s[d] = c[d] < 0 ? -1 : 1;  // neighbour cell is an image across the boundary
               c[d] -= s[d] * nc[d];
             }
@@ -301,7 +313,8 @@ std::vector<std::vector<std::int64_t>> DemSystem::candidate_pairs(const CellList
             }
             const double rc = radius[i] + radius[j] + cfg_.skin;
             if (r2 < rc * rc)
-              out.push_back(static_cast<std::int64_t>(j) | (static_cast<std::int64_t>(image_code(s[0], s[1], s[2])) << 32));
+              out.push_back(static_cast<std::int64_t>(j) |
+                            (static_cast<std::int64_t>(image_code(s[0], s[1], s[2])) << 32));
           }
         }
     std::sort(out.begin(), out.end());
@@ -375,14 +388,23 @@ std::vector<std::int64_t> DemSystem::spatial_sort() {
     for (Eigen::Index k = 0; k < n; ++k) o[k] = v[perm[k]];
     v.swap(o);
   };
-  permute3(position); permute3(velocity); permute3(angular_velocity); permute3(force); permute3(torque);
-  permute1(radius); permute1(mass); permute1(inv_mass_); permute1(inv_inertia_);
+  permute3(position);
+  permute3(velocity);
+  permute3(angular_velocity);
+  permute3(force);
+  permute3(torque);
+  permute1(radius);
+  permute1(mass);
+  permute1(inv_mass_);
+  permute1(inv_inertia_);
   Eigen::Matrix<double, 6, Eigen::Dynamic> ph(6, n);
   for (Eigen::Index k = 0; k < n; ++k) ph.col(k) = plat_hist_.col(perm[k]);
   plat_hist_.swap(ph);
   // pair history is dropped: sort before the first step (or accept fresh springs)
   start_.assign(static_cast<std::size_t>(n) + 1, 0);
-  nb_j_.clear(); nb_img_.clear(); hist_.clear();
+  nb_j_.clear();
+  nb_img_.clear();
+  hist_.clear();
   rebuild_needed_ = true;
   return perm;
 }
@@ -410,8 +432,12 @@ void DemSystem::pair_forces(const Law& law, double dt) {
     const int tid = thread_id();
     const int nth = nt;
     const std::int64_t e0 = total * tid / nth, e1 = total * (tid + 1) / nth;
-    const Eigen::Index i0 = std::upper_bound(start_.begin(), start_.end() - 1, static_cast<std::int32_t>(e0)) - start_.begin() - 1;
-    const Eigen::Index i1 = tid == nth - 1 ? n : std::upper_bound(start_.begin(), start_.end() - 1, static_cast<std::int32_t>(e1)) - start_.begin() - 1;
+    const Eigen::Index i0 =
+        std::upper_bound(start_.begin(), start_.end() - 1, static_cast<std::int32_t>(e0)) - start_.begin() - 1;
+    const Eigen::Index i1 =
+        tid == nth - 1
+            ? n
+            : std::upper_bound(start_.begin(), start_.end() - 1, static_cast<std::int32_t>(e1)) - start_.begin() - 1;
     double* F = tid == 0 ? force.data() : tforce_[tid].data();
     double* T = tid == 0 ? torque.data() : ttorque_[tid].data();
     double diss = 0;
@@ -450,19 +476,33 @@ void DemSystem::pair_forces(const Law& law, double dt) {
         const contact::ContactForce cf = law.force(g, pair_const_[k], h, dt, diss);
         const double fn = cf.normal, ft0 = cf.t[0], ft1 = cf.t[1], ft2 = cf.t[2];
         const double f0 = fn * n0 + ft0, f1 = fn * n1 + ft1, f2 = fn * n2 + ft2;
-        fi0 += f0; fi1 += f1; fi2 += f2;
-        F[3 * j] -= f0; F[3 * j + 1] -= f1; F[3 * j + 2] -= f2;
+        fi0 += f0;
+        fi1 += f1;
+        fi2 += f2;
+        F[3 * j] -= f0;
+        F[3 * j + 1] -= f1;
+        F[3 * j + 2] -= f2;
         // torques: tau_i = -l_i n x F_t, tau_j = -l_j n x F_t
         const double m0 = n1 * ft2 - n2 * ft1, m1 = n2 * ft0 - n0 * ft2, m2 = n0 * ft1 - n1 * ft0;
-        ti0 -= li * m0; ti1 -= li * m1; ti2 -= li * m2;
-        T[3 * j] -= lj * m0; T[3 * j + 1] -= lj * m1; T[3 * j + 2] -= lj * m2;
+        ti0 -= li * m0;
+        ti1 -= li * m1;
+        ti2 -= li * m2;
+        T[3 * j] -= lj * m0;
+        T[3 * j + 1] -= lj * m1;
+        T[3 * j + 2] -= lj * m2;
         if constexpr (Record) {
           touching_[k] = 1;
-          rec_force_[3 * k] = f0; rec_force_[3 * k + 1] = f1; rec_force_[3 * k + 2] = f2;
+          rec_force_[3 * k] = f0;
+          rec_force_[3 * k + 1] = f1;
+          rec_force_[3 * k + 2] = f2;
         }
       }
-      F[3 * i] += fi0; F[3 * i + 1] += fi1; F[3 * i + 2] += fi2;
-      T[3 * i] += ti0; T[3 * i + 1] += ti1; T[3 * i + 2] += ti2;
+      F[3 * i] += fi0;
+      F[3 * i + 1] += fi1;
+      F[3 * i + 2] += fi2;
+      T[3 * i] += ti0;
+      T[3 * i + 1] += ti1;
+      T[3 * i + 2] += ti2;
     }
     tdiss_[8 * tid] = diss;
   }
@@ -485,15 +525,22 @@ void DemSystem::compute_forces(double dt, bool record) {
       [&](const auto& law) {
         using Law = std::decay_t<decltype(law)>;
         if (record) {
-          if (cfg_.periodic) pair_forces<Law, true, true>(law, dt); else pair_forces<Law, false, true>(law, dt);
+          if (cfg_.periodic)
+            pair_forces<Law, true, true>(law, dt);
+          else
+            pair_forces<Law, false, true>(law, dt);
         } else {
-          if (cfg_.periodic) pair_forces<Law, true, false>(law, dt); else pair_forces<Law, false, false>(law, dt);
+          if (cfg_.periodic)
+            pair_forces<Law, true, false>(law, dt);
+          else
+            pair_forces<Law, false, false>(law, dt);
         }
       },
       cfg_.grain_grain);
   double diss = 0;
   for (int t = 0; t < nt; ++t) diss += tdiss_[8 * t];
-  const double pdiss = std::visit([&](const auto& law) { return reduce_and_platen_forces(law, dt, record, nt); }, cfg_.grain_platen);
+  const double pdiss =
+      std::visit([&](const auto& law) { return reduce_and_platen_forces(law, dt, record, nt); }, cfg_.grain_platen);
   dissipated_ += diss + pdiss;
 }
 
@@ -531,8 +578,8 @@ double DemSystem::reduce_and_platen_forces(const Law& law, double dt, bool recor
         // v_rel = v_i - v_p - l_i w_i x n, n = (0,0,nz); the plane: R* = R_i, m* = m_i
         contact::ContactGeometry g{{0, 0, nz},
                                    delta,
-                                   {velocity(0, i) - li * (angular_velocity(1, i) * nz), velocity(1, i) + li * (angular_velocity(0, i) * nz),
-                                    velocity(2, i) - vp}};
+                                   {velocity(0, i) - li * (angular_velocity(1, i) * nz),
+                                    velocity(1, i) + li * (angular_velocity(0, i) * nz), velocity(2, i) - vp}};
         const contact::ContactForce cf = contact::plane_force(law, g, radius[i], mass[i], h, dt, ld);
         (side == 0 ? lkb : lkt) += cf.stiffness;
         ph[0] = h[0], ph[1] = h[1], ph[2] = h[3];  // (no normal component on a plane)
@@ -553,7 +600,10 @@ double DemSystem::reduce_and_platen_forces(const Law& law, double dt, bool recor
     }
 #pragma omp critical
     {
-      for (int d = 0; d < 3; ++d) { fb[d] += lb[d]; ftp[d] += lt[d]; }
+      for (int d = 0; d < 3; ++d) {
+        fb[d] += lb[d];
+        ftp[d] += lt[d];
+      }
       pdiss += ld;
       kb += lkb;
       ktop += lkt;
@@ -571,8 +621,7 @@ double DemSystem::reduce_and_platen_forces(const Law& law, double dt, bool recor
 double DemSystem::kinetic_energy() const {
   double e = 0;
   for (Eigen::Index i = 0; i < position.cols(); ++i)
-    e += 0.5 * mass[i] * velocity.col(i).squaredNorm() +
-         0.5 / inv_inertia_[i] * angular_velocity.col(i).squaredNorm();
+    e += 0.5 * mass[i] * velocity.col(i).squaredNorm() + 0.5 / inv_inertia_[i] * angular_velocity.col(i).squaredNorm();
   return e;
 }
 
@@ -610,7 +659,8 @@ double DemSystem::elastic_energy() const {
         const double gap = side == 0 ? position(2, i) - bottom_z : top_z - position(2, i);
         const double delta = radius[i] - gap;
         if (delta <= 0) continue;
-        const double h[contact::kMaxHistory] = {plat_hist_(3 * side, i), plat_hist_(3 * side + 1, i), 0, plat_hist_(3 * side + 2, i)};
+        const double h[contact::kMaxHistory] = {plat_hist_(3 * side, i), plat_hist_(3 * side + 1, i), 0,
+                                                plat_hist_(3 * side + 2, i)};
         std::visit([&](const auto& law) { law.add_stored_energy(radius[i], delta, h, e); }, cfg_.grain_platen);
       }
   return e;
@@ -669,8 +719,14 @@ double DemSystem::mean_contact_force() const {
       ++m;
     }
   for (Eigen::Index i = 0; i < position.cols(); ++i) {
-    if (plat_touch_[i] & 1) { s += rec_bottom_.col(i).norm(); ++m; }
-    if (plat_touch_[i] & 2) { s += rec_top_.col(i).norm(); ++m; }
+    if (plat_touch_[i] & 1) {
+      s += rec_bottom_.col(i).norm();
+      ++m;
+    }
+    if (plat_touch_[i] & 2) {
+      s += rec_top_.col(i).norm();
+      ++m;
+    }
   }
   return m ? s / static_cast<double>(m) : 0.0;
 }
@@ -680,7 +736,8 @@ double DemSystem::mean_contact_force() const {
 double DemSystem::restored_kt(Eigen::Index i, std::int32_t k) const {
   const double delta = entry_overlap(i, k);
   if (!(delta > 0)) return 0.0;
-  return std::visit([&](const auto& law) { return law.tangential_stiffness_at(pair_const_[k].r_star, delta); }, cfg_.grain_grain);
+  return std::visit([&](const auto& law) { return law.tangential_stiffness_at(pair_const_[k].r_star, delta); },
+                    cfg_.grain_grain);
 }
 
 void DemSystem::save_restart(std::map<std::string, Eigen::MatrixXd>& out) const {
@@ -722,7 +779,9 @@ void DemSystem::load_restart(const std::map<std::string, Eigen::MatrixXd>& in) {
   dissipated_ = get("grain_dissipated")(0, 0);
   // build the list now from the restored positions, then put the springs back
   start_.assign(static_cast<std::size_t>(n) + 1, 0);
-  nb_j_.clear(); nb_img_.clear(); hist_.clear();
+  nb_j_.clear();
+  nb_img_.clear();
+  hist_.clear();
   rebuild();
   const Eigen::MatrixXd& p = get("tangential_springs");
   if (p.rows() != 6 && p.rows() != 7) throw InputError("", "restart: tangential_springs must have 7 rows");
@@ -739,7 +798,9 @@ void DemSystem::load_restart(const std::map<std::string, Eigen::MatrixXd>& in) {
         found = true;
         break;
       }
-    if (!found) throw InputError("", "restart: tangential spring of pair (" + std::to_string(i) + ", " + std::to_string(j) + ") not in the neighbour list");
+    if (!found)
+      throw InputError("", "restart: tangential spring of pair (" + std::to_string(i) + ", " + std::to_string(j) +
+                               ") not in the neighbour list");
   }
 }
 

@@ -22,12 +22,12 @@ namespace tx::sim {
 class DemSystem {
  public:
   struct Config {
-    contact::ContactLaw grain_grain;    ///< the scene's law for grain pairs
-    contact::ContactLaw grain_platen;   ///< the scene's law for grain-platen contacts
-    double local_damping = 0;  ///< Cundall alpha in [0,1): F_k <- F_k (1 - alpha sgn(F_k v_k))
-    double skin = 0;           ///< m, Verlet skin (list cut-off r_i + r_j + skin)
+    contact::ContactLaw grain_grain;   ///< the scene's law for grain pairs
+    contact::ContactLaw grain_platen;  ///< the scene's law for grain-platen contacts
+    double local_damping = 0;          ///< Cundall alpha in [0,1): F_k <- F_k (1 - alpha sgn(F_k v_k))
+    double skin = 0;                   ///< m, Verlet skin (list cut-off r_i + r_j + skin)
     bool bottom_platen = true, top_platen = true;
-    bool periodic = false;     ///< periodic orthogonal box [box_lo, box_hi] (bench only)
+    bool periodic = false;  ///< periodic orthogonal box [box_lo, box_hi] (bench only)
     Eigen::Vector3d box_lo = Eigen::Vector3d::Zero(), box_hi = Eigen::Vector3d::Zero();
   };
 
@@ -96,7 +96,7 @@ class DemSystem {
   void platen_grain_forces(ForceSet& out) const;  ///< group (1): other = 0 bottom, 1 top
   /// Mean magnitude of the recorded contact forces (N; 0 without contacts).
   double mean_contact_force() const;
-  std::size_t contact_count() const;         ///< grain-grain pairs in contact (last step)
+  std::size_t contact_count() const;  ///< grain-grain pairs in contact (last step)
   std::size_t neighbour_count() const { return nb_j_.size(); }
   std::size_t rebuild_count() const { return rebuilds_; }
 
@@ -119,21 +119,23 @@ class DemSystem {
   void update_pair_constants(const std::vector<std::int32_t>& start, const std::vector<std::int32_t>& nbj);
   void ensure_buffers(int threads);
   Eigen::Vector3d entry_branch(Eigen::Index i, std::int32_t k) const;  ///< x_i - x_j (m) of list entry k, image applied
-  double entry_overlap(Eigen::Index i, std::int32_t k) const;  ///< overlap (m) of list entry k of grain i now
-  double restored_kt(Eigen::Index i, std::int32_t k) const;    ///< k_t of entry k at the current overlap
+  double entry_overlap(Eigen::Index i, std::int32_t k) const;          ///< overlap (m) of list entry k of grain i now
+  double restored_kt(Eigen::Index i, std::int32_t k) const;            ///< k_t of entry k at the current overlap
 
   Config cfg_;
   Eigen::VectorXd inv_mass_, inv_inertia_;
   // half neighbour list (CSR): entries k in [start_[i], start_[i+1]) have j = nb_j_[k] > i
   std::vector<std::int32_t> start_, nb_j_;
   std::vector<std::int8_t> nb_img_;  ///< periodic image code (sx+1) + 3 (sy+1) + 9 (sz+1)
-  std::vector<double> hist_;         ///< kHistory per entry: the law's history (Cundall-Strack: xi (m), k_t of its last step (N/m))
-  std::vector<contact::PairConstants> pair_const_;  ///< per entry: the law's R* and damping (radii change only with a rebuild)
-  std::vector<double> rec_force_;    ///< 3 per entry when recording; NaN-free
+  std::vector<double>
+      hist_;  ///< kHistory per entry: the law's history (Cundall-Strack: xi (m), k_t of its last step (N/m))
+  std::vector<contact::PairConstants>
+      pair_const_;                 ///< per entry: the law's R* and damping (radii change only with a rebuild)
+  std::vector<double> rec_force_;  ///< 3 per entry when recording; NaN-free
   std::vector<std::uint8_t> touching_;
   Eigen::Matrix<double, 6, Eigen::Dynamic> plat_hist_;  ///< 6 x N: bottom and top tangential springs (x, y, k_t)
-  Matrix3X rec_bottom_, rec_top_;    ///< recorded platen->grain forces (3 x N)
-  std::vector<std::uint8_t> plat_touch_;  ///< bit 0 bottom, bit 1 top
+  Matrix3X rec_bottom_, rec_top_;                       ///< recorded platen->grain forces (3 x N)
+  std::vector<std::uint8_t> plat_touch_;                ///< bit 0 bottom, bit 1 top
   Matrix3X x_ref_;
   bool rebuild_needed_ = true;
   double max_disp2_ = 0;

@@ -64,7 +64,8 @@ TimestepLimit critical_timestep(const Scene& s, double rmin, double mmin, const 
         scene_contact_law(s, m));
   };
   consider(s.grain_platen, "grain-platen");
-  if (!lateral_boundary_model(s.lateral_model, s.location("lateral.model")).membrane) consider(s.grain_membrane, "grain-cylinder wall");
+  if (!lateral_boundary_model(s.lateral_model, s.location("lateral.model")).membrane)
+    consider(s.grain_membrane, "grain-cylinder wall");
   if (boundary) {
     const double t = boundary->critical_timestep(mmin, rmin);
     if (t < out.critical) {
@@ -79,15 +80,18 @@ void check_stability(const DemSystem& dem, std::int64_t step, double dt, double 
   const double v = dem.max_speed();
   const std::int64_t i = dem.max_speed_index();
   if (std::isnan(v)) {
-    throw SimulationError(step, i, "step " + std::to_string(step) + ": grain " + std::to_string(i) +
-                                       ": position or velocity is NaN/Inf; likely cause: " + hint);
+    throw SimulationError(step, i,
+                          "step " + std::to_string(step) + ": grain " + std::to_string(i) +
+                              ": position or velocity is NaN/Inf; likely cause: " + hint);
   }
   if (v > speed_limit) {
     const Eigen::Vector3d x = dem.position.col(i);
-    throw SimulationError(step, i, "step " + std::to_string(step) + ": grain " + std::to_string(i) + " at (" +
-                                       fmt(x[0]) + ", " + fmt(x[1]) + ", " + fmt(x[2]) + ") m moves at " + fmt(v) +
-                                       " m/s, above the blow-up limit " + fmt(speed_limit) + " m/s (5 % of the smallest radius per step, dt = " +
-                                       fmt(dt) + " s): kinetic energy blow-up; likely cause: " + hint);
+    throw SimulationError(step, i,
+                          "step " + std::to_string(step) + ": grain " + std::to_string(i) + " at (" + fmt(x[0]) + ", " +
+                              fmt(x[1]) + ", " + fmt(x[2]) + ") m moves at " + fmt(v) +
+                              " m/s, above the blow-up limit " + fmt(speed_limit) +
+                              " m/s (5 % of the smallest radius per step, dt = " + fmt(dt) +
+                              " s): kinetic energy blow-up; likely cause: " + hint);
   }
 }
 

@@ -24,21 +24,22 @@ namespace tx::sim {
 struct Progress {
   Stage stage = Stage::unknown;
   std::int64_t step = 0;
-  double fraction = 0;       ///< of the current stage, 0..1 (consolidation: of the ramp)
+  double fraction = 0;  ///< of the current stage, 0..1 (consolidation: of the ramp)
   double axial_strain = 0;
-  double eta_seconds = -1;   ///< -1 if unknown
+  double eta_seconds = -1;  ///< -1 if unknown
 };
 
 struct SimulationOptions {
-  std::filesystem::path output;       ///< run file (.h5); written as <output>.partial until done
-  bool resume = false;                ///< continue <output>.partial from its last complete frame
-  bool overwrite = false;             ///< replace an existing finished run
-  bool quiet = false;                 ///< no progress bar, no warnings on stderr
-  std::function<void(const Progress&)> progress;       ///< optional
-  std::function<void(std::size_t frames)> on_frame;    ///< after each appended frame (tests)
-  std::int64_t max_steps = -1;        ///< stop (without finishing the file) after this step; -1 = no limit
-  double progress_line_seconds = 29;  ///< stderr not a terminal (and not quiet): a line this often (29: checks every 0.5 s keep gaps <= 30 s)
-  double max_memory_bytes = 0;        ///< refuse a scene estimated above this (0 = the machine's free memory)
+  std::filesystem::path output;                      ///< run file (.h5); written as <output>.partial until done
+  bool resume = false;                               ///< continue <output>.partial from its last complete frame
+  bool overwrite = false;                            ///< replace an existing finished run
+  bool quiet = false;                                ///< no progress bar, no warnings on stderr
+  std::function<void(const Progress&)> progress;     ///< optional
+  std::function<void(std::size_t frames)> on_frame;  ///< after each appended frame (tests)
+  std::int64_t max_steps = -1;  ///< stop (without finishing the file) after this step; -1 = no limit
+  double progress_line_seconds =
+      29;  ///< stderr not a terminal (and not quiet): a line this often (29: checks every 0.5 s keep gaps <= 30 s)
+  double max_memory_bytes = 0;  ///< refuse a scene estimated above this (0 = the machine's free memory)
   /// OpenMP threads (--threads); 0 = numerics.threads, else OMP_NUM_THREADS, else all cores.
   /// A resumed run keeps the count it was started with unless this is given.
   int threads = 0;
@@ -46,17 +47,17 @@ struct SimulationOptions {
 
 struct RunSummary {
   std::size_t grains = 0;
-  int threads = 1;                     ///< OpenMP threads used
-  std::string threads_source;          ///< why that count: "all cores", "--threads", "OMP_NUM_THREADS", ...
-  std::int64_t steps = 0;              ///< total steps of the run (including resumed part)
+  int threads = 1;             ///< OpenMP threads used
+  std::string threads_source;  ///< why that count: "all cores", "--threads", "OMP_NUM_THREADS", ...
+  std::int64_t steps = 0;      ///< total steps of the run (including resumed part)
   std::int64_t steps_this_call = 0;
   std::size_t frames = 0;
   double timestep = 0, critical_timestep = 0;  ///< s
   std::string critical_pair;                   ///< what sets the critical timestep
   double wall_seconds = 0;
-  double particle_steps_per_second = 0;        ///< grains x steps / wall time of this call
-  double consolidated_pressure_error = 0;      ///< relative, at the end of consolidation
-  double consolidated_top_stress_error = 0;    ///< relative
+  double particle_steps_per_second = 0;      ///< grains x steps / wall time of this call
+  double consolidated_pressure_error = 0;    ///< relative, at the end of consolidation
+  double consolidated_top_stress_error = 0;  ///< relative
   double final_axial_strain = 0;
   /// Generation (this call; 0 if it resumed past it): steps, wall time, void ratio at its end
   std::int64_t generation_steps = 0;
@@ -76,8 +77,8 @@ contact::ContactLaw scene_contact_law(const Scene& scene, const ContactMaterial&
 
 /// Critical timestep and what sets it.
 struct TimestepLimit {
-  double critical = 0;        ///< s
-  std::string pair;           ///< e.g. "grain-grain (Rayleigh time of the smallest grain, r = 0.62 mm)"
+  double critical = 0;  ///< s
+  std::string pair;     ///< e.g. "grain-grain (Rayleigh time of the smallest grain, r = 0.62 mm)"
 };
 /// The grain-grain law's critical time of the smallest grain (Hertz: its Rayleigh time); for
 /// grain-platen and grain-wall contacts that time scaled by the frequency ratio of their law
@@ -95,8 +96,7 @@ std::pair<double, double> psd_bounds(double d50, double cu);
 /// Checks the stability guard after a step: throws SimulationError naming the step, the grain
 /// and the likely cause when a value is NaN/Inf or a grain moves faster than
 /// `speed_limit` (m/s).
-void check_stability(const DemSystem& dem, std::int64_t step, double dt, double speed_limit,
-                     const std::string& hint);
+void check_stability(const DemSystem& dem, std::int64_t step, double dt, double speed_limit, const std::string& hint);
 
 /// Runs (or resumes) the scene. Throws InputError for bad input (also a scene too large for
 /// the memory, checked before anything is allocated: sim/scene_estimate.hpp), SimulationError

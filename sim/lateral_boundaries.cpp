@@ -46,8 +46,8 @@ const std::string& lateral_boundary_choices() {
 const LateralBoundaryModel& lateral_boundary_model(std::string_view scene_name, const std::string& location) {
   for (const LateralBoundaryModel& m : kModels)
     if (m.scene_name == scene_name) return m;
-  throw InputError(location, "lateral.model = " + std::string(scene_name) + ": unknown lateral boundary; must be one of " +
-                                 lateral_boundary_choices());
+  throw InputError(location, "lateral.model = " + std::string(scene_name) +
+                                 ": unknown lateral boundary; must be one of " + lateral_boundary_choices());
 }
 
 }  // namespace tx::sim

@@ -19,8 +19,8 @@ struct Scene;
 /// What a lateral boundary is built from.
 struct BoundarySetup {
   const Scene& scene;
-  MembraneGeometry geometry;     ///< stress-free radius (m) and the platen faces now
-  contact::ContactLaw contact;   ///< grain-boundary contacts: the scene's law for materials.grain_membrane
+  MembraneGeometry geometry;    ///< stress-free radius (m) and the platen faces now
+  contact::ContactLaw contact;  ///< grain-boundary contacts: the scene's law for materials.grain_membrane
 };
 
 struct LateralBoundaryModel {

@@ -29,8 +29,8 @@ struct GrainsRef {
 
 /// Platen state during a step (axis z).
 struct PlatensRef {
-  double bottom_z = 0, top_z = 0;                  ///< m, faces touching the sample
-  double bottom_velocity = 0, top_velocity = 0;    ///< m/s along +z
+  double bottom_z = 0, top_z = 0;                ///< m, faces touching the sample
+  double bottom_velocity = 0, top_velocity = 0;  ///< m/s along +z
 };
 
 class LateralBoundary {

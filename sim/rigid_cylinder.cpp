@@ -61,9 +61,10 @@ void RigidServoCylinder::contact_forces(const Law& law, GrainsRef& g) {
     // elastic (m* = 0: no viscous term); the grains' local damping and grain-grain restitution
     // remove the energy instead.
     const contact::PairConstants pc = law.pair_constants(r * radius_ / (radius_ - r), 0.0);
-    const contact::ContactGeometry geo{{-ux, -uy, 0.0},
-                                       delta,
-                                       {g.velocity(0, i) - velocity_ * ux, g.velocity(1, i) - velocity_ * uy, g.velocity(2, i)}};
+    const contact::ContactGeometry geo{
+        {-ux, -uy, 0.0},
+        delta,
+        {g.velocity(0, i) - velocity_ * ux, g.velocity(1, i) - velocity_ * uy, g.velocity(2, i)}};
     const contact::ContactForce cf = law.force(geo, pc, history, dt_, diss);
     const double fn = cf.normal;
     fsum += fn;
@@ -72,9 +73,13 @@ void RigidServoCylinder::contact_forces(const Law& law, GrainsRef& g) {
     g.force(0, i) += fn * geo.n[0];
     g.force(1, i) += fn * geo.n[1];
     body_.push_back(i);
-    fr_.push_back(fn * geo.n[0]); fr_.push_back(fn * geo.n[1]); fr_.push_back(0);
+    fr_.push_back(fn * geo.n[0]);
+    fr_.push_back(fn * geo.n[1]);
+    fr_.push_back(0);
     const double lc = r - 0.5 * delta;
-    pt_.push_back(x + lc * ux); pt_.push_back(y + lc * uy); pt_.push_back(g.position(2, i));
+    pt_.push_back(x + lc * ux);
+    pt_.push_back(y + lc * uy);
+    pt_.push_back(g.position(2, i));
   }
   radial_force_ = fsum;
   stiffness_ = ksum;
@@ -103,8 +108,14 @@ void RigidServoCylinder::load_restart(const std::map<std::string, Eigen::MatrixX
   auto it = in.find("cylinder_state");
   if (it == in.end() || it->second.size() != 8) throw InputError("", "restart: cylinder_state missing or malformed");
   const Eigen::MatrixXd& s = it->second;
-  radius_ = s(0, 0); velocity_ = s(0, 1); pressure_ = s(0, 2); radial_force_ = s(0, 3);
-  stiffness_ = s(0, 4); work_ = s(0, 5); dissipated_ = s(0, 6); elastic_ = s(0, 7);
+  radius_ = s(0, 0);
+  velocity_ = s(0, 1);
+  pressure_ = s(0, 2);
+  radial_force_ = s(0, 3);
+  stiffness_ = s(0, 4);
+  work_ = s(0, 5);
+  dissipated_ = s(0, 6);
+  elastic_ = s(0, 7);
 }
 
 void RigidServoCylinder::diagnostics(std::map<std::string, double>& scalars) const {

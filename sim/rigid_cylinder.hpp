@@ -12,9 +12,9 @@
 namespace tx::sim {
 
 struct RigidCylinderParams {
-  double radius = 0;            ///< m, initial radius
-  double servo_gain = 0.5;      ///< alpha in v = alpha (F - F_target) / (K dt), (0, 1]
-  double max_velocity = 0.1;    ///< m/s, clamp on the radial wall speed
+  double radius = 0;          ///< m, initial radius
+  double servo_gain = 0.5;    ///< alpha in v = alpha (F - F_target) / (K dt), (0, 1]
+  double max_velocity = 0.1;  ///< m/s, clamp on the radial wall speed
 };
 
 class RigidServoCylinder final : public LateralBoundary {
@@ -40,8 +40,8 @@ class RigidServoCylinder final : public LateralBoundary {
   void load_restart(const std::map<std::string, Eigen::MatrixXd>& in) override;
   void diagnostics(std::map<std::string, double>& scalars) const override;
 
-  double radial_force() const { return radial_force_; }   ///< N, sum of wall contact forces
-  double wall_velocity() const { return velocity_; }       ///< m/s, radial (+ outward)
+  double radial_force() const { return radial_force_; }  ///< N, sum of wall contact forces
+  double wall_velocity() const { return velocity_; }     ///< m/s, radial (+ outward)
 
  private:
   RigidCylinderParams params_;

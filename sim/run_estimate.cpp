@@ -33,34 +33,41 @@ std::string count(double n) {
 
 std::string duration(double s) {
   char buf[64];
-  if (s < 120) std::snprintf(buf, sizeof buf, "%.0f s", s);
-  else if (s < 7200) std::snprintf(buf, sizeof buf, "%.0f s (%.1f min)", s, s / 60);
-  else std::snprintf(buf, sizeof buf, "%.0f s (%.1f h)", s, s / 3600);
+  if (s < 120)
+    std::snprintf(buf, sizeof buf, "%.0f s", s);
+  else if (s < 7200)
+    std::snprintf(buf, sizeof buf, "%.0f s (%.1f min)", s, s / 60);
+  else
+    std::snprintf(buf, sizeof buf, "%.0f s (%.1f h)", s, s / 3600);
   return buf;
 }
 
 }  // namespace
 
 double RunEstimate::seconds() const {
-  return particle_steps_per_second > 0 ? total_steps() * size.grains / (particle_steps_per_second / kWarmupSpeedup) : -1;
+  return particle_steps_per_second > 0 ? total_steps() * size.grains / (particle_steps_per_second / kWarmupSpeedup)
+                                       : -1;
 }
 
 std::string RunEstimate::describe() const {
   std::ostringstream o;
   o.precision(3);
   o << "grains: " << count(size.grains) << (size.derived ? " (derived from the volume)" : " (given)") << "\n";
-  o << "membrane: " << (size.membrane_nodes > 0 ? count(size.membrane_nodes) + " nodes" : "none (rigid cylinder)") << "\n";
+  o << "membrane: " << (size.membrane_nodes > 0 ? count(size.membrane_nodes) + " nodes" : "none (rigid cylinder)")
+    << "\n";
   o << "dt: " << dt << " s (critical " << critical_timestep << " s: " << critical_pair << ")\n";
   o << "steps: generation about " << count(generation_steps) << ", consolidation about " << count(consolidation_steps)
-    << " (ramp " << count(ramp_steps) << " + equilibrium), shear " << count(shear_steps) << "; about " << count(total_steps())
-    << " in all\n";
-  o << "memory: about " << (size.bytes >= 1e9 ? size.bytes / 1e9 : size.bytes / 1e6) << (size.bytes >= 1e9 ? " GB" : " MB") << "\n";
+    << " (ramp " << count(ramp_steps) << " + equilibrium), shear " << count(shear_steps) << "; about "
+    << count(total_steps()) << " in all\n";
+  o << "memory: about " << (size.bytes >= 1e9 ? size.bytes / 1e9 : size.bytes / 1e6)
+    << (size.bytes >= 1e9 ? " GB" : " MB") << "\n";
   o << "threads: " << threads << " (" << threads_source << ")\n";
-  o << "rate: " << particle_steps_per_second << " particle-steps/s in a warm-up of " << warmup_steps << " generation steps ("
-    << warmup_seconds << " s)\n";
+  o << "rate: " << particle_steps_per_second << " particle-steps/s in a warm-up of " << warmup_steps
+    << " generation steps (" << warmup_seconds << " s)\n";
   const double s = seconds();
   o << "time: about " << (s >= 0 ? duration(s) : std::string("unknown")) << " at a fifth of that rate"
-    << " (the warm-up has no contacts and no membrane; the factor is measured on the default scene: docs/long-runs.md)\n";
+    << " (the warm-up has no contacts and no membrane; the factor is measured on the default scene: "
+       "docs/long-runs.md)\n";
   return o.str();
 }
 
@@ -99,7 +106,8 @@ RunEstimate estimate_run(const Scene& scene, const SimulationOptions& options, s
   e.warmup_steps = s.steps_this_call;
   e.warmup_seconds = first ? std::chrono::duration<double>(end - *first).count() : s.wall_seconds;
   if (e.warmup_seconds > 0)
-    e.particle_steps_per_second = static_cast<double>(e.warmup_steps) * static_cast<double>(s.grains) / e.warmup_seconds;
+    e.particle_steps_per_second =
+        static_cast<double>(e.warmup_steps) * static_cast<double>(s.grains) / e.warmup_seconds;
   e.size.grains = static_cast<double>(s.grains);
   e.generation_steps = static_cast<double>(scene.growth_steps) + kGenerationExtraSteps;
   e.ramp_steps = e.dt > 0 ? scene.ramp_time / e.dt : 0;

@@ -11,15 +11,15 @@
 namespace tx::sim {
 
 struct RunEstimate {
-  SceneEstimate size;                 ///< grains, membrane nodes, memory
+  SceneEstimate size;                    ///< grains, membrane nodes, memory
   double dt = 0, critical_timestep = 0;  ///< s
   std::string critical_pair;
-  double generation_steps = 0;        ///< growth_steps + jam probe, unloading and settling (measured ~17,500)
-  double ramp_steps = 0;              ///< loading.ramp_time / dt
-  double consolidation_steps = 0;     ///< the ramp + the typical equilibrium length after it
-  double shear_steps = 0;             ///< target strain x height / shear speed / dt
-  std::int64_t warmup_steps = 0;      ///< steps of the warm-up (generation)
-  double warmup_seconds = 0;          ///< wall time of those steps (setup not counted)
+  double generation_steps = 0;     ///< growth_steps + jam probe, unloading and settling (measured ~17,500)
+  double ramp_steps = 0;           ///< loading.ramp_time / dt
+  double consolidation_steps = 0;  ///< the ramp + the typical equilibrium length after it
+  double shear_steps = 0;          ///< target strain x height / shear speed / dt
+  std::int64_t warmup_steps = 0;   ///< steps of the warm-up (generation)
+  double warmup_seconds = 0;       ///< wall time of those steps (setup not counted)
   double particle_steps_per_second = 0;
   int threads = 1;
   std::string threads_source;

@@ -26,7 +26,7 @@ struct Key {
   std::string_view name;
   Kind kind;
   Dim dim;
-  double lo, hi;       ///< allowed range
+  double lo, hi;  ///< allowed range
   bool lo_open, hi_open;
   std::optional<std::string_view> def;  ///< default as text (nullopt = required)
   std::string_view doc;
@@ -50,67 +50,124 @@ const std::vector<Key>& base_schema() {
       {"name", Kind::string, Dim::dimensionless, 0, 0, false, false, "triax", "run name (figure titles)"},
       {"seed", Kind::integer, Dim::dimensionless, 0, 9.0e15, false, false, "1", "random seed of sample generation"},
       {"sample.height", Kind::quantity, Dim::length, 0, kInf, true, false, kRequired, "sample height h (paper: 76 mm)"},
-      {"sample.diameter", Kind::quantity, Dim::length, 0, kInf, true, false, kRequired, "sample diameter d (paper: 38 mm)"},
+      {"sample.diameter", Kind::quantity, Dim::length, 0, kInf, true, false, kRequired,
+       "sample diameter d (paper: 38 mm)"},
       {"grains.count", Kind::integer, Dim::dimensionless, 0, 1e8, false, false, "0",
-       "number of grains; 0 = derived from void_ratio, d50 and the sample volume. If given, the PSD is scaled so that count grains reach void_ratio"},
-      {"grains.void_ratio", Kind::quantity, Dim::dimensionless, 0.3, 5, false, false, kRequired, "target void ratio e0 of the growth (denser than the grains can pack in the sample: the growth stops at the jam, with a warning naming the e kept)"},
-      {"grains.d50", Kind::quantity, Dim::length, 0, kInf, true, false, kRequired, "median grain diameter (mass-based; paper 1.7 mm)"},
-      {"grains.cu", Kind::quantity, Dim::dimensionless, 1, 5.9, false, false, "1.34", "uniformity coefficient d60/d10 (linear mass-passing PSD)"},
+       "number of grains; 0 = derived from void_ratio, d50 and the sample volume. If given, the PSD is scaled so that "
+       "count grains reach void_ratio"},
+      {"grains.void_ratio", Kind::quantity, Dim::dimensionless, 0.3, 5, false, false, kRequired,
+       "target void ratio e0 of the growth (denser than the grains can pack in the sample: the growth stops at the "
+       "jam, with a warning naming the e kept)"},
+      {"grains.d50", Kind::quantity, Dim::length, 0, kInf, true, false, kRequired,
+       "median grain diameter (mass-based; paper 1.7 mm)"},
+      {"grains.cu", Kind::quantity, Dim::dimensionless, 1, 5.9, false, false, "1.34",
+       "uniformity coefficient d60/d10 (linear mass-passing PSD)"},
       {"grains.density", Kind::quantity, Dim::density, 0, kInf, true, false, kRequired, "grain density (used for I)"},
       {"grains.mass_scaling", Kind::quantity, Dim::dimensionless, 1, 1e12, false, false, "1",
        "factor on grain masses and inertias (density scaling: dt x sqrt(f); I is reported with the scaled density)"},
-      {"grains.placement_scale", Kind::quantity, Dim::dimensionless, 0.2, 1, false, true, "0.7", "radius factor at random placement, before growth"},
-      {"grains.growth_steps", Kind::integer, Dim::dimensionless, 1, 1e9, false, false, "20000", "steps of radius growth to the target void ratio at the full rate (while the grains are apart; the growth slows as the packing carries stress)"},
-      {"grains.compaction_stress", Kind::quantity, Dim::pressure, 0, kInf, true, false, "6MPa", "growth servo: the growth slows as the packing carries stress and holds this mean stress (at least the confining pressure) until the packing jams or reaches void_ratio; frictionless, then unloaded to handover_stress_ratio x p. Higher is denser (the jammed packing rearranges under it) and faster; the overlaps grow as stress^(2/3)"},
-      {"grains.handover_stress_ratio", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.1", "a jammed packing is unloaded (frictionless) to this mean stress, x the confining pressure, before the consolidation"},
+      {"grains.placement_scale", Kind::quantity, Dim::dimensionless, 0.2, 1, false, true, "0.7",
+       "radius factor at random placement, before growth"},
+      {"grains.growth_steps", Kind::integer, Dim::dimensionless, 1, 1e9, false, false, "20000",
+       "steps of radius growth to the target void ratio at the full rate (while the grains are apart; the growth slows "
+       "as the packing carries stress)"},
+      {"grains.compaction_stress", Kind::quantity, Dim::pressure, 0, kInf, true, false, "6MPa",
+       "growth servo: the growth slows as the packing carries stress and holds this mean stress (at least the "
+       "confining pressure) until the packing jams or reaches void_ratio; frictionless, then unloaded to "
+       "handover_stress_ratio x p. Higher is denser (the jammed packing rearranges under it) and faster; the overlaps "
+       "grow as stress^(2/3)"},
+      {"grains.handover_stress_ratio", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.1",
+       "a jammed packing is unloaded (frictionless) to this mean stress, x the confining pressure, before the "
+       "consolidation"},
       {"contact.law", Kind::string, Dim::dimensionless, 0, 0, false, false, "hertz_mindlin",
-       "contact law of every contact (grain-grain, platens, lateral boundary), its parameters from the [materials.*] tables",
+       "contact law of every contact (grain-grain, platens, lateral boundary), its parameters from the [materials.*] "
+       "tables",
        contact_law_choices()},
-      {"materials.grain_grain.youngs_modulus", Kind::quantity, Dim::pressure, 0, kInf, true, false, kRequired, "grain Young's modulus E (paper 70 GPa)"},
-      {"materials.grain_grain.poisson_ratio", Kind::quantity, Dim::dimensionless, -0.99, 0.5, false, true, "0.2", "grain Poisson ratio"},
-      {"materials.grain_grain.friction", Kind::quantity, Dim::dimensionless, 0, 10, false, false, kRequired, "grain-grain friction coefficient (paper 0.2)"},
-      {"materials.grain_grain.restitution", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.5", "grain-grain restitution (1 = no viscous damping)"},
-      {"materials.grain_platen.youngs_modulus", Kind::quantity, Dim::pressure, 0, kInf, true, false, "210GPa", "platen Young's modulus"},
-      {"materials.grain_platen.poisson_ratio", Kind::quantity, Dim::dimensionless, -0.99, 0.5, false, true, "0.3", "platen Poisson ratio"},
-      {"materials.grain_platen.friction", Kind::quantity, Dim::dimensionless, 0, 10, false, false, "0", "grain-platen friction (paper: frictionless)"},
-      {"materials.grain_platen.restitution", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.5", "grain-platen restitution"},
-      {"materials.grain_membrane.youngs_modulus", Kind::quantity, Dim::pressure, 0, kInf, true, false, "1.4MPa", "lateral boundary contact modulus (membrane E_m)"},
-      {"materials.grain_membrane.poisson_ratio", Kind::quantity, Dim::dimensionless, -0.99, 0.5, false, true, "0.3", "lateral boundary Poisson ratio"},
-      {"materials.grain_membrane.friction", Kind::quantity, Dim::dimensionless, 0, 0, false, false, "0", "grain-membrane friction (frictionless: must be 0)"},
-      {"materials.grain_membrane.restitution", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "1", "grain-membrane restitution (-> damping_ratio of the boundary contact)"},
-      {"damping.local", Kind::quantity, Dim::dimensionless, 0, 1, false, true, "0", "local non-viscous (Cundall) damping alpha on grains, 0 = off"},
-      {"lateral.model", Kind::string, Dim::dimensionless, 0, 0, false, false, "faceted", "lateral boundary (sim/lateral_boundaries.cpp)", lateral_boundary_choices()},
-      {"lateral.servo_gain", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.5", "rigid cylinder: servo gain alpha"},
-      {"lateral.max_velocity", Kind::quantity, Dim::velocity, 0, kInf, true, false, "0.05m/s", "rigid cylinder: largest radial wall speed"},
+      {"materials.grain_grain.youngs_modulus", Kind::quantity, Dim::pressure, 0, kInf, true, false, kRequired,
+       "grain Young's modulus E (paper 70 GPa)"},
+      {"materials.grain_grain.poisson_ratio", Kind::quantity, Dim::dimensionless, -0.99, 0.5, false, true, "0.2",
+       "grain Poisson ratio"},
+      {"materials.grain_grain.friction", Kind::quantity, Dim::dimensionless, 0, 10, false, false, kRequired,
+       "grain-grain friction coefficient (paper 0.2)"},
+      {"materials.grain_grain.restitution", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.5",
+       "grain-grain restitution (1 = no viscous damping)"},
+      {"materials.grain_platen.youngs_modulus", Kind::quantity, Dim::pressure, 0, kInf, true, false, "210GPa",
+       "platen Young's modulus"},
+      {"materials.grain_platen.poisson_ratio", Kind::quantity, Dim::dimensionless, -0.99, 0.5, false, true, "0.3",
+       "platen Poisson ratio"},
+      {"materials.grain_platen.friction", Kind::quantity, Dim::dimensionless, 0, 10, false, false, "0",
+       "grain-platen friction (paper: frictionless)"},
+      {"materials.grain_platen.restitution", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.5",
+       "grain-platen restitution"},
+      {"materials.grain_membrane.youngs_modulus", Kind::quantity, Dim::pressure, 0, kInf, true, false, "1.4MPa",
+       "lateral boundary contact modulus (membrane E_m)"},
+      {"materials.grain_membrane.poisson_ratio", Kind::quantity, Dim::dimensionless, -0.99, 0.5, false, true, "0.3",
+       "lateral boundary Poisson ratio"},
+      {"materials.grain_membrane.friction", Kind::quantity, Dim::dimensionless, 0, 0, false, false, "0",
+       "grain-membrane friction (frictionless: must be 0)"},
+      {"materials.grain_membrane.restitution", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "1",
+       "grain-membrane restitution (-> damping_ratio of the boundary contact)"},
+      {"damping.local", Kind::quantity, Dim::dimensionless, 0, 1, false, true, "0",
+       "local non-viscous (Cundall) damping alpha on grains, 0 = off"},
+      {"lateral.model", Kind::string, Dim::dimensionless, 0, 0, false, false, "faceted",
+       "lateral boundary (sim/lateral_boundaries.cpp)", lateral_boundary_choices()},
+      {"lateral.servo_gain", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.5",
+       "rigid cylinder: servo gain alpha"},
+      {"lateral.max_velocity", Kind::quantity, Dim::velocity, 0, kInf, true, false, "0.05m/s",
+       "rigid cylinder: largest radial wall speed"},
       {"membrane.youngs_modulus", Kind::quantity, Dim::pressure, 0, kInf, true, false, "1.4MPa", "membrane E_m"},
       {"membrane.poisson_ratio", Kind::quantity, Dim::dimensionless, -0.99, 0.5, false, true, "0.3", "membrane nu_m"},
       {"membrane.thickness", Kind::quantity, Dim::length, 0, kInf, true, false, "0.3mm", "membrane thickness t_m"},
       {"membrane.density", Kind::quantity, Dim::density, 0, kInf, true, false, "1100kg/m3", "membrane density"},
-      {"membrane.mass_scaling", Kind::quantity, Dim::dimensionless, 0, 1e12, true, false, "1", "factor on membrane nodal masses"},
-      {"membrane.layers", Kind::integer, Dim::dimensionless, 0, 1e5, false, false, "12", "faceted: facet layers (the bonded lattice uses membrane.rings)"},
-      {"membrane.rings", Kind::integer, Dim::dimensionless, 0, 1e5, false, false, "0", "bonded: sphere rings including the two attached ones (0 = as many as fit along the height without gaps)"},
-      {"membrane.nodes_per_layer", Kind::integer, Dim::dimensionless, 0, 1e6, false, false, "0", "nodes/spheres per ring (0 = derived)"},
-      {"membrane.sphere_radius", Kind::quantity, Dim::length, 0, kInf, true, false, "0.8mm", "bonded: lattice sphere radius"},
-      {"membrane.arrangement", Kind::string, Dim::dimensionless, 0, 0, false, false, "hexagonal", "bonded: lattice", "hexagonal|square"},
-      {"membrane.local_damping", Kind::quantity, Dim::dimensionless, 0, 1, false, true, "0.1", "Cundall damping on membrane nodes"},
-      {"membrane.stop_on_escape", Kind::boolean, Dim::dimensionless, 0, 0, false, false, "false", "bonded: stop when a grain escapes"},
-      {"loading.confining_pressure", Kind::quantity, Dim::pressure, 0, kInf, true, false, kRequired, "confining pressure p (paper 60 / 300 kPa)"},
-      {"loading.ramp_time", Kind::quantity, Dim::time, 0, kInf, true, false, "2ms", "consolidation: time to ramp the pressure from 0 to p"},
-      {"loading.equilibrium_tolerance", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.01", "unbalanced-force ratio ending relaxation and consolidation"},
-      {"loading.resultant_tolerance", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.005", "first moment of the unbalanced forces of grains and of membrane nodes (the Eq. 4-6 static residual), relative to p, ending consolidation"},
-      {"loading.pressure_tolerance", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.01", "relative error on p and the top platen stress ending consolidation"},
-      {"loading.max_consolidation_steps", Kind::integer, Dim::dimensionless, 1, 1e12, false, false, "2000000", "consolidation gives up (error) after this many steps"},
-      {"loading.shear_velocity", Kind::quantity, Dim::velocity, 0, kInf, true, false, kRequired, "bottom platen speed during shear (paper 0.1 m/s)"},
-      {"loading.target_axial_strain", Kind::quantity, Dim::dimensionless, 0, 0.9, true, false, kRequired, "shear ends at this eps_a = 1 - H/H0"},
-      {"loading.platen_servo_gain", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.05", "top platen servo gain during consolidation"},
-      {"loading.platen_max_velocity", Kind::quantity, Dim::velocity, 0, kInf, true, false, "0.05m/s", "top platen largest servo speed"},
-      {"output.every_steps", Kind::integer, Dim::dimensionless, 1, 1e12, false, false, "20000", "frame every N steps (generation, consolidation; shear if every_strain = 0)"},
-      {"output.every_strain", Kind::quantity, Dim::dimensionless, 0, 1, false, false, "0.005", "shear frame every this axial-strain increment (0 = use every_steps)"},
-      {"numerics.timestep_safety", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.25", "dt = safety x critical timestep"},
-      {"numerics.timestep", Kind::quantity, Dim::time, 0, kInf, false, false, "0", "explicit dt (0 = automatic); above the critical timestep is refused"},
+      {"membrane.mass_scaling", Kind::quantity, Dim::dimensionless, 0, 1e12, true, false, "1",
+       "factor on membrane nodal masses"},
+      {"membrane.layers", Kind::integer, Dim::dimensionless, 0, 1e5, false, false, "12",
+       "faceted: facet layers (the bonded lattice uses membrane.rings)"},
+      {"membrane.rings", Kind::integer, Dim::dimensionless, 0, 1e5, false, false, "0",
+       "bonded: sphere rings including the two attached ones (0 = as many as fit along the height without gaps)"},
+      {"membrane.nodes_per_layer", Kind::integer, Dim::dimensionless, 0, 1e6, false, false, "0",
+       "nodes/spheres per ring (0 = derived)"},
+      {"membrane.sphere_radius", Kind::quantity, Dim::length, 0, kInf, true, false, "0.8mm",
+       "bonded: lattice sphere radius"},
+      {"membrane.arrangement", Kind::string, Dim::dimensionless, 0, 0, false, false, "hexagonal", "bonded: lattice",
+       "hexagonal|square"},
+      {"membrane.local_damping", Kind::quantity, Dim::dimensionless, 0, 1, false, true, "0.1",
+       "Cundall damping on membrane nodes"},
+      {"membrane.stop_on_escape", Kind::boolean, Dim::dimensionless, 0, 0, false, false, "false",
+       "bonded: stop when a grain escapes"},
+      {"loading.confining_pressure", Kind::quantity, Dim::pressure, 0, kInf, true, false, kRequired,
+       "confining pressure p (paper 60 / 300 kPa)"},
+      {"loading.ramp_time", Kind::quantity, Dim::time, 0, kInf, true, false, "2ms",
+       "consolidation: time to ramp the pressure from 0 to p"},
+      {"loading.equilibrium_tolerance", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.01",
+       "unbalanced-force ratio ending relaxation and consolidation"},
+      {"loading.resultant_tolerance", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.005",
+       "first moment of the unbalanced forces of grains and of membrane nodes (the Eq. 4-6 static residual), relative "
+       "to p, ending consolidation"},
+      {"loading.pressure_tolerance", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.01",
+       "relative error on p and the top platen stress ending consolidation"},
+      {"loading.max_consolidation_steps", Kind::integer, Dim::dimensionless, 1, 1e12, false, false, "2000000",
+       "consolidation gives up (error) after this many steps"},
+      {"loading.shear_velocity", Kind::quantity, Dim::velocity, 0, kInf, true, false, kRequired,
+       "bottom platen speed during shear (paper 0.1 m/s)"},
+      {"loading.target_axial_strain", Kind::quantity, Dim::dimensionless, 0, 0.9, true, false, kRequired,
+       "shear ends at this eps_a = 1 - H/H0"},
+      {"loading.platen_servo_gain", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.05",
+       "top platen servo gain during consolidation"},
+      {"loading.platen_max_velocity", Kind::quantity, Dim::velocity, 0, kInf, true, false, "0.05m/s",
+       "top platen largest servo speed"},
+      {"output.every_steps", Kind::integer, Dim::dimensionless, 1, 1e12, false, false, "20000",
+       "frame every N steps (generation, consolidation; shear if every_strain = 0)"},
+      {"output.every_strain", Kind::quantity, Dim::dimensionless, 0, 1, false, false, "0.005",
+       "shear frame every this axial-strain increment (0 = use every_steps)"},
+      {"numerics.timestep_safety", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.25",
+       "dt = safety x critical timestep"},
+      {"numerics.timestep", Kind::quantity, Dim::time, 0, kInf, false, false, "0",
+       "explicit dt (0 = automatic); above the critical timestep is refused"},
       {"numerics.skin", Kind::quantity, Dim::length, 0, kInf, false, false, "0", "Verlet skin (0 = 0.15 d50)"},
-      {"numerics.threads", Kind::integer, Dim::dimensionless, 0, 1024, false, false, "0", "OpenMP threads (0 = default)"},
-      {"numerics.check_every", Kind::integer, Dim::dimensionless, 1, 1e9, false, false, "100", "steps between equilibrium / escape checks"},
+      {"numerics.threads", Kind::integer, Dim::dimensionless, 0, 1024, false, false, "0",
+       "OpenMP threads (0 = default)"},
+      {"numerics.check_every", Kind::integer, Dim::dimensionless, 1, 1e9, false, false, "100",
+       "steps between equilibrium / escape checks"},
   };
   return k;
 }
@@ -163,7 +220,8 @@ std::string did_you_mean(std::string_view name) {
   std::vector<std::string_view> names;
   for (const Key& k : schema()) {
     names.push_back(k.name);
-    for (std::size_t p = k.name.find('.'); p != std::string_view::npos; p = k.name.find('.', p + 1)) names.push_back(k.name.substr(0, p));
+    for (std::size_t p = k.name.find('.'); p != std::string_view::npos; p = k.name.find('.', p + 1))
+      names.push_back(k.name.substr(0, p));
   }
   for (std::string_view kn : names) {
     const Key kk{kn, Kind::string, Dim::dimensionless, 0, 0, false, false, "", ""};
@@ -171,7 +229,10 @@ std::string did_you_mean(std::string_view name) {
     std::size_t d = edit_distance(name, k.name);
     const std::string_view kl = k.name.substr(k.name.rfind('.') == std::string_view::npos ? 0 : k.name.rfind('.') + 1);
     if (kl == leaf) d = std::min<std::size_t>(d, 2);
-    if (d < bd) { bd = d; best = k.name; }
+    if (d < bd) {
+      bd = d;
+      best = k.name;
+    }
   }
   if (bd <= std::max<std::size_t>(3, name.size() / 3)) return " (did you mean '" + std::string(best) + "'?)";
   return "";
@@ -180,7 +241,7 @@ std::string did_you_mean(std::string_view name) {
 struct Raw {
   std::optional<double> number;  ///< a TOML number
   std::optional<bool> boolean;
-  std::string text;              ///< a TOML string, or the --set text
+  std::string text;  ///< a TOML string, or the --set text
   bool is_string = false;
   std::string location;
 };
@@ -256,13 +317,18 @@ Value convert(const Key& k, const Raw& r) {
       return v;
     }
     case Kind::boolean:
-      if (r.boolean) v.number = *r.boolean;
-      else if (r.text == "true") v.number = 1;
-      else if (r.text == "false") v.number = 0;
-      else throw InputError(r.location, field + ": expected true or false");
+      if (r.boolean)
+        v.number = *r.boolean;
+      else if (r.text == "true")
+        v.number = 1;
+      else if (r.text == "false")
+        v.number = 0;
+      else
+        throw InputError(r.location, field + ": expected true or false");
       return v;
     case Kind::integer: {
-      if (r.number) v.number = *r.number;
+      if (r.number)
+        v.number = *r.number;
       else {
         try {
           std::size_t used = 0;
@@ -279,8 +345,8 @@ Value convert(const Key& k, const Raw& r) {
       if (r.boolean) throw InputError(r.location, field + ": expected a number");
       // A TOML number is SI (documented); a string is what the user typed, and "60" for a
       // pressure is ambiguous (Pa? kPa?): a string needs its unit, as on the command line.
-      v.number = r.number ? *r.number
-                          : parse_quantity(r.text, k.dim, r.location + ": " + std::string(k.name), r.is_string);
+      v.number =
+          r.number ? *r.number : parse_quantity(r.text, k.dim, r.location + ": " + std::string(k.name), r.is_string);
       break;
   }
   const bool below = k.lo_open ? !(v.number > k.lo) : !(v.number >= k.lo);
@@ -288,9 +354,12 @@ Value convert(const Key& k, const Raw& r) {
   if (below || above) {
     std::string unit = k.kind == Kind::quantity && k.dim != Dim::dimensionless ? " " + std::string(si_unit(k.dim)) : "";
     std::string why;
-    if (k.lo == k.hi) why = "must be " + fmt_num(k.lo) + unit;
-    else if (below) why = std::string("must be ") + (k.lo_open ? "> " : ">= ") + fmt_num(k.lo) + unit;
-    else why = std::string("must be ") + (k.hi_open ? "< " : "<= ") + fmt_num(k.hi) + unit;
+    if (k.lo == k.hi)
+      why = "must be " + fmt_num(k.lo) + unit;
+    else if (below)
+      why = std::string("must be ") + (k.lo_open ? "> " : ">= ") + fmt_num(k.lo) + unit;
+    else
+      why = std::string("must be ") + (k.hi_open ? "< " : "<= ") + fmt_num(k.hi) + unit;
     throw InputError(r.location, field + ": " + why + " (" + std::string(k.doc) + ")");
   }
   return v;
@@ -324,7 +393,8 @@ void apply_overrides(const std::vector<std::string>& overrides, std::map<std::st
     };
     trim(key);
     trim(val);
-    if (val.size() >= 2 && (val.front() == '"' || val.front() == '\'') && val.back() == val.front()) val = val.substr(1, val.size() - 2);
+    if (val.size() >= 2 && (val.front() == '"' || val.front() == '\'') && val.back() == val.front())
+      val = val.substr(1, val.size() - 2);
     if (!find_key(key)) throw InputError("--set", "unknown key '" + key + "'" + did_you_mean(key));
     Raw r;
     r.text = val;
@@ -335,7 +405,8 @@ void apply_overrides(const std::vector<std::string>& overrides, std::map<std::st
 }
 
 /// Every schema key's value: given (file or --set), its default, or an error for a required one.
-std::map<std::string, Value> resolve(const std::map<std::string, Raw>& raw, const toml::table& root, const std::string& source) {
+std::map<std::string, Value> resolve(const std::map<std::string, Raw>& raw, const toml::table& root,
+                                     const std::string& source) {
   std::map<std::string, Value> v;
   for (const Key& k : schema()) {
     const auto it = raw.find(std::string(k.name));
@@ -351,7 +422,8 @@ std::map<std::string, Value> resolve(const std::map<std::string, Raw>& raw, cons
       std::string table(k.name.substr(0, k.name.rfind('.') == std::string_view::npos ? 0 : k.name.rfind('.')));
       std::string loc = source;
       if (!table.empty()) {
-        if (const toml::node* n = root.at_path(table).node()) loc = source + ":" + std::to_string(n->source().begin.line);
+        if (const toml::node* n = root.at_path(table).node())
+          loc = source + ":" + std::to_string(n->source().begin.line);
       }
       throw InputError(loc, "missing required key '" + std::string(k.name) + "' (" + std::string(k.doc) + ")");
     }
@@ -386,7 +458,8 @@ void fill_scene(Scene& s, const std::map<std::string, Value>& v) {
     m.friction = v.at(p + ".friction").number;
     m.restitution = v.at(p + ".restitution").number;
     contact::for_each_law([&](auto t) {
-      for (const LawKey& lk : decltype(t)::type::keys) m.values[std::string(lk.leaf)] = v.at(p + "." + std::string(lk.leaf)).number;
+      for (const LawKey& lk : decltype(t)::type::keys)
+        m.values[std::string(lk.leaf)] = v.at(p + "." + std::string(lk.leaf)).number;
     });
     return m;
   };
@@ -459,14 +532,16 @@ Scene parse_scene(std::string_view text, const std::string& source, const std::v
   fill_scene(s, v);
   // cross-key checks
   if (s.d50 * 1.7 > s.diameter)
-    throw InputError(s.location("grains.d50"), "grains.d50: larger than the sample diameter / 1.7 (no room for grains)");
+    throw InputError(s.location("grains.d50"),
+                     "grains.d50: larger than the sample diameter / 1.7 (no room for grains)");
   return s;
 }
 
 Scene load_scene(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path.string(), "no such scene file");
-  if (std::filesystem::is_directory(path, ec)) throw InputError(path.string(), "is a directory, expected a scene file (TOML)");
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path.string(), "is a directory, expected a scene file (TOML)");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), std::string("cannot read the scene file: ") + std::strerror(errno));
   std::stringstream ss;
@@ -490,11 +565,16 @@ std::string scene_schema_text() {
   o << "# triaxkit scene schema: key [unit] range (default) -- doc\n";
   for (const Key& k : schema()) {
     o << k.name;
-    if (k.kind == Kind::quantity) o << " [" << si_unit(k.dim) << "]";
-    else if (k.kind == Kind::integer) o << " [integer]";
-    else if (k.kind == Kind::boolean) o << " [bool]";
-    else o << " [string]";
-    if (k.kind == Kind::string && !k.choices.empty()) o << " one of " << k.choices;
+    if (k.kind == Kind::quantity)
+      o << " [" << si_unit(k.dim) << "]";
+    else if (k.kind == Kind::integer)
+      o << " [integer]";
+    else if (k.kind == Kind::boolean)
+      o << " [bool]";
+    else
+      o << " [string]";
+    if (k.kind == Kind::string && !k.choices.empty())
+      o << " one of " << k.choices;
     else if (k.kind != Kind::string && k.kind != Kind::boolean) {
       o << " " << (k.lo_open ? "(" : "[") << fmt_num(k.lo) << ", " << (k.hi == kInf ? "inf" : fmt_num(k.hi))
         << (k.hi_open || k.hi == kInf ? ")" : "]");

@@ -22,20 +22,24 @@ constexpr double kMaxGrains = 1e8;
 // ~1 KB while it is written) and checked against the peak RSS of runs (docs/scene-format.md).
 constexpr double kBytesPerGrain = 2000;
 constexpr double kBytesPerNode = 1500;
-constexpr double kBaseBytes = 30e6;  ///< code, HDF5 and the C++ runtime (a 150-grain run peaks at 22 MB)
+constexpr double kBaseBytes = 30e6;      ///< code, HDF5 and the C++ runtime (a 150-grain run peaks at 22 MB)
 constexpr double kBytesPerFrame = 25e3;  ///< HDF5 keeps the metadata of every frame written (measured, 950 frames)
 
 std::string fmt_bytes(double b) {
   char buf[32];
-  if (b >= 1e9) std::snprintf(buf, sizeof buf, "%.3g GB", b / 1e9);
-  else std::snprintf(buf, sizeof buf, "%.3g MB", b / 1e6);
+  if (b >= 1e9)
+    std::snprintf(buf, sizeof buf, "%.3g GB", b / 1e9);
+  else
+    std::snprintf(buf, sizeof buf, "%.3g MB", b / 1e6);
   return buf;
 }
 
 std::string fmt_count(double n) {
   char buf[32];
-  if (n < 1e6) std::snprintf(buf, sizeof buf, "%.0f", n);
-  else std::snprintf(buf, sizeof buf, "%.3g", n);
+  if (n < 1e6)
+    std::snprintf(buf, sizeof buf, "%.0f", n);
+  else
+    std::snprintf(buf, sizeof buf, "%.3g", n);
   return buf;
 }
 
@@ -53,13 +57,14 @@ double membrane_nodes(const Scene& s) {
   if (s.lateral_model == "rigid_servo_cylinder") return 0;
   if (s.lateral_model == "bonded") {
     const double rm = r + m.sphere_radius;
-    const double n = m.nodes_per_layer > 0 ? m.nodes_per_layer
-                                           : std::floor(kPi / std::asin(std::min(1.0, m.sphere_radius / rm)));
+    const double n =
+        m.nodes_per_layer > 0 ? m.nodes_per_layer : std::floor(kPi / std::asin(std::min(1.0, m.sphere_radius / rm)));
     const double rings = m.layers > 0 ? m.layers : h / (2 * m.sphere_radius) + 1;
     return n * rings;
   }
   const double layers = m.layers > 0 ? m.layers : 12;
-  const double n = m.nodes_per_layer > 0 ? m.nodes_per_layer : std::max(6.0, 2 * kPi * r / (h / layers * 2 / std::sqrt(3.0)));
+  const double n =
+      m.nodes_per_layer > 0 ? m.nodes_per_layer : std::max(6.0, 2 * kPi * r / (h / layers * 2 / std::sqrt(3.0)));
   return n * (layers + 3);
 }
 
@@ -87,15 +92,17 @@ SceneEstimate estimate_scene(const Scene& s) {
   const double mmin = s.density * s.mass_scaling * 4.0 / 3.0 * kPi * rmin * rmin * rmin;
   double shear_steps = 0;
   if (rmin > 0 && std::isfinite(rmin)) {
-    const double dt = s.timestep > 0 ? s.timestep : s.timestep_safety * critical_timestep(s, rmin, mmin, nullptr).critical;
+    const double dt =
+        s.timestep > 0 ? s.timestep : s.timestep_safety * critical_timestep(s, rmin, mmin, nullptr).critical;
     if (dt > 0) {
       shear_steps = s.target_axial_strain * s.height / std::max(s.shear_velocity, 1e-300) / dt;
       e.growth_and_shear_steps = static_cast<double>(s.growth_steps) + s.ramp_time / dt + shear_steps;
     }
   }
   const double every = static_cast<double>(std::max<std::int64_t>(s.output_every_steps, 1));
-  const double frames = 2 + (e.growth_and_shear_steps - shear_steps) / every +
-                        (s.output_every_strain > 0 ? s.target_axial_strain / s.output_every_strain : shear_steps / every);
+  const double frames =
+      2 + (e.growth_and_shear_steps - shear_steps) / every +
+      (s.output_every_strain > 0 ? s.target_axial_strain / s.output_every_strain : shear_steps / every);
   e.bytes = kBaseBytes + kBytesPerGrain * e.grains + kBytesPerNode * e.membrane_nodes + kBytesPerFrame * frames;
   return e;
 }
@@ -150,9 +157,11 @@ void check_scene_estimate(const Scene& s, const SceneEstimate& e, double max_byt
           : s.lateral_model == "bonded"  ? "membrane.rings"
                                          : "membrane.layers";
   if (limit > 0 && e.bytes > limit)
-    throw InputError(s.location(key), key + ": the run needs about " + fmt_bytes(e.bytes) + ", more than the " + fmt_bytes(limit) +
-                             (max_bytes > 0 ? " of --max-memory" : " of memory free on this machine") + " (" + e.describe() +
-                             ")" + (key == count_key ? "; use fewer or larger grains" : "; use fewer membrane nodes"));
+    throw InputError(s.location(key),
+                     key + ": the run needs about " + fmt_bytes(e.bytes) + ", more than the " + fmt_bytes(limit) +
+                         (max_bytes > 0 ? " of --max-memory" : " of memory free on this machine") + " (" +
+                         e.describe() + ")" +
+                         (key == count_key ? "; use fewer or larger grains" : "; use fewer membrane nodes"));
 }
 
 }  // namespace tx::sim

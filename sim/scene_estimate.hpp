@@ -12,11 +12,11 @@
 namespace tx::sim {
 
 struct SceneEstimate {
-  double grains = 0;            ///< number of grains (double: a derived count may not fit an integer)
-  bool derived = false;         ///< grains.count = 0: derived from the volume
-  double d50_scaled = 0;        ///< m, d50 after the PSD is scaled so that `grains` reach e0
-  double membrane_nodes = 0;    ///< faceted nodes or bonded spheres (0 for the rigid cylinder)
-  double bytes = 0;             ///< peak memory of the run, bytes
+  double grains = 0;                  ///< number of grains (double: a derived count may not fit an integer)
+  bool derived = false;               ///< grains.count = 0: derived from the volume
+  double d50_scaled = 0;              ///< m, d50 after the PSD is scaled so that `grains` reach e0
+  double membrane_nodes = 0;          ///< faceted nodes or bonded spheres (0 for the rigid cylinder)
+  double bytes = 0;                   ///< peak memory of the run, bytes
   double growth_and_shear_steps = 0;  ///< steps of growth + ramp + shear at the automatic dt (a lower bound)
   /// One line for the log: "2000 grains (given), membrane 2,880 nodes, memory about 9 MB".
   std::string describe() const;

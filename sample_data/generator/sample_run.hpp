@@ -9,11 +9,11 @@
 namespace tx::sample {
 
 struct LatticeSpec {
-  int nx = 4, ny = 4, nz = 6;   ///< grains per direction
-  double radius = 1e-3;         ///< m
-  double density = 2650;        ///< kg/m3
-  double pressure = 60e3;       ///< lateral stress p, Pa
-  double youngs_modulus = 70e9; ///< for the (Hertz) overlaps, Pa
+  int nx = 4, ny = 4, nz = 6;    ///< grains per direction
+  double radius = 1e-3;          ///< m
+  double density = 2650;         ///< kg/m3
+  double pressure = 60e3;        ///< lateral stress p, Pa
+  double youngs_modulus = 70e9;  ///< for the (Hertz) overlaps, Pa
   double poisson_ratio = 0.2;
   std::vector<double> deviator{0, 20e3, 40e3, 60e3};  ///< q_k per frame, Pa
 };

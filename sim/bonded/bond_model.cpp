@@ -7,8 +7,11 @@ namespace tx::sim::bonded {
 
 BondModel::BondModel(Eigen::Matrix<std::int64_t, 2, Eigen::Dynamic> bonds, Eigen::VectorXd rest_length,
                      BondStiffness stiffness)
-    : bonds_(std::move(bonds)), rest_length_(std::move(rest_length)), stiffness_(stiffness),
-      shear_(Matrix3X::Zero(3, bonds_.cols())), bond_force_(Matrix3X::Zero(3, bonds_.cols())) {}
+    : bonds_(std::move(bonds)),
+      rest_length_(std::move(rest_length)),
+      stiffness_(stiffness),
+      shear_(Matrix3X::Zero(3, bonds_.cols())),
+      bond_force_(Matrix3X::Zero(3, bonds_.cols())) {}
 
 void BondModel::update_shear(const Matrix3X& x, const Matrix3X& v, const Matrix3X& w, double dt) {
   if (stiffness_.shear == 0) return;
@@ -51,8 +54,8 @@ void BondModel::add_forces(const Matrix3X& x, Matrix3X& force, Matrix3X& torque)
   }
 }
 
-void BondModel::update_and_add(const Matrix3X& x, const Matrix3X& v, const Matrix3X& w, double dt,
-                               Matrix3X& force, Matrix3X& torque) {
+void BondModel::update_and_add(const Matrix3X& x, const Matrix3X& v, const Matrix3X& w, double dt, Matrix3X& force,
+                               Matrix3X& torque) {
   energy_ = 0;
   const bool shear = stiffness_.shear != 0 && dt > 0;
   for (Eigen::Index b = 0; b < bonds_.cols(); ++b) {

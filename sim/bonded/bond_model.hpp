@@ -22,8 +22,7 @@ class BondModel {
  public:
   BondModel() = default;
   /// \param bonds node pairs; \param rest_length L0 per bond (m); \param stiffness k_n, k_s (N/m)
-  BondModel(Eigen::Matrix<std::int64_t, 2, Eigen::Dynamic> bonds, Eigen::VectorXd rest_length,
-            BondStiffness stiffness);
+  BondModel(Eigen::Matrix<std::int64_t, 2, Eigen::Dynamic> bonds, Eigen::VectorXd rest_length, BondStiffness stiffness);
 
   /// Advances the shear displacements by one step dt (s) with the (half-step) velocities v (m/s)
   /// and angular velocities w (rad/s) at positions x (m).

@@ -28,20 +28,23 @@ std::string num(double v) {
 BondStiffness bond_stiffness(double youngs_modulus, double poisson_ratio, double thickness,
                              LatticeArrangement arrangement) {
   if (!(youngs_modulus > 0))
-    throw ParameterError("membrane.youngs_modulus", "membrane.youngs_modulus = " + num(youngs_modulus) + " Pa: must be > 0 (E, Eq. 1)");
+    throw ParameterError("membrane.youngs_modulus",
+                         "membrane.youngs_modulus = " + num(youngs_modulus) + " Pa: must be > 0 (E, Eq. 1)");
   if (!(thickness > 0))
-    throw ParameterError("membrane.thickness", "membrane.thickness = " + num(thickness) + " m: must be > 0 (membrane thickness t, Eq. 1)");
+    throw ParameterError("membrane.thickness",
+                         "membrane.thickness = " + num(thickness) + " m: must be > 0 (membrane thickness t, Eq. 1)");
   const double et = youngs_modulus * thickness;
   if (arrangement == LatticeArrangement::square) {
     if (!(poisson_ratio > -1 && poisson_ratio < 0.5))
-      throw ParameterError("membrane.poisson_ratio", "membrane.poisson_ratio = " + num(poisson_ratio) + ": must be in (-1, 0.5)");
+      throw ParameterError("membrane.poisson_ratio",
+                           "membrane.poisson_ratio = " + num(poisson_ratio) + ": must be in (-1, 0.5)");
     return {et, et / (1 + poisson_ratio)};
   }
   // k_s < 0 for nu > 1/3 makes the lattice unstable: a central-force lattice (nu = 1/3) is the limit.
   if (!(poisson_ratio > -1 && poisson_ratio <= 1.0 / 3.0 + 1e-12))
     throw ParameterError("membrane.poisson_ratio", "membrane.poisson_ratio = " + num(poisson_ratio) +
-                                    ": must be in (-1, 1/3] for a hexagonal bonded lattice "
-                                    "(Eq. 1 gives k_s < 0 above 1/3)");
+                                                       ": must be in (-1, 1/3] for a hexagonal bonded lattice "
+                                                       "(Eq. 1 gives k_s < 0 above 1/3)");
   const double s3 = std::sqrt(3.0);
   const double nu = poisson_ratio;
   return {et / (s3 * (1 - nu)), std::max(0.0, et * (1 - 3 * nu) / (s3 * (1 - nu * nu)))};  // Eq. 1
@@ -76,7 +79,8 @@ struct Builder {
 
 Lattice make_cylinder_lattice(const CylinderLatticeSpec& spec) {
   const double r = spec.sphere_radius;
-  if (!(r > 0)) throw ParameterError("membrane.sphere_radius", "membrane.sphere_radius = " + num(r) + " m: must be > 0");
+  if (!(r > 0))
+    throw ParameterError("membrane.sphere_radius", "membrane.sphere_radius = " + num(r) + " m: must be > 0");
   if (!(spec.sample_radius > 0))
     throw ParameterError("sample.diameter", "sample radius = " + num(spec.sample_radius) + " m: must be > 0");
   const double height = spec.top_z - spec.bottom_z;
@@ -87,37 +91,44 @@ Lattice make_cylinder_lattice(const CylinderLatticeSpec& spec) {
   // Largest count whose chord 2 rm sin(pi/n) is still >= 2 r (no initial overlap).
   int n = spec.per_ring;
   if (n == 0) {
-    if (r >= rm) throw ParameterError("membrane.sphere_radius", "membrane.sphere_radius = " + num(r) + " m: too large for the sample");
+    if (r >= rm)
+      throw ParameterError("membrane.sphere_radius",
+                           "membrane.sphere_radius = " + num(r) + " m: too large for the sample");
     n = static_cast<int>(std::floor(pi / std::asin(r / rm) + 1e-9));
   }
-  if (n < 3) throw ParameterError("membrane.nodes_per_layer", "membrane.nodes_per_layer = " + num(n) + ": need at least 3 spheres per ring");
+  if (n < 3)
+    throw ParameterError("membrane.nodes_per_layer",
+                         "membrane.nodes_per_layer = " + num(n) + ": need at least 3 spheres per ring");
   const double chord = 2 * rm * std::sin(pi / n);
   if (chord < 2 * r * (1 - 1e-9))
-    throw ParameterError("membrane.nodes_per_layer", "membrane.nodes_per_layer = " + std::to_string(n) + ": spheres of radius " + num(r) +
-                                    " m would overlap (at most " +
-                                    std::to_string(static_cast<int>(std::floor(pi / std::asin(std::min(1.0, r / rm))))) +
-                                    " fit without overlap)");
+    throw ParameterError("membrane.nodes_per_layer",
+                         "membrane.nodes_per_layer = " + std::to_string(n) + ": spheres of radius " + num(r) +
+                             " m would overlap (at most " +
+                             std::to_string(static_cast<int>(std::floor(pi / std::asin(std::min(1.0, r / rm))))) +
+                             " fit without overlap)");
   // Ring spacing: equilateral for hexagonal (chord sqrt(3)/2), square otherwise; never below it.
   const double ideal_dz = hex ? chord * std::sqrt(3.0) / 2 : chord;
   int rings = spec.rings;
   if (rings == 0) rings = static_cast<int>(std::floor(height / ideal_dz + 1e-9)) + 1;
   if (rings < 3) {
     if (spec.rings == 0)  // derived: the user wrote the sphere size, not the ring count
-      throw ParameterError("membrane.sphere_radius", "membrane.sphere_radius = " + num(r) + " m: only " + std::to_string(rings) +
-                                                         " rings fit along the height " + num(height) +
-                                                         " m; need at least 3 (two attached to the platens and one free): smaller spheres");
+      throw ParameterError("membrane.sphere_radius",
+                           "membrane.sphere_radius = " + num(r) + " m: only " + std::to_string(rings) +
+                               " rings fit along the height " + num(height) +
+                               " m; need at least 3 (two attached to the platens and one free): smaller spheres");
     throw ParameterError("membrane.rings", "membrane.rings = " + std::to_string(rings) +
-                                    ": need at least 3 rings (two attached to the platens and one free)");
+                                               ": need at least 3 rings (two attached to the platens and one free)");
   }
   const double dz = height / (rings - 1);
   // Shortest inter-ring bond: vertical (square) or diagonal (hexagonal, half-angle chord).
   const double half_chord = 2 * rm * std::sin(pi / (2 * n));
   const double inter = hex ? std::sqrt(half_chord * half_chord + dz * dz) : dz;
   if (inter < 2 * r * (1 - 1e-9))
-    throw ParameterError("membrane.rings", "membrane.rings = " + std::to_string(rings) + ": rings " + num(dz) +
-                                    " m apart make spheres of radius " + num(r) + " m overlap (at most " +
-                                    std::to_string(static_cast<int>(std::floor(height / ideal_dz + 1e-9)) + 1) +
-                                    " rings fit)");
+    throw ParameterError("membrane.rings",
+                         "membrane.rings = " + std::to_string(rings) + ": rings " + num(dz) +
+                             " m apart make spheres of radius " + num(r) + " m overlap (at most " +
+                             std::to_string(static_cast<int>(std::floor(height / ideal_dz + 1e-9)) + 1) +
+                             " rings fit)");
 
   Lattice l;
   l.arrangement = spec.arrangement;
@@ -239,7 +250,8 @@ double enclosed_volume(const Lattice& lattice, const Matrix3X& x) {
   const Eigen::Index top0 = static_cast<Eigen::Index>(lattice.rings - 1) * lattice.per_ring;
   const double zb = x(2, 0), zt = x(2, top0);
   // Caps: (1/3) x.n A with n = -e_z at the bottom, +e_z at the top.
-  return six_v / 6 + (zt * ring_polygon_area(lattice, x, lattice.rings - 1) - zb * ring_polygon_area(lattice, x, 0)) / 3;
+  return six_v / 6 +
+         (zt * ring_polygon_area(lattice, x, lattice.rings - 1) - zb * ring_polygon_area(lattice, x, 0)) / 3;
 }
 
 Matrix3X inner_surface_points(const Lattice& lattice, const Matrix3X& x) {

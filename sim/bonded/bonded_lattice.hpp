@@ -31,28 +31,28 @@ BondStiffness bond_stiffness(double youngs_modulus, double poisson_ratio, double
 
 /// A lattice of equal spheres with bonds and a surface triangulation.
 struct Lattice {
-  Matrix3X position;                 ///< m, sphere centres at creation
-  Eigen::VectorXd radius;            ///< m, sphere radius (all equal)
-  std::vector<std::int8_t> ring;     ///< -1 free, 0 attached to the bottom platen, 1 to the top
+  Matrix3X position;                                         ///< m, sphere centres at creation
+  Eigen::VectorXd radius;                                    ///< m, sphere radius (all equal)
+  std::vector<std::int8_t> ring;                             ///< -1 free, 0 attached to the bottom platen, 1 to the top
   Eigen::Matrix<std::int64_t, 2, Eigen::Dynamic> bonds;      ///< node pairs (i < j not implied)
-  Eigen::VectorXd rest_length;       ///< m, per bond (= initial centre distance)
+  Eigen::VectorXd rest_length;                               ///< m, per bond (= initial centre distance)
   Eigen::Matrix<std::int64_t, 3, Eigen::Dynamic> triangles;  ///< outward normal by right-hand rule
-  Eigen::VectorXd tributary_area;    ///< m^2, one third of the adjacent triangle areas
-  int per_ring = 0;                  ///< cylinder: spheres per ring; node (i, ring j) = j * per_ring + i
-  int rings = 0;                     ///< cylinder: rings including the two attached ones; 0 = sheet
-  double centre_radius = 0;          ///< m, radius of the cylinder of sphere centres (cylinder only)
+  Eigen::VectorXd tributary_area;                            ///< m^2, one third of the adjacent triangle areas
+  int per_ring = 0;          ///< cylinder: spheres per ring; node (i, ring j) = j * per_ring + i
+  int rings = 0;             ///< cylinder: rings including the two attached ones; 0 = sheet
+  double centre_radius = 0;  ///< m, radius of the cylinder of sphere centres (cylinder only)
   LatticeArrangement arrangement = LatticeArrangement::hexagonal;
   std::size_t size() const { return static_cast<std::size_t>(position.cols()); }
 };
 
 /// Cylinder lattice parameters (SI).
 struct CylinderLatticeSpec {
-  double sample_radius = 0;   ///< m, radius the inner side of the spheres touches (centres at R + r)
-  double bottom_z = 0;        ///< m, bottom platen face: the bottom attached ring lies in this plane
-  double top_z = 0;           ///< m, top platen face: the top attached ring lies in this plane
-  double sphere_radius = 0;   ///< m
-  int per_ring = 0;           ///< spheres per ring; 0 = as many as fit without overlap
-  int rings = 0;              ///< rings including the two attached; 0 = as many as fit without overlap
+  double sample_radius = 0;  ///< m, radius the inner side of the spheres touches (centres at R + r)
+  double bottom_z = 0;       ///< m, bottom platen face: the bottom attached ring lies in this plane
+  double top_z = 0;          ///< m, top platen face: the top attached ring lies in this plane
+  double sphere_radius = 0;  ///< m
+  int per_ring = 0;          ///< spheres per ring; 0 = as many as fit without overlap
+  int rings = 0;             ///< rings including the two attached; 0 = as many as fit without overlap
   LatticeArrangement arrangement = LatticeArrangement::hexagonal;
 };
 

@@ -28,11 +28,12 @@ std::unique_ptr<LateralBoundary> make_bonded_membrane(const MembraneSceneParams&
   } else if (params.arrangement == "square") {
     spec.arrangement = bonded::LatticeArrangement::square;
   } else {
-    throw ParameterError("membrane.arrangement", "membrane.arrangement = '" + params.arrangement +
-                                       "': expected 'hexagonal' or 'square'");
+    throw ParameterError("membrane.arrangement",
+                         "membrane.arrangement = '" + params.arrangement + "': expected 'hexagonal' or 'square'");
   }
   if (params.nodes_per_layer < 0)
-    throw ParameterError("membrane.nodes_per_layer", "membrane.nodes_per_layer = " + std::to_string(params.nodes_per_layer) + ": must be >= 0");
+    throw ParameterError("membrane.nodes_per_layer",
+                         "membrane.nodes_per_layer = " + std::to_string(params.nodes_per_layer) + ": must be >= 0");
   if (params.rings < 0)
     throw ParameterError("membrane.rings", "membrane.rings = " + std::to_string(params.rings) + ": must be >= 0");
   return std::make_unique<bonded::BondedMembrane>(bonded::make_cylinder_lattice(spec), params, contact);
@@ -140,18 +141,22 @@ BondedMembrane::BondedMembrane(Lattice lattice, const MembraneSceneParams& param
     : lattice_(std::move(lattice)),
       params_(params),
       contact_(contact),
-      self_(contact::HertzMindlin::make(params.youngs_modulus, params.poisson_ratio, params.youngs_modulus, params.poisson_ratio, 0,
-                                         params.self_restitution)) {
+      self_(contact::HertzMindlin::make(params.youngs_modulus, params.poisson_ratio, params.youngs_modulus,
+                                        params.poisson_ratio, 0, params.self_restitution)) {
   const BondStiffness k =
       bond_stiffness(params.youngs_modulus, params.poisson_ratio, params.thickness, lattice_.arrangement);
-  if (!(params.density > 0)) throw ParameterError("membrane.density", "membrane.density = " + num(params.density) + " kg/m3: must be > 0");
+  if (!(params.density > 0))
+    throw ParameterError("membrane.density", "membrane.density = " + num(params.density) + " kg/m3: must be > 0");
   if (!(params.mass_scaling > 0))
-    throw ParameterError("membrane.mass_scaling", "membrane.mass_scaling = " + num(params.mass_scaling) + ": must be > 0");
+    throw ParameterError("membrane.mass_scaling",
+                         "membrane.mass_scaling = " + num(params.mass_scaling) + ": must be > 0");
   if (!(params.local_damping >= 0 && params.local_damping < 1))
-    throw ParameterError("membrane.local_damping", "membrane.local_damping = " + num(params.local_damping) + ": must be in [0, 1)");
+    throw ParameterError("membrane.local_damping",
+                         "membrane.local_damping = " + num(params.local_damping) + ": must be in [0, 1)");
   if (!(params.self_restitution > 0 && params.self_restitution <= 1))
-    throw ParameterError("materials.grain_membrane.restitution",
-                         "materials.grain_membrane.restitution = " + num(params.self_restitution) + ": must be in (0, 1]");
+    throw ParameterError(
+        "materials.grain_membrane.restitution",
+        "materials.grain_membrane.restitution = " + num(params.self_restitution) + ": must be in (0, 1]");
   contact::set_friction(contact_, 0);  // frictionless membrane
   bonds_ = BondModel(lattice_.bonds, lattice_.rest_length, k);
   const Eigen::Index n = lattice_.position.cols();
@@ -444,8 +449,9 @@ void BondedMembrane::grain_contact_forces(const Law& law, GrainsRef& grains, dou
     const Eigen::Vector3d n = d / dist;  // sphere -> grain
     const Eigen::Vector3d vrel = grains.velocity.col(g) - v_.col(s);
     // Damping mass: the membrane sphere (grains are far heavier, and the driver keeps their masses).
-    const contact::ContactForce cf = contact::sphere_force(law, {{n.x(), n.y(), n.z()}, overlap, {vrel.x(), vrel.y(), vrel.z()}},
-                                                          rg * rs / (rg + rs), mass_(s), history, last_dt_, viscous);
+    const contact::ContactForce cf =
+        contact::sphere_force(law, {{n.x(), n.y(), n.z()}, overlap, {vrel.x(), vrel.y(), vrel.z()}},
+                              rg * rs / (rg + rs), mass_(s), history, last_dt_, viscous);
     const Eigen::Vector3d f = cf.normal * n;
     grains.force.col(g) += f;
     force_.col(s) -= f;
@@ -640,8 +646,9 @@ double BondedMembrane::critical_timestep(double min_grain_mass, double min_grain
     // at an overlap of 0.1 of the smaller radius; the arguments grouped as (R* 0.1) (min r), the
     // product R* delta in the order this bound had before the seam (bit for bit; Hertz depends
     // on R* delta only, a linear law on neither)
-    s_grain = std::visit([&](const auto& law) { return law.normal_stiffness_at_overlap(rstar * 0.1, std::min(rs, min_grain_radius)); },
-                         contact_);
+    s_grain = std::visit(
+        [&](const auto& law) { return law.normal_stiffness_at_overlap(rstar * 0.1, std::min(rs, min_grain_radius)); },
+        contact_);
   }
   const double s_self = self_.normal_stiffness_at_overlap(0.5 * rs * 0.1, rs);  // R* = rs/2, delta = 0.1 rs (as above)
   double omega2 = 0;
@@ -670,7 +677,8 @@ void BondedMembrane::save_restart(std::map<std::string, Eigen::MatrixXd>& out) c
   s << pressure_, fluid_work_, dissipated_, static_cast<double>(step_), time_;
   out["bonded_membrane.scalars"] = s;
   Eigen::MatrixXd esc(1, static_cast<Eigen::Index>(escapes_.size()));
-  for (std::size_t k = 0; k < escapes_.size(); ++k) esc(0, static_cast<Eigen::Index>(k)) = static_cast<double>(escapes_[k].grain);
+  for (std::size_t k = 0; k < escapes_.size(); ++k)
+    esc(0, static_cast<Eigen::Index>(k)) = static_cast<double>(escapes_[k].grain);
   out["bonded_membrane.escaped"] = esc;
 }
 

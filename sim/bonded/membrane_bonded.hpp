@@ -22,13 +22,13 @@ namespace tx::sim::bonded {
 
 /// A grain whose centre left the closed surface of sphere centres.
 struct EscapeEvent {
-  std::int64_t grain = -1;        ///< index in the driver's grain arrays
+  std::int64_t grain = -1;            ///< index in the driver's grain arrays
   Eigen::Vector3d position{0, 0, 0};  ///< m, grain centre when detected
-  double theta = 0;               ///< rad, azimuth of the place
-  std::int64_t nearest_sphere = -1;  ///< membrane sphere closest to the grain
-  std::int64_t step = 0;          ///< membrane steps (advance_positions calls) when detected
-  double time = 0;                ///< s, membrane time when detected
-  std::string describe() const;   ///< "grain 12 escaped the bonded membrane at (x, y, z) m ..."
+  double theta = 0;                   ///< rad, azimuth of the place
+  std::int64_t nearest_sphere = -1;   ///< membrane sphere closest to the grain
+  std::int64_t step = 0;              ///< membrane steps (advance_positions calls) when detected
+  double time = 0;                    ///< s, membrane time when detected
+  std::string describe() const;       ///< "grain 12 escaped the bonded membrane at (x, y, z) m ..."
 };
 
 /// Thrown from compute_forces when a grain escapes and the scene asked to stop
@@ -36,8 +36,7 @@ struct EscapeEvent {
 /// failed; a SimulationError, so the driver stops as for any instability and keeps its frames.
 class GrainEscaped : public SimulationError {
  public:
-  explicit GrainEscaped(EscapeEvent e)
-      : SimulationError(e.step, e.grain, e.describe()), event_(std::move(e)) {}
+  explicit GrainEscaped(EscapeEvent e) : SimulationError(e.step, e.grain, e.describe()), event_(std::move(e)) {}
   const EscapeEvent& event() const noexcept { return event_; }
 
  private:
@@ -47,9 +46,9 @@ class GrainEscaped : public SimulationError {
 /// Bond stretch and gap statistics of the current state.
 struct LatticeStats {
   double stretch_min = 0, stretch_max = 0, stretch_mean = 0;  ///< (L - L0)/L0 over bonds
-  double bond_force_max = 0;   ///< N, largest |bond force|
-  double gap_max = 0;          ///< m, largest free-passage diameter over the triangles
-  std::int64_t gaps_over_min_grain = 0;  ///< triangles passing the smallest grain seen
+  double bond_force_max = 0;                                  ///< N, largest |bond force|
+  double gap_max = 0;                                         ///< m, largest free-passage diameter over the triangles
+  std::int64_t gaps_over_min_grain = 0;                       ///< triangles passing the smallest grain seen
 };
 
 class BondedMembrane final : public LateralBoundary {
@@ -97,9 +96,7 @@ class BondedMembrane final : public LateralBoundary {
   /// Volume (m^3) inside the centre surface offset inwards by one sphere radius.
   double inner_volume() const;
   /// Area (m^2) of the polygon through the attached ring of platen 0 (bottom) or 1 (top).
-  double end_area(int platen) const {
-    return ring_polygon_area(lattice_, x_, platen == 0 ? 0 : lattice_.rings - 1);
-  }
+  double end_area(int platen) const { return ring_polygon_area(lattice_, x_, platen == 0 ? 0 : lattice_.rings - 1); }
   LatticeStats lattice_stats() const;
   const std::vector<EscapeEvent>& escape_events() const { return escapes_; }
   std::size_t grain_contact_count() const { return grain_contacts_.size(); }
@@ -129,12 +126,12 @@ class BondedMembrane final : public LateralBoundary {
   contact::HertzMindlin self_;  ///< contacts between non-bonded spheres
   BondModel bonds_;
   Eigen::VectorXd mass_, inertia_;
-  Matrix3X x_, v_, w_;           // positions, velocities, angular velocities
-  Matrix3X x_prev_;              // before the last drift (fluid work)
-  Matrix3X force_, torque_;      // total (undamped) from the last compute_forces
+  Matrix3X x_, v_, w_;       // positions, velocities, angular velocities
+  Matrix3X x_prev_;          // before the last drift (fluid work)
+  Matrix3X force_, torque_;  // total (undamped) from the last compute_forces
   Matrix3X resultant_;
-  Matrix3X pressure_force_;      // group (5), per sphere
-  Matrix3X oring_force_;         // group (4): platen on attached sphere
+  Matrix3X pressure_force_;  // group (5), per sphere
+  Matrix3X oring_force_;     // group (4): platen on attached sphere
   std::vector<GrainContact> grain_contacts_;
   std::vector<SphereContact> sphere_contacts_;
   std::vector<std::vector<std::int64_t>> bonded_to_;  // adjacency for excluding bonded pairs

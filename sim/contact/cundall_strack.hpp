@@ -31,36 +31,48 @@ inline void cundall_strack(const ContactGeometry& g, double vn, double kt, doubl
   const double hn = h0 * n0 + h1 * n1 + h2 * n2;
   if (hn != 0) {
     const double old2 = h0 * h0 + h1 * h1 + h2 * h2;
-    h0 -= hn * n0; h1 -= hn * n1; h2 -= hn * n2;
+    h0 -= hn * n0;
+    h1 -= hn * n1;
+    h2 -= hn * n2;
     // rescale to the old length; below 1e-10 the length lost by the projection
     // (hn^2/2|xi|^2 per step) is negligible over any run, and the sqrt is saved
     if (hn * hn > 1e-10 * old2) {
       const double new2 = h0 * h0 + h1 * h1 + h2 * h2;
       if (new2 > 0) {
         const double s = std::sqrt(old2 / new2);
-        h0 *= s; h1 *= s; h2 *= s;
+        h0 *= s;
+        h1 *= s;
+        h2 *= s;
       }
     }
   }
   const double kp = h[3];
   const double ho0 = h0, ho1 = h1, ho2 = h2;  // xi_n on the current plane
-  h0 += vt0 * dt; h1 += vt1 * dt; h2 += vt2 * dt;
+  h0 += vt0 * dt;
+  h1 += vt1 * dt;
+  h2 += vt2 * dt;
   double ft0 = -kt * h0 - gt * vt0, ft1 = -kt * h1 - gt * vt1, ft2 = -kt * h2 - gt * vt2;
   const double ft2n = ft0 * ft0 + ft1 * ft1 + ft2 * ft2;
   double gv = gt;  // the dashpot's share of the force: none while sliding
   if (ft2n > cap * cap) {
     const double s = cap / std::sqrt(ft2n);
-    ft0 *= s; ft1 *= s; ft2 *= s;
+    ft0 *= s;
+    ft1 *= s;
+    ft2 *= s;
     // sliding: the spring alone carries the capped force and the dashpot drops out, as in
     // LIGGGHTS. (LAMMPS keeps the dashpot's part, xi = -(F_t + gamma_t v_t) / k_t: on a
     // grazing Hertz contact, k_t ~ a and gamma_t ~ sqrt(a), that spring stretches as
     // 1/sqrt(a), tens of microns on a nm overlap, and its energy jumps a thousandfold when
     // the overlap grows.)
     if constexpr (kReset == SlipReset::divide) {
-      h0 = -ft0 / kt; h1 = -ft1 / kt; h2 = -ft2 / kt;
+      h0 = -ft0 / kt;
+      h1 = -ft1 / kt;
+      h2 = -ft2 / kt;
     } else {
       const double ikt = 1.0 / kt;
-      h0 = -ft0 * ikt; h1 = -ft1 * ikt; h2 = -ft2 * ikt;
+      h0 = -ft0 * ikt;
+      h1 = -ft1 * ikt;
+      h2 = -ft2 * ikt;
     }
     gv = 0;
   }
@@ -73,8 +85,13 @@ inline void cundall_strack(const ContactGeometry& g, double vn, double kt, doubl
   const double kx0 = kp * ho0 + kt * h0, kx1 = kp * ho1 + kt * h1, kx2 = kp * ho2 + kt * h2;
   dissipated += gv * (vt0 * vt0 + vt1 * vt1 + vt2 * vt2) * dt + 0.5 * dt * (kx0 * vt0 + kx1 * vt1 + kx2 * vt2) -
                 0.5 * (kt * (h0 * h0 + h1 * h1 + h2 * h2) - kp * (ho0 * ho0 + ho1 * ho1 + ho2 * ho2));
-  h[0] = h0; h[1] = h1; h[2] = h2; h[3] = kt;
-  t[0] = ft0; t[1] = ft1; t[2] = ft2;
+  h[0] = h0;
+  h[1] = h1;
+  h[2] = h2;
+  h[3] = kt;
+  t[0] = ft0;
+  t[1] = ft1;
+  t[2] = ft2;
 }
 
 /// The contact opened: the spring's stored energy 1/2 k_t |xi|^2 goes with it (booked as

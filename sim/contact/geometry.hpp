@@ -7,9 +7,9 @@
 namespace tx::sim::contact {
 
 struct ContactGeometry {
-  double n[3];       ///< unit normal, other -> this
-  double overlap;    ///< m, > 0
-  double v[3];       ///< m/s, relative velocity at the contact point
+  double n[3];     ///< unit normal, other -> this
+  double overlap;  ///< m, > 0
+  double v[3];     ///< m/s, relative velocity at the contact point
 };
 
 /// Per-pair constants a law precomputes once per neighbour-list entry (radii and masses
@@ -21,9 +21,9 @@ struct PairConstants {
 
 /// The force on this body (the other body takes minus it).
 struct ContactForce {
-  double normal = 0;     ///< N, F_n >= 0 along n (elastic and viscous, no attraction)
-  double elastic = 0;    ///< N, elastic part F_ne of the normal force
-  double stiffness = 0;  ///< N/m, normal tangent stiffness dF_ne/ddelta (servo, timestep bounds)
+  double normal = 0;        ///< N, F_n >= 0 along n (elastic and viscous, no attraction)
+  double elastic = 0;       ///< N, elastic part F_ne of the normal force
+  double stiffness = 0;     ///< N/m, normal tangent stiffness dF_ne/ddelta (servo, timestep bounds)
   double t[3] = {0, 0, 0};  ///< N, tangential force
 };
 

@@ -52,7 +52,8 @@ namespace contact {
 
 struct HertzMindlin {
   static constexpr std::string_view key = "hertz_mindlin";
-  static constexpr std::string_view summary = "Hertz normal force, Mindlin tangential spring with Coulomb cap, restitution damping";
+  static constexpr std::string_view summary =
+      "Hertz normal force, Mindlin tangential spring with Coulomb cap, restitution damping";
   /// Scene keys of its own: none (it takes youngs_modulus, poisson_ratio, friction, restitution).
   static constexpr std::array<LawKey, 0> keys{};
   static constexpr int history_size = kCundallStrackHistory;
@@ -86,7 +87,8 @@ struct HertzMindlin {
   }
   /// From the grains' table and the other side's (grain-grain: the same table twice).
   static HertzMindlin from_config(const ContactMaterial& grain, const ContactMaterial& other) {
-    return make(grain.youngs_modulus, grain.poisson_ratio, other.youngs_modulus, other.poisson_ratio, other.friction, other.restitution);
+    return make(grain.youngs_modulus, grain.poisson_ratio, other.youngs_modulus, other.poisson_ratio, other.friction,
+                other.restitution);
   }
 
   /// Constants of a pair of effective radius R* (m) and mass m* (kg; 0 = no viscous damping).
@@ -107,7 +109,8 @@ struct HertzMindlin {
 
   /// The force kernel: forces of one contact (normal, tangential), its history h updated,
   /// the energy it dissipated this step (damping, slip, spring bookkeeping) added to `dissipated`.
-  ContactForce force(const ContactGeometry& g, const PairConstants& pc, double* h, double dt, double& dissipated) const noexcept {
+  ContactForce force(const ContactGeometry& g, const PairConstants& pc, double* h, double dt,
+                     double& dissipated) const noexcept {
     return resolve(g, normal(pc, g.overlap), h, dt, dissipated);
   }
 
@@ -142,18 +145,20 @@ struct HertzMindlin {
 
   /// The kernel on a site's normal part: clamped normal force, damping work, Cundall-Strack.
   template <SlipReset kReset = SlipReset::reciprocal>
-  ContactForce resolve(const ContactGeometry& g, const Normal& nn, double* h, double dt, double& dissipated) const noexcept {
+  ContactForce resolve(const ContactGeometry& g, const Normal& nn, double* h, double dt,
+                       double& dissipated) const noexcept {
     ContactForce out;
     const double vn = g.v[0] * g.n[0] + g.v[1] * g.n[1] + g.v[2] * g.n[2];
     const double fne = nn.elastic;
     double fn = fne - nn.damping * vn;
-    if (fn < 0) fn = 0;  // no attraction (LIGGGHTS limitForce)
+    if (fn < 0) fn = 0;                  // no attraction (LIGGGHTS limitForce)
     dissipated += (fne - fn) * vn * dt;  // work of the (clamped) damping force
     out.normal = fn;
     out.elastic = fne;
     out.stiffness = nn.stiffness;
     if (friction > 0)
-      cundall_strack<kReset>(g, vn, 8 * g_star * nn.a, nn.damping * tangential_damping_ratio, friction * fn, h, dt, dissipated, out.t);
+      cundall_strack<kReset>(g, vn, 8 * g_star * nn.a, nn.damping * tangential_damping_ratio, friction * fn, h, dt,
+                             dissipated, out.t);
     return out;
   }
   /// The contact opened: history released (the spring's energy booked as dissipated).
@@ -168,7 +173,9 @@ struct HertzMindlin {
   /// Normal elastic energy (J) of a contact whose elastic force is F_ne at the overlap: 2/5 F_ne delta.
   static double normal_energy(double elastic_force, double overlap) noexcept { return 0.4 * elastic_force * overlap; }
   /// Tangential spring stiffness k_t = 8 G* a (N/m) at the overlap (restarts written without it).
-  double tangential_stiffness_at(double r_star, double overlap) const noexcept { return 8 * g_star * std::sqrt(r_star * overlap); }
+  double tangential_stiffness_at(double r_star, double overlap) const noexcept {
+    return 8 * g_star * std::sqrt(r_star * overlap);
+  }
   /// Normal tangent stiffness S_n = 2 E* sqrt(R* delta) (N/m) at the overlap (timestep bounds).
   double normal_stiffness_at_overlap(double r_star, double overlap) const noexcept {
     return overlap > 0 ? 2 * e_star * std::sqrt(r_star * overlap) : 0.0;
@@ -185,9 +192,13 @@ struct HertzMindlin {
   static constexpr std::string_view stiffness_key = "youngs_modulus";
 
   /// Angular frequency (rad/s) of one contact loaded to `force` (N): sqrt(S_n/m*).
-  double frequency(double r_star, double m_star, double force) const { return hertz_frequency(e_star, r_star, m_star, force); }
+  double frequency(double r_star, double m_star, double force) const {
+    return hertz_frequency(e_star, r_star, m_star, force);
+  }
   /// Critical time (s) of the grain-grain contacts: the Rayleigh time of the smallest grain.
-  double critical_time(const SmallestGrain& g) const { return rayleigh_time(g.radius, g.density, grain_youngs, grain_poisson); }
+  double critical_time(const SmallestGrain& g) const {
+    return rayleigh_time(g.radius, g.density, grain_youngs, grain_poisson);
+  }
   /// What sets the critical time (messages).
   static std::string critical_time_note() { return "Rayleigh time of the smallest grain"; }
   /// The law's stiffness in a few words (messages): "Hertz: E* = 36.46 GPa".

@@ -18,9 +18,9 @@ namespace tx::sim {
 struct ContactMaterial {
   double youngs_modulus = 0;  ///< Pa, of the non-grain side (grain_grain: of the grains)
   double poisson_ratio = 0;
-  double friction = 0;        ///< Coulomb mu
-  double restitution = 1;     ///< e in (0,1]; 1 = no viscous damping
-  std::string table;          ///< scene key prefix, e.g. "materials.grain_platen" (messages)
+  double friction = 0;                                ///< Coulomb mu
+  double restitution = 1;                             ///< e in (0,1]; 1 = no viscous damping
+  std::string table;                                  ///< scene key prefix, e.g. "materials.grain_platen" (messages)
   std::map<std::string, double, std::less<>> values;  ///< law keys by leaf name, SI
 
   /// A law key's value; InternalError if the table does not have it (a key not declared by the law).
@@ -35,11 +35,11 @@ struct ContactMaterial {
 
 /// A scene key a law adds to every [materials.<pair>] table (a quantity with its unit and range).
 struct LawKey {
-  std::string_view leaf;   ///< e.g. "normal_stiffness"
+  std::string_view leaf;  ///< e.g. "normal_stiffness"
   Dim dim;
-  double lo, hi;           ///< allowed range (inclusive unless *_open)
+  double lo, hi;  ///< allowed range (inclusive unless *_open)
   bool lo_open, hi_open;
-  std::string_view def;    ///< default, parsed like a file value
+  std::string_view def;  ///< default, parsed like a file value
   std::string_view doc;
 };
 

@@ -49,7 +49,8 @@ struct LinearSpringDashpot {
     const double kn = other.value("normal_stiffness");
     if (!(kn > 0))
       throw ParameterError(other.key("normal_stiffness"),
-                           other.key("normal_stiffness") + ": required by contact.law = linear_spring_dashpot (the normal stiffness k_n, N/m)");
+                           other.key("normal_stiffness") +
+                               ": required by contact.law = linear_spring_dashpot (the normal stiffness k_n, N/m)");
     return make(kn, other.value("tangential_stiffness_ratio"), other.friction, other.restitution);
   }
 
@@ -57,7 +58,8 @@ struct LinearSpringDashpot {
     return {r_star, -2 * beta * std::sqrt(normal_stiffness * m_star)};
   }
 
-  ContactForce force(const ContactGeometry& g, const PairConstants& pc, double* h, double dt, double& dissipated) const noexcept {
+  ContactForce force(const ContactGeometry& g, const PairConstants& pc, double* h, double dt,
+                     double& dissipated) const noexcept {
     ContactForce out;
     const double delta = g.overlap;
     const double vn = g.v[0] * g.n[0] + g.v[1] * g.n[1] + g.v[2] * g.n[2];
@@ -88,7 +90,9 @@ struct LinearSpringDashpot {
   double overlap_at_force(double /*r_star*/, double force) const noexcept { return force / normal_stiffness; }
   static constexpr std::string_view stiffness_key = "normal_stiffness";
 
-  double frequency(double /*r_star*/, double m_star, double /*force*/) const { return std::sqrt(normal_stiffness / m_star); }
+  double frequency(double /*r_star*/, double m_star, double /*force*/) const {
+    return std::sqrt(normal_stiffness / m_star);
+  }
   /// 2/omega of a pair of smallest grains (m* = m/2): the single-contact stability limit; the
   /// scene's timestep_safety covers the coordination (dem-physics section 2, stiffness-based).
   double critical_time(const SmallestGrain& g) const { return 2.0 / frequency(g.radius / 2, g.mass / 2, 1.0); }

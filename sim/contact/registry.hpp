@@ -33,14 +33,16 @@ inline constexpr int kMaxHistory = []<std::size_t... I>(std::index_sequence<I...
   int m = 0;
   ((m = std::max(m, std::variant_alternative_t<I, ContactLaw>::history_size)), ...);
   return m;
-}(std::make_index_sequence<std::variant_size_v<ContactLaw>>{});
+}
+(std::make_index_sequence<std::variant_size_v<ContactLaw>>{});
 
 /// Calls f(law_type_tag) for every law, in registry order: f(std::type_identity<Law>{}).
 template <class F>
 void for_each_law(F&& f) {
   [&]<std::size_t... I>(std::index_sequence<I...>) {
     (f(std::type_identity<std::variant_alternative_t<I, ContactLaw>>{}), ...);
-  }(std::make_index_sequence<std::variant_size_v<ContactLaw>>{});
+  }
+  (std::make_index_sequence<std::variant_size_v<ContactLaw>>{});
 }
 
 /// "hertz_mindlin|..." (the scene's choices for contact.law).

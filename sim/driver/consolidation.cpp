@@ -81,11 +81,12 @@ void run_consolidation(Simulation& sim) {
       }
     }
     if (st.stage_step > sc.max_consolidation_steps)
-      throw SimulationError(st.step, -1,
-                            "consolidation: no equilibrium at p within loading.max_consolidation_steps = " +
-                                std::to_string(sc.max_consolidation_steps) + " (unbalanced ratio " + fmt(sim.unbalanced_ratio()) +
-                                ", resultant ratio " + fmt(sim.resultant_ratio()) +
-                                "; loosen loading.equilibrium_tolerance / loading.resultant_tolerance or raise the damping)");
+      throw SimulationError(
+          st.step, -1,
+          "consolidation: no equilibrium at p within loading.max_consolidation_steps = " +
+              std::to_string(sc.max_consolidation_steps) + " (unbalanced ratio " + fmt(sim.unbalanced_ratio()) +
+              ", resultant ratio " + fmt(sim.resultant_ratio()) +
+              "; loosen loading.equilibrium_tolerance / loading.resultant_tolerance or raise the damping)");
     if (out) sim.write_frame();
     sim.progress(std::min(1.0, st.stage_time / sc.ramp_time), 0);
   }

@@ -69,9 +69,9 @@ void place_at_random(const Scene& sc, const std::vector<double>& d, Matrix3X& po
       placed = true;
     }
     if (!placed)
-      throw InputError(sc.location("grains.placement_scale"), "grains.placement_scale = " + fmt(f) + ": cannot place grain " +
-                                                                  std::to_string(i) + " of " + std::to_string(n) +
-                                                                  " without overlap; use a smaller placement_scale");
+      throw InputError(sc.location("grains.placement_scale"),
+                       "grains.placement_scale = " + fmt(f) + ": cannot place grain " + std::to_string(i) + " of " +
+                           std::to_string(n) + " without overlap; use a smaller placement_scale");
   }
 }
 
@@ -100,7 +100,8 @@ PackingSample sample_packing(const Simulation& sim, bool recorded) {
   s.void_ratio = sim.void_ratio();
   const double r = sim.boundary->mean_radius(), volume = M_PI * r * r * (sim.dem.top_z - sim.dem.bottom_z);
   double mv2 = 0;
-  for (Eigen::Index i = 0; i < sim.dem.velocity.cols(); ++i) mv2 += sim.dem.mass[i] * sim.dem.velocity.col(i).squaredNorm();
+  for (Eigen::Index i = 0; i < sim.dem.velocity.cols(); ++i)
+    mv2 += sim.dem.mass[i] * sim.dem.velocity.col(i).squaredNorm();
   s.kinetic_stress = mv2 / (3 * volume);
   if (recorded) {
     s.coordination = 2.0 * static_cast<double>(sim.dem.contact_count()) / static_cast<double>(sim.dem.size());
@@ -118,7 +119,8 @@ void end_generation(Simulation& sim, double fac) {
   sum.generation_seconds = sim.elapsed_seconds();
   sum.generated_void_ratio = gen.final_void_ratio();
   if (!sim.options.quiet && !sim.drawing())
-    std::cerr << gen.end_note() << " (" << sum.generation_steps << " steps, " << fmt(sum.generation_seconds, 3) << " s)\n";
+    std::cerr << gen.end_note() << " (" << sum.generation_steps << " steps, " << fmt(sum.generation_seconds, 3)
+              << " s)\n";
   if (const std::string w = gen.outcome_warning(sim.scene); !w.empty()) sim.warn(w, sim.drawing());
   if (fac < 1) keep_grown_sizes(sim, fac);
 }
@@ -204,7 +206,8 @@ void run_generation(Simulation& sim) {
     const bool record = sim.check_step() || sim.periodic_output(), out = sim.periodic_output();
     sim.step(record);  // recorded on check steps: the controller reads the contacts
     const auto ev = gen.update(sample_packing(sim, record), record ? sim.unbalanced_ratio() : -1);
-    if (ev == GenerationControl::Event::jammed && !sim.options.quiet && !sim.drawing()) std::cerr << gen.jam_note() << "\n";
+    if (ev == GenerationControl::Event::jammed && !sim.options.quiet && !sim.drawing())
+      std::cerr << gen.jam_note() << "\n";
     if (ev == GenerationControl::Event::done) end_generation(sim, fac);
     if (out) {
       sim.write_frame();

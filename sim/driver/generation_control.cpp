@@ -82,8 +82,10 @@ DensestPackingEstimate densest_random_packing(const Scene& s) {
 namespace {
 std::string what_to_change(const DensestPackingEstimate& est) {
   return "a random packing of these frictionless spheres is about this dense at D/d50 = " + fmt(est.diameter_ratio, 3) +
-         " (bulk estimate e = " + fmt(est.bulk_void_ratio, 3) + "; the wall layers of the container make it looser)"
-         ". To reach e0: set grains.void_ratio at or above the e reached, or widen the sample (larger sample.diameter / d50), "
+         " (bulk estimate e = " + fmt(est.bulk_void_ratio, 3) +
+         "; the wall layers of the container make it looser)"
+         ". To reach e0: set grains.void_ratio at or above the e reached, or widen the sample (larger sample.diameter "
+         "/ d50), "
          "or widen the grading (larger grains.cu)" +
          ", or compact harder (larger grains.compaction_stress: a little denser)";
 }
@@ -92,9 +94,10 @@ std::string what_to_change(const DensestPackingEstimate& est) {
 std::string densest_packing_warning(const Scene& s) {
   const DensestPackingEstimate est = densest_random_packing(s);
   if (s.void_ratio >= est.void_ratio - 0.005) return {};
-  return "generation: grains.void_ratio = " + fmt(s.void_ratio) + " is denser than a random packing of frictionless spheres of this "
-         "grading reaches in this container (estimate e = " + fmt(est.void_ratio, 3) + " +- 0.01); the growth will stop at the jam. " +
-         what_to_change(est);
+  return "generation: grains.void_ratio = " + fmt(s.void_ratio) +
+         " is denser than a random packing of frictionless spheres of this "
+         "grading reaches in this container (estimate e = " +
+         fmt(est.void_ratio, 3) + " +- 0.01); the growth will stop at the jam. " + what_to_change(est);
 }
 
 double mechanical_coordination(const DemSystem& dem, const LateralBoundary& boundary) {
@@ -185,14 +188,9 @@ GenerationControl::Event GenerationControl::update(const PackingSample& s, doubl
       }
       if (step_ - phase_start_ >= set_.probe_steps) end_probe(s);
       break;
-    case Phase::decompressing:
-      decompress(s);
-      break;
-    case Phase::settling:
-      settle(s, unbalanced_ratio);
-      break;
-    case Phase::done:
-      break;
+    case Phase::decompressing: decompress(s); break;
+    case Phase::settling: settle(s, unbalanced_ratio); break;
+    case Phase::done: break;
   }
   if (jammed_ && before != Phase::decompressing && phase_ == Phase::decompressing) return Event::jammed;
   if (phase_ == Phase::done && before != Phase::done) return Event::done;
@@ -239,16 +237,19 @@ void GenerationControl::settle(const PackingSample& s, double unbalanced_ratio) 
   const bool stressed = !unloaded_ && fast_stress_ > 2 * set_.handover_stress;  // may still need unloading
   if (fast_stress_ < 0.01 * scale) {
     // no contact network to equilibrate; the consolidation compresses it to p
-    end_note_ = "generation: e = " + fmt(s.void_ratio) + (factor_ >= 1 ? " (e0)" : "") + " on a packing that carries no stress (" +
-                fmt(fast_stress_) + " Pa); handed to the consolidation";
+    end_note_ = "generation: e = " + fmt(s.void_ratio) + (factor_ >= 1 ? " (e0)" : "") +
+                " on a packing that carries no stress (" + fmt(fast_stress_) + " Pa); handed to the consolidation";
     phase_ = Phase::done;
-  } else if (unbalanced_ratio >= 0 && unbalanced_ratio < set_.equilibrium_tolerance && !(stressed && settled < set_.probe_steps)) {
+  } else if (unbalanced_ratio >= 0 && unbalanced_ratio < set_.equilibrium_tolerance &&
+             !(stressed && settled < set_.probe_steps)) {
     end_note_ = "generation: e = " + fmt(s.void_ratio) + ", equilibrium at mean stress " + fmt(fast_stress_) +
-                " Pa (unbalanced ratio " + fmt(unbalanced_ratio) + ") after " + std::to_string(settled) + " steps of settling";
+                " Pa (unbalanced ratio " + fmt(unbalanced_ratio) + ") after " + std::to_string(settled) +
+                " steps of settling";
     phase_ = Phase::done;
   } else if (settled >= set_.settle_steps) {
-    end_note_ = "generation: e = " + fmt(s.void_ratio) + ", settled for " + std::to_string(settled) + " steps at mean stress " +
-                fmt(fast_stress_) + " Pa; handed to the consolidation, which brings it to equilibrium at p";
+    end_note_ = "generation: e = " + fmt(s.void_ratio) + ", settled for " + std::to_string(settled) +
+                " steps at mean stress " + fmt(fast_stress_) +
+                " Pa; handed to the consolidation, which brings it to equilibrium at p";
     phase_ = Phase::done;
   }
 }
@@ -284,7 +285,8 @@ void GenerationControl::end_probe(const PackingSample& s) {
   const double held = probe_samples_ > 0 ? probe_stress_ / probe_samples_ : 0;
   const double kinetic = samples_ > 0 ? sum_kinetic_ / samples_ : 0;
   start_window(s);
-  if (held >= kHeldFraction * set_.compaction_stress && last_zm_ >= kIsostatic - kIsostaticTolerance && kinetic < 0.1 * held)
+  if (held >= kHeldFraction * set_.compaction_stress && last_zm_ >= kIsostatic - kIsostaticTolerance &&
+      kinetic < 0.1 * held)
     declare_jam(s, held);
   else
     phase_ = Phase::growing;
@@ -301,7 +303,8 @@ void GenerationControl::declare_jam(const PackingSample& s, double held) {
 
 std::string GenerationControl::jam_note() const {
   const bool budget = step_ >= set_.max_growth_steps;
-  return "generation: " + std::string(budget ? "still densifying slowly after " + std::to_string(step_) + " steps, stopped" : "jammed") +
+  return "generation: " +
+         std::string(budget ? "still densifying slowly after " + std::to_string(step_) + " steps, stopped" : "jammed") +
          " at void ratio " + fmt(jam_e_) + " under the compaction stress (mean stress held " + fmt(jam_stress_) +
          " Pa, mechanical coordination " + fmt(jam_zm_, 3) + "); unloading to " + fmt(set_.handover_stress) + " Pa";
 }
@@ -312,8 +315,8 @@ std::string GenerationControl::outcome_warning(const Scene& s) const {
   const std::string how = jammed_ ? "the packing jammed at e = " + fmt(jam_e_) + " under " + fmt(jam_stress_) + " Pa"
                                   : "e0 was reached only jammed under " + fmt(jam_stress_) + " Pa";
   return "generation: void ratio " + fmt(final_e_) + " instead of e0 = " + fmt(s.void_ratio) + " (" + how +
-         ", frictionless, and was unloaded to " + fmt(set_.handover_stress) + " Pa; mechanical coordination " + fmt(jam_zm_, 3) +
-         "): the sample keeps e = " + fmt(final_e_) + ". " + what_to_change(est);
+         ", frictionless, and was unloaded to " + fmt(set_.handover_stress) + " Pa; mechanical coordination " +
+         fmt(jam_zm_, 3) + "): the sample keeps e = " + fmt(final_e_) + ". " + what_to_change(est);
 }
 
 const std::vector<GenerationControl::Field>& GenerationControl::fields() {
@@ -322,26 +325,37 @@ const std::vector<GenerationControl::Field>& GenerationControl::fields() {
   static const std::vector<Field> f = {
       {"generation.phase", [](const G& g) { return static_cast<double>(g.phase_); },
        [](G& g, double v) { g.phase_ = static_cast<Phase>(static_cast<int>(v)); }},
-      {"generation.jammed", [](const G& g) { return g.jammed_ ? 1.0 : 0.0; }, [](G& g, double v) { g.jammed_ = v != 0; }},
-      {"generation.unloaded", [](const G& g) { return g.unloaded_ ? 1.0 : 0.0; }, [](G& g, double v) { g.unloaded_ = v != 0; }},
+      {"generation.jammed", [](const G& g) { return g.jammed_ ? 1.0 : 0.0; },
+       [](G& g, double v) { g.jammed_ = v != 0; }},
+      {"generation.unloaded", [](const G& g) { return g.unloaded_ ? 1.0 : 0.0; },
+       [](G& g, double v) { g.unloaded_ = v != 0; }},
       {"generation.radius_factor", [](const G& g) { return g.factor_; }, [](G& g, double v) { g.factor_ = v; }},
-      {"generation.control_stress", [](const G& g) { return g.fast_stress_; }, [](G& g, double v) { g.fast_stress_ = v; }},
-      {"generation.step", [](const G& g) { return static_cast<double>(g.step_); }, [](G& g, double v) { g.step_ = static_cast<std::int64_t>(v); }},
+      {"generation.control_stress", [](const G& g) { return g.fast_stress_; },
+       [](G& g, double v) { g.fast_stress_ = v; }},
+      {"generation.step", [](const G& g) { return static_cast<double>(g.step_); },
+       [](G& g, double v) { g.step_ = static_cast<std::int64_t>(v); }},
       {"generation.window_start", [](const G& g) { return static_cast<double>(g.window_start_); },
        [](G& g, double v) { g.window_start_ = static_cast<std::int64_t>(v); }},
       {"generation.phase_start", [](const G& g) { return static_cast<double>(g.phase_start_); },
        [](G& g, double v) { g.phase_start_ = static_cast<std::int64_t>(v); }},
-      {"generation.window_void_ratio", [](const G& g) { return g.window_e0_; }, [](G& g, double v) { g.window_e0_ = v; }},
-      {"generation.window_stress_sum", [](const G& g) { return g.sum_stress_; }, [](G& g, double v) { g.sum_stress_ = v; }},
-      {"generation.window_kinetic_sum", [](const G& g) { return g.sum_kinetic_; }, [](G& g, double v) { g.sum_kinetic_ = v; }},
+      {"generation.window_void_ratio", [](const G& g) { return g.window_e0_; },
+       [](G& g, double v) { g.window_e0_ = v; }},
+      {"generation.window_stress_sum", [](const G& g) { return g.sum_stress_; },
+       [](G& g, double v) { g.sum_stress_ = v; }},
+      {"generation.window_kinetic_sum", [](const G& g) { return g.sum_kinetic_; },
+       [](G& g, double v) { g.sum_kinetic_ = v; }},
       {"generation.window_samples", [](const G& g) { return g.samples_; }, [](G& g, double v) { g.samples_ = v; }},
-      {"generation.probe_stress_sum", [](const G& g) { return g.probe_stress_; }, [](G& g, double v) { g.probe_stress_ = v; }},
-      {"generation.probe_samples", [](const G& g) { return g.probe_samples_; }, [](G& g, double v) { g.probe_samples_ = v; }},
+      {"generation.probe_stress_sum", [](const G& g) { return g.probe_stress_; },
+       [](G& g, double v) { g.probe_stress_ = v; }},
+      {"generation.probe_samples", [](const G& g) { return g.probe_samples_; },
+       [](G& g, double v) { g.probe_samples_ = v; }},
       {"generation.coordination", [](const G& g) { return g.last_z_; }, [](G& g, double v) { g.last_z_ = v; }},
-      {"generation.mechanical_coordination", [](const G& g) { return g.last_zm_; }, [](G& g, double v) { g.last_zm_ = v; }},
+      {"generation.mechanical_coordination", [](const G& g) { return g.last_zm_; },
+       [](G& g, double v) { g.last_zm_ = v; }},
       {"generation.jam_void_ratio", [](const G& g) { return g.jam_e_; }, [](G& g, double v) { g.jam_e_ = v; }},
       {"generation.jam_stress", [](const G& g) { return g.jam_stress_; }, [](G& g, double v) { g.jam_stress_ = v; }},
-      {"generation.jam_mechanical_coordination", [](const G& g) { return g.jam_zm_; }, [](G& g, double v) { g.jam_zm_ = v; }},
+      {"generation.jam_mechanical_coordination", [](const G& g) { return g.jam_zm_; },
+       [](G& g, double v) { g.jam_zm_ = v; }},
       {"generation.final_void_ratio", [](const G& g) { return g.final_e_; }, [](G& g, double v) { g.final_e_ = v; }},
   };
   return f;
@@ -355,11 +369,13 @@ bool GenerationControl::load(const std::map<std::string, double>& attributes, co
   if (!attributes.count("generation.phase")) return false;
   for (const Field& f : fields()) {
     const auto it = attributes.find(f.name);
-    if (it == attributes.end()) throw InputError(where, std::string("resume: the last frame's restart state has no attribute ") + f.name);
+    if (it == attributes.end())
+      throw InputError(where, std::string("resume: the last frame's restart state has no attribute ") + f.name);
     f.set(*this, it->second);
   }
   const int phase = static_cast<int>(phase_);
-  if (phase < 0 || phase > static_cast<int>(Phase::done) || !(factor_ >= set_.placement_scale && factor_ <= 1) || step_ < 0)
+  if (phase < 0 || phase > static_cast<int>(Phase::done) || !(factor_ >= set_.placement_scale && factor_ <= 1) ||
+      step_ < 0)
     throw InputError(where, "resume: the last frame's generation restart state is out of range (corrupt?)");
   return true;
 }

@@ -49,14 +49,14 @@ DensestPackingEstimate densest_random_packing(const Scene& scene);
 std::string densest_packing_warning(const Scene& scene);
 
 struct GenerationSettings {
-  double placement_scale = 0.7;       ///< radius factor at placement
-  std::int64_t growth_steps = 20000;  ///< steps of growth at the full rate (free grains)
-  double compaction_stress = 0;       ///< Pa, sigma_c: the growth servo's stress
-  double handover_stress = 0;         ///< Pa, sigma_h: a jammed packing is unloaded to it
-  double void_ratio = 0;              ///< e0 (at radius factor 1)
-  std::int64_t window_steps = 5000;   ///< averaging window of the jam test (steps)
-  std::int64_t probe_steps = 2500;    ///< growth paused this long to tell a jam from a rate-driven stress
-  std::int64_t settle_steps = 20000;  ///< longest settling after the growth ends (steps)
+  double placement_scale = 0.7;            ///< radius factor at placement
+  std::int64_t growth_steps = 20000;       ///< steps of growth at the full rate (free grains)
+  double compaction_stress = 0;            ///< Pa, sigma_c: the growth servo's stress
+  double handover_stress = 0;              ///< Pa, sigma_h: a jammed packing is unloaded to it
+  double void_ratio = 0;                   ///< e0 (at radius factor 1)
+  std::int64_t window_steps = 5000;        ///< averaging window of the jam test (steps)
+  std::int64_t probe_steps = 2500;         ///< growth paused this long to tell a jam from a rate-driven stress
+  std::int64_t settle_steps = 20000;       ///< longest settling after the growth ends (steps)
   std::int64_t max_growth_steps = 400000;  ///< growth (with probes) that has not jammed ends here
   double equilibrium_tolerance = 0.01;
   static GenerationSettings from_scene(const Scene& scene);

@@ -39,7 +39,8 @@ int omp_num_threads_env() {
   char* end = nullptr;
   const long n = std::strtol(v, &end, 10);
   if (end == v || n < 1 || n > 1024 || (*end != 0 && *end != ','))
-    throw InputError("OMP_NUM_THREADS", std::string("OMP_NUM_THREADS = '") + v + "': not a thread count 1..1024 (unset it for all cores)");
+    throw InputError("OMP_NUM_THREADS",
+                     std::string("OMP_NUM_THREADS = '") + v + "': not a thread count 1..1024 (unset it for all cores)");
   return static_cast<int>(n);
 }
 
@@ -77,7 +78,8 @@ std::string canonical_difference(const std::string& started, const Scene& s) {
     const auto it = old.find(k);
     if (it != old.end() && it->second != v) return k + " = " + it->second + ", now " + k + " = " + v;
     if (it == old.end() && canonical_default(k) != v)
-      return "no " + k + " (a key added since: its default " + canonical_default(k).value_or("none") + "), now " + k + " = " + v;
+      return "no " + k + " (a key added since: its default " + canonical_default(k).value_or("none") + "), now " + k +
+             " = " + v;
   }
   for (const auto& [k, v] : old)
     if (!s.canonical.count(k)) return k + " = " + v + ", now no such key";
@@ -91,7 +93,9 @@ std::string canonical_difference(const std::string& started, const Scene& s) {
 Simulation::Simulation(const Scene& s, const SimulationOptions& o)
     : scene(s), lateral(lateral_boundary_model(s.lateral_model, s.location("lateral.model"))), options(o) {}
 
-contact::ContactLaw Simulation::contact_law(const ContactMaterial& other) const { return scene_contact_law(scene, other); }
+contact::ContactLaw Simulation::contact_law(const ContactMaterial& other) const {
+  return scene_contact_law(scene, other);
+}
 
 std::unique_ptr<LateralBoundary> Simulation::make_container(bool servo) const {
   // A rigid cylinder of the platen material: fixed (servo off) while the grains are generated;
@@ -110,8 +114,9 @@ std::unique_ptr<LateralBoundary> Simulation::make_boundary() const {
   const double r = state.consolidation.membrane_radius;
   const double zb = state.consolidation.membrane_bottom_z, zt = state.consolidation.membrane_top_z;
   const bool put_on = std::isfinite(zb) && std::isfinite(zt);  // the faces it was put on at
-  const BoundarySetup setup{scene, MembraneGeometry{r > 0 ? r : scene.diameter / 2, put_on ? zb : dem.bottom_z, put_on ? zt : dem.top_z},
-                            contact_law(scene.grain_membrane)};
+  const BoundarySetup setup{
+      scene, MembraneGeometry{r > 0 ? r : scene.diameter / 2, put_on ? zb : dem.bottom_z, put_on ? zt : dem.top_z},
+      contact_law(scene.grain_membrane)};
   try {
     return lateral.make(setup);
   } catch (const ParameterError& e) {
@@ -124,11 +129,13 @@ std::unique_ptr<LateralBoundary> Simulation::make_boundary() const {
 
 void Simulation::install_boundary(BoundaryPhase phase) {
   state.boundary = phase;
-  boundary = phase == BoundaryPhase::scene_boundary ? make_boundary() : make_container(phase == BoundaryPhase::consolidation_cylinder);
+  boundary = phase == BoundaryPhase::scene_boundary ? make_boundary()
+                                                    : make_container(phase == BoundaryPhase::consolidation_cylinder);
   limit = critical_timestep(scene, rmin, mmin, boundary.get());
   if (limit.critical < dt)
-    throw InputError(scene.location("lateral.model"), "lateral.model = " + scene.lateral_model + ": the boundary's critical timestep " +
-                                                          fmt(limit.critical) + " s is below dt = " + fmt(dt) + " s (set by " + limit.pair + ")");
+    throw InputError(scene.location("lateral.model"),
+                     "lateral.model = " + scene.lateral_model + ": the boundary's critical timestep " +
+                         fmt(limit.critical) + " s is below dt = " + fmt(dt) + " s (set by " + limit.pair + ")");
 }
 
 void Simulation::setup_dem() {
@@ -191,8 +198,9 @@ void Simulation::step(bool record) {
 void Simulation::guard() {
   if (!(dem.max_speed() <= speed_limit))  // the message is built only on failure
     check_stability(dem, state.step, dt, speed_limit,
-                    "timestep too large for the contact stiffness (dt = " + fmt(dt) + " s, critical " + fmt(limit.critical) +
-                        " s set by " + limit.pair + "), or grains starting with large overlaps, or a boundary pushing too fast");
+                    "timestep too large for the contact stiffness (dt = " + fmt(dt) + " s, critical " +
+                        fmt(limit.critical) + " s set by " + limit.pair +
+                        "), or grains starting with large overlaps, or a boundary pushing too fast");
   if (state.step % scene.check_every != 0) return;
   const double rb = boundary->mean_radius(), dmax = 2 * final_radius.maxCoeff();
   for (Eigen::Index i = 0; i < dem.position.cols(); ++i) {
@@ -202,16 +210,19 @@ void Simulation::guard() {
       // A soft membrane under a high pressure: the Hertz overlap of a grain pressed into the
       // membrane (E_m) approaches the grain radius, and grains are squeezed through.
       const double ratio = lateral.membrane ? scene.confining_pressure / scene.membrane.youngs_modulus : 0;
-      const std::string soft = ratio > 0.2 ? "; the confining pressure is " + fmt(ratio) +
-                                                 " x the membrane's E_m, beyond the range of the grain-membrane Hertz contact "
-                                                 "(use a stiffer grain-membrane contact, materials.grain_membrane.youngs_modulus, "
-                                                 "a stiffer membrane or a lower pressure)"
-                                           : "";
+      const std::string soft =
+          ratio > 0.2 ? "; the confining pressure is " + fmt(ratio) +
+                            " x the membrane's E_m, beyond the range of the grain-membrane Hertz contact "
+                            "(use a stiffer grain-membrane contact, materials.grain_membrane.youngs_modulus, "
+                            "a stiffer membrane or a lower pressure)"
+                      : "";
       throw SimulationError(state.step, i,
-                            "step " + fmt(static_cast<double>(state.step), 12) + ": grain " + std::to_string(i) + " left the sample at (" +
-                                fmt(x) + ", " + fmt(y) + ", " + fmt(z) + ") m (platens at " + fmt(dem.bottom_z) + ", " + fmt(dem.top_z) +
-                                " m, lateral radius " + fmt(rb) + " m); likely cause: a gap or hole in the lateral boundary '" +
-                                std::string(boundary->name()) + "', or a timestep too large for the boundary contact" + soft);
+                            "step " + fmt(static_cast<double>(state.step), 12) + ": grain " + std::to_string(i) +
+                                " left the sample at (" + fmt(x) + ", " + fmt(y) + ", " + fmt(z) + ") m (platens at " +
+                                fmt(dem.bottom_z) + ", " + fmt(dem.top_z) + " m, lateral radius " + fmt(rb) +
+                                " m); likely cause: a gap or hole in the lateral boundary '" +
+                                std::string(boundary->name()) + "', or a timestep too large for the boundary contact" +
+                                soft);
     }
   }
 }
@@ -236,7 +247,8 @@ double Simulation::resultant_ratio() const {
   double out = ratio(dem.force * dem.position.transpose());
   Frame f;
   boundary->record(f);
-  if (f.membrane_resultant && f.membrane) out = std::max(out, ratio(*f.membrane_resultant * f.membrane->node_position.transpose()));
+  if (f.membrane_resultant && f.membrane)
+    out = std::max(out, ratio(*f.membrane_resultant * f.membrane->node_position.transpose()));
   return out;
 }
 
@@ -254,7 +266,8 @@ RunMeta Simulation::meta() const {
   m.confining_pressure = scene.confining_pressure;
   m.timestep = dt;
   if (lateral.membrane)
-    m.membrane = MembraneParams{scene.membrane.model, scene.membrane.youngs_modulus, scene.membrane.poisson_ratio, scene.membrane.thickness};
+    m.membrane = MembraneParams{scene.membrane.model, scene.membrane.youngs_modulus, scene.membrane.poisson_ratio,
+                                scene.membrane.thickness};
   m.provenance["scene_source"] = scene.source;
   m.provenance["scene_canonical"] = canonical_text(scene);
   m.provenance["grains"] = std::to_string(dem.size());
@@ -263,8 +276,11 @@ RunMeta Simulation::meta() const {
   m.provenance["critical_timestep"] = fmt(limit.critical, 10);
   m.provenance["critical_pair"] = limit.pair;
   m.provenance["mass_scaling"] = fmt(scene.mass_scaling);
-  m.provenance["psd"] = "linear mass-passing curve, d_min " + fmt(2 * rmin) + " m, d_max " + fmt(2 * final_radius.maxCoeff()) + " m";
-  m.provenance["h0_note"] = "initial_height is the generation height; strains of the shear use the height at its start (frame scalar shear_h0)";
+  m.provenance["psd"] =
+      "linear mass-passing curve, d_min " + fmt(2 * rmin) + " m, d_max " + fmt(2 * final_radius.maxCoeff()) + " m";
+  m.provenance["h0_note"] =
+      "initial_height is the generation height; strains of the shear use the height at its start (frame scalar "
+      "shear_h0)";
   return m;
 }
 
@@ -378,7 +394,8 @@ void Simulation::restore(const Frame& f) {
   if (state.stage == Stage::generation) {
     generation = std::make_unique<GenerationControl>(GenerationSettings::from_scene(scene));
     // a run written before the controller: only the growth factor and whether it stopped
-    if (!generation->load(f.restart_attributes, where)) generation->restore_legacy(f.grains.radius[0] / final_radius[0], state.generation.growth_stopped);
+    if (!generation->load(f.restart_attributes, where))
+      generation->restore_legacy(f.grains.radius[0] / final_radius[0], state.generation.growth_stopped);
   }
 }
 
@@ -416,33 +433,41 @@ void Simulation::progress(double fraction, double eps) {
   const bool exact = state.stage == Stage::shear;
   p.eta_seconds = step_rate_ > 0 ? steps_left / step_rate_ : -1;
   if (options.progress) options.progress(p);
-  const std::string eta = p.eta_seconds < 0 ? "" : (exact ? "ETA " : "ETA >= ") + std::to_string(static_cast<long long>(p.eta_seconds)) + " s";
+  const std::string eta =
+      p.eta_seconds < 0 ? ""
+                        : (exact ? "ETA " : "ETA >= ") + std::to_string(static_cast<long long>(p.eta_seconds)) + " s";
   if (draw_) {
     const int w = 30, full = static_cast<int>(p.fraction * w);
     std::string bar(static_cast<std::size_t>(full), '#');
     bar.resize(w, '-');
-    std::fprintf(stderr, "\r%-13s [%s] %5.1f%% step %lld eps_a %.2f%% %s   ", std::string(stage_name(p.stage)).c_str(), bar.c_str(),
-                 100 * p.fraction, static_cast<long long>(p.step), 100 * eps, eta.c_str());
+    std::fprintf(stderr, "\r%-13s [%s] %5.1f%% step %lld eps_a %.2f%% %s   ", std::string(stage_name(p.stage)).c_str(),
+                 bar.c_str(), 100 * p.fraction, static_cast<long long>(p.step), 100 * eps, eta.c_str());
     std::fflush(stderr);
-  } else if (!options.quiet && (new_stage || now - last_line_ >= std::chrono::duration<double>(options.progress_line_seconds))) {
+  } else if (!options.quiet &&
+             (new_stage || now - last_line_ >= std::chrono::duration<double>(options.progress_line_seconds))) {
     // a log file gets a line every progress_line_seconds (29 s, so at most 30 s apart): enough to tell slow from hung
     const double interval = std::chrono::duration<double>(now - last_line_).count();
-    const double rate = interval > 0 ? static_cast<double>(steps_call_ - line_steps_) * static_cast<double>(dem.size()) / interval : 0;
+    const double rate =
+        interval > 0 ? static_cast<double>(steps_call_ - line_steps_) * static_cast<double>(dem.size()) / interval : 0;
     last_line_ = now;
     line_steps_ = steps_call_;
     line_stage_ = state.stage;
     std::string inertial;
     if (state.stage == Stage::shear) inertial = " I_max " + fmt(summary.max_inertial_number, 2);
     std::fprintf(stderr,
-                 "progress: %s step %lld (%.1f %% of the stage) t %.4g s eps_a %.3f %% rate %.3g particle-steps/s elapsed %.0f s%s%s "
+                 "progress: %s step %lld (%.1f %% of the stage) t %.4g s eps_a %.3f %% rate %.3g particle-steps/s "
+                 "elapsed %.0f s%s%s "
                  "void ratio %.4f mean stress %.3g Pa%s\n",
-                 std::string(stage_name(p.stage)).c_str(), static_cast<long long>(p.step), 100 * p.fraction, state.time, 100 * eps, rate,
-                 el, eta.empty() ? "" : " ", eta.c_str(), void_ratio(), mean_boundary_stress(), inertial.c_str());
+                 std::string(stage_name(p.stage)).c_str(), static_cast<long long>(p.step), 100 * p.fraction, state.time,
+                 100 * eps, rate, el, eta.empty() ? "" : " ", eta.c_str(), void_ratio(), mean_boundary_stress(),
+                 inertial.c_str());
     std::fflush(stderr);
   }
 }
 
-double Simulation::elapsed_seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+double Simulation::elapsed_seconds() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+}
 
 int Simulation::choose_threads() {
   // All cores unless the user says otherwise, as LAMMPS and LIGGGHTS users expect. No
@@ -476,7 +501,8 @@ void Simulation::resume_threads() {
     state.threads = options.threads;
     threads_source_ = "--threads";
     threads_note_ = "; the run was started with " + std::to_string(stored) +
-                    ": the force sums change order, so the continuation agrees with an uninterrupted run to round-off, not bit for bit";
+                    ": the force sums change order, so the continuation agrees with an uninterrupted run to round-off, "
+                    "not bit for bit";
   } else {
     threads_source_ = "kept from the run's start: the same arithmetic";
   }
@@ -499,13 +525,16 @@ void Simulation::resume() {
     const auto& prov = reader.meta().provenance;
     if (auto it = prov.find("scene_canonical"); it != prov.end() && it->second != canonical_text(scene)) {
       const std::string diff = canonical_difference(it->second, scene);
-      if (!diff.empty()) throw InputError(scene.source, "resume: the run was started with " + diff + " (give the same --set overrides as the first call)");
+      if (!diff.empty())
+        throw InputError(scene.source, "resume: the run was started with " + diff +
+                                           " (give the same --set overrides as the first call)");
     }
     Frame last = reader.frame(reader.frame_count() - 1);
     summary.frames = reader.frame_count();
     restore(last);
     dt = state.dt;
-    limit = critical_timestep(scene, rmin, mmin, state.boundary == BoundaryPhase::generation_container ? nullptr : boundary.get());
+    limit = critical_timestep(scene, rmin, mmin,
+                              state.boundary == BoundaryPhase::generation_container ? nullptr : boundary.get());
   }  // the reader closes the file before the writer reopens it
   writer_ = RunWriter::resume(options.output);
   resume_threads();
@@ -525,7 +554,8 @@ void Simulation::start() {
   limit = critical_timestep(scene, rmin, mmin, nullptr);
   if (scene.timestep > 0) {
     if (scene.timestep > limit.critical)
-      throw InputError(scene.location("numerics.timestep"), "numerics.timestep = " + fmt(scene.timestep) + " s: above the critical timestep " +
+      throw InputError(scene.location("numerics.timestep"), "numerics.timestep = " + fmt(scene.timestep) +
+                                                                " s: above the critical timestep " +
                                                                 fmt(limit.critical) + " s set by " + limit.pair);
     dt = scene.timestep;
   } else {
@@ -554,9 +584,11 @@ void Simulation::warn_soft_membrane_contact() {
         const double ratio = law.overlap_at_force(r, p * M_PI * r * r) / r;
         summary.membrane_overlap_ratio = ratio;
         if (ratio > 0.5)
-          warn("grain-membrane contact: under p = " + fmt(p) + " Pa the overlap of a grain pressed into the membrane is about " +
-                   fmt(100 * ratio, 3) + " % of its radius (" + law.describe() +
-                   "); grains may be squeezed through. Raise materials.grain_membrane." + std::string(law.stiffness_key),
+          warn("grain-membrane contact: under p = " + fmt(p) +
+                   " Pa the overlap of a grain pressed into the membrane is about " + fmt(100 * ratio, 3) +
+                   " % of its radius (" + law.describe() +
+                   "); grains may be squeezed through. Raise materials.grain_membrane." +
+                   std::string(law.stiffness_key),
                false);
       },
       contact_law(scene.grain_membrane));
@@ -565,14 +597,17 @@ void Simulation::warn_soft_membrane_contact() {
 RunSummary Simulation::run() {
   t0_ = last_line_ = rate_t_ = std::chrono::steady_clock::now();
   draw_ = !options.quiet && isatty(2);
-  if (options.resume) resume();
-  else start();
+  if (options.resume)
+    resume();
+  else
+    start();
   speed_limit = 0.05 * rmin * scene.placement_scale / dt;
   if (lateral.membrane && !options.resume) warn_soft_membrane_contact();
   summary.grains = dem.size();
   summary.threads = state.threads;
   summary.threads_source = threads_source_;
-  if (!options.quiet) std::cerr << "threads: " << state.threads << " (" << threads_source_ << ")" << threads_note_ << "\n";
+  if (!options.quiet)
+    std::cerr << "threads: " << state.threads << " (" << threads_source_ << ")" << threads_note_ << "\n";
   summary.timestep = dt;
   summary.critical_timestep = limit.critical;
   summary.critical_pair = limit.pair;
@@ -584,7 +619,9 @@ RunSummary Simulation::run() {
   summary.steps_this_call = steps_call_;
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
   summary.particle_steps_per_second =
-      summary.wall_seconds > 0 ? static_cast<double>(steps_call_) * static_cast<double>(dem.size()) / summary.wall_seconds : 0;
+      summary.wall_seconds > 0
+          ? static_cast<double>(steps_call_) * static_cast<double>(dem.size()) / summary.wall_seconds
+          : 0;
   if (summary.finished) writer_->finish();
   return summary;
 }

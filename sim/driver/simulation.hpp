@@ -35,9 +35,9 @@ class Simulation {
   std::unique_ptr<LateralBoundary> boundary;
   Eigen::VectorXd final_radius;  ///< m, grain radii the growth aims at (sorted as the grains)
   DriverState state;
-  double dt = 0;                 ///< s
-  double rmin = 0, mmin = 0;     ///< m, kg: smallest grain
-  double speed_limit = 0;        ///< m/s, blow-up guard
+  double dt = 0;              ///< s
+  double rmin = 0, mmin = 0;  ///< m, kg: smallest grain
+  double speed_limit = 0;     ///< m/s, blow-up guard
   TimestepLimit limit;
   RunSummary summary;
   std::unique_ptr<GenerationControl> generation;  ///< while generating (its restart state: generation.*)
@@ -101,13 +101,14 @@ class Simulation {
 
   std::chrono::steady_clock::time_point t0_, last_draw_, last_line_;
   bool draw_ = false;
-  std::string threads_source_;   ///< "all cores", "--threads", ...
-  std::string threads_note_;     ///< printed after the count (a resumed run's change)
+  std::string threads_source_;  ///< "all cores", "--threads", ...
+  std::string threads_note_;    ///< printed after the count (a resumed run's change)
   std::int64_t line_steps_ = 0;
-  Stage line_stage_ = Stage::unknown;  ///< stage of the last progress line (a new stage gets one at once)  ///< steps_call_ at the last progress line
+  Stage line_stage_ = Stage::
+      unknown;  ///< stage of the last progress line (a new stage gets one at once)  ///< steps_call_ at the last progress line
   std::chrono::steady_clock::time_point rate_t_;  ///< start of the window of the step rate
-  std::int64_t rate_steps_ = 0;  ///< steps_call_ at rate_t_
-  double step_rate_ = 0;         ///< steps/s over the last window (0 until measured)
+  std::int64_t rate_steps_ = 0;                   ///< steps_call_ at rate_t_
+  double step_rate_ = 0;                          ///< steps/s over the last window (0 until measured)
   std::int64_t steps_call_ = 0;
   std::unique_ptr<RunWriter> writer_;
 };

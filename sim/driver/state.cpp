@@ -24,8 +24,10 @@ const Field kFields[] = {
     {"driver.stage_step", [](const DriverState& s) { return static_cast<double>(s.stage_step); },
      [](DriverState& s, double v) { s.stage_step = static_cast<std::int64_t>(v); }},
     {"driver.time", [](const DriverState& s) { return s.time; }, [](DriverState& s, double v) { s.time = v; }},
-    {"driver.stage_time", [](const DriverState& s) { return s.stage_time; }, [](DriverState& s, double v) { s.stage_time = v; }},
-    {"driver.platen_work", [](const DriverState& s) { return s.platen_work; }, [](DriverState& s, double v) { s.platen_work = v; }},
+    {"driver.stage_time", [](const DriverState& s) { return s.stage_time; },
+     [](DriverState& s, double v) { s.stage_time = v; }},
+    {"driver.platen_work", [](const DriverState& s) { return s.platen_work; },
+     [](DriverState& s, double v) { s.platen_work = v; }},
     {"driver.frames", [](const DriverState& s) { return static_cast<double>(s.frames); },
      [](DriverState& s, double v) { s.frames = static_cast<std::int64_t>(v); }},
     {"driver.boundary", [](const DriverState& s) { return static_cast<double>(s.boundary); },
@@ -54,8 +56,8 @@ const Field kOptionalFields[] = {
 
 bool valid(const DriverState& s) {
   const int stage = static_cast<int>(s.stage), boundary = static_cast<int>(s.boundary);
-  return stage >= static_cast<int>(Stage::generation) && stage <= static_cast<int>(Stage::shear) && boundary >= 0 && boundary <= 2 &&
-         s.step >= 0 && s.stage_step >= 0 && s.threads >= 1 && std::isfinite(s.dt) && s.dt > 0;
+  return stage >= static_cast<int>(Stage::generation) && stage <= static_cast<int>(Stage::shear) && boundary >= 0 &&
+         boundary <= 2 && s.step >= 0 && s.stage_step >= 0 && s.threads >= 1 && std::isfinite(s.dt) && s.dt > 0;
 }
 
 }  // namespace
@@ -71,7 +73,8 @@ void DriverState::load(const Frame& frame, const std::string& where) {
   if (a.count("driver.stage")) {
     for (const Field& f : kFields) {
       const auto it = a.find(f.name);
-      if (it == a.end()) throw InputError(where, std::string("resume: the last frame's restart state has no attribute ") + f.name);
+      if (it == a.end())
+        throw InputError(where, std::string("resume: the last frame's restart state has no attribute ") + f.name);
       f.set(*this, it->second);
     }
     for (const Field& f : kOptionalFields)
@@ -79,15 +82,18 @@ void DriverState::load(const Frame& frame, const std::string& where) {
   } else if (const auto it = frame.restart.find("driver_state"); it != frame.restart.end()) {
     load_positional(it->second, where);  // a run written before the named attributes
   } else {
-    throw InputError(where, "resume: the last frame has no driver restart state (restart@driver.* or restart/driver_state)");
+    throw InputError(where,
+                     "resume: the last frame has no driver restart state (restart@driver.* or restart/driver_state)");
   }
-  if (!valid(*this)) throw InputError(where, "resume: the last frame's driver restart state is out of range (corrupt?)");
+  if (!valid(*this))
+    throw InputError(where, "resume: the last frame's driver restart state is out of range (corrupt?)");
 }
 
 void DriverState::load_positional(const Eigen::MatrixXd& m, const std::string& where) {
   // the layout before the named attributes: stage, step, time, stage_step, stage_time, shear_h0,
   // next_strain, platen_work, frames, boundary, threads, dt, growth_done, ramp_from, membrane_radius
-  if (m.size() != 15) throw InputError(where, "resume: restart/driver_state has " + std::to_string(m.size()) + " values, expected 15");
+  if (m.size() != 15)
+    throw InputError(where, "resume: restart/driver_state has " + std::to_string(m.size()) + " values, expected 15");
   stage = static_cast<Stage>(static_cast<int>(m(0)));
   step = static_cast<std::int64_t>(m(1));
   time = m(2);

@@ -30,8 +30,8 @@ struct DriverState {
   double platen_work = 0;       ///< J, work of the platens on grains and boundary since consolidation began
   std::int64_t frames = 0;      ///< frames written, this one included
   BoundaryPhase boundary = BoundaryPhase::generation_container;
-  int threads = 1;              ///< OpenMP threads (a resumed run uses the same: same arithmetic)
-  double dt = 0;                ///< s
+  int threads = 1;  ///< OpenMP threads (a resumed run uses the same: same arithmetic)
+  double dt = 0;    ///< s
   GenerationState generation;
   ConsolidationState consolidation;
   ShearState shear;

@@ -29,12 +29,12 @@ enum class CstState : int { taut = 0, wrinkled = 1, slack = 2 };
 struct CstReference {
   Eigen::Matrix2d dm_inv = Eigen::Matrix2d::Identity();  ///< inverse of [X2-X1, X3-X1] in the local frame
   Eigen::Matrix<double, 3, 2> frame = Eigen::Matrix<double, 3, 2>::Zero();  ///< local orthonormal axes e1, e2 (3-D)
-  double area = 0;  ///< reference area A0, m^2
+  double area = 0;                                                          ///< reference area A0, m^2
 };
 
 /// Result of evaluating one facet.
 struct CstResult {
-  Eigen::Matrix3d node_force = Eigen::Matrix3d::Zero();  ///< N; column a = internal force on vertex a
+  Eigen::Matrix3d node_force = Eigen::Matrix3d::Zero();    ///< N; column a = internal force on vertex a
   Eigen::Matrix2d green_strain = Eigen::Matrix2d::Zero();  ///< Green-Lagrange E in the local reference frame
   Eigen::Matrix2d stress = Eigen::Matrix2d::Zero();        ///< 2nd Piola-Kirchhoff S actually used, Pa
   double energy = 0;                                       ///< strain energy, J

@@ -11,14 +11,14 @@
 namespace tx::sim::faceted {
 
 struct FacetedMesh {
-  Matrix3X position;                                       ///< m, node positions (reference)
-  Eigen::Matrix<std::int64_t, 3, Eigen::Dynamic> facets;   ///< node indices, outward normal by right-hand rule
-  std::vector<std::int8_t> node_ring;                      ///< -1 free, 0 bottom platen, 1 top platen
+  Matrix3X position;                                      ///< m, node positions (reference)
+  Eigen::Matrix<std::int64_t, 3, Eigen::Dynamic> facets;  ///< node indices, outward normal by right-hand rule
+  std::vector<std::int8_t> node_ring;                     ///< -1 free, 0 bottom platen, 1 top platen
   std::vector<bool> facet_loaded;  ///< true for facets on the free height (carry the confining pressure)
   int nodes_per_row = 0;
-  int rows = 0;            ///< layers + 3 with end layers (row 0 and rows+1 beyond the platen faces)
-  int bottom_face_row = 0; ///< row lying in the bottom platen face
-  int top_face_row = 0;    ///< row lying in the top platen face
+  int rows = 0;             ///< layers + 3 with end layers (row 0 and rows+1 beyond the platen faces)
+  int bottom_face_row = 0;  ///< row lying in the bottom platen face
+  int top_face_row = 0;     ///< row lying in the top platen face
   /// Node index of (row, i); i taken modulo nodes_per_row.
   std::int64_t node(int row, int i) const;
 };

@@ -32,7 +32,8 @@ void validate(const MembraneSceneParams& p, const MembraneGeometry& g) {
           "must be > 0 Pa (membrane modulus E_m)");
   require(std::isfinite(p.poisson_ratio) && p.poisson_ratio >= 0 && p.poisson_ratio < 0.5, "poisson_ratio",
           p.poisson_ratio, "must be in [0, 0.5) (plane-stress CST)");
-  require(std::isfinite(p.thickness) && p.thickness > 0, "thickness", p.thickness, "must be > 0 m (membrane thickness t_m)");
+  require(std::isfinite(p.thickness) && p.thickness > 0, "thickness", p.thickness,
+          "must be > 0 m (membrane thickness t_m)");
   require(std::isfinite(p.density) && p.density > 0, "density", p.density, "must be > 0 kg/m3");
   require(std::isfinite(p.mass_scaling) && p.mass_scaling > 0, "mass_scaling", p.mass_scaling, "must be > 0");
   require(p.layers >= 1 || (p.layers == 0 && p.nodes_per_layer >= 3), "layers", p.layers,
@@ -44,8 +45,8 @@ void validate(const MembraneSceneParams& p, const MembraneGeometry& g) {
   if (!(std::isfinite(g.radius) && g.radius > 0))
     throw InputError(kLoc, "membrane geometry: radius = " + num(g.radius) + " m: must be > 0");
   if (!(std::isfinite(g.bottom_z) && std::isfinite(g.top_z) && g.top_z > g.bottom_z))
-    throw InputError(kLoc, "membrane geometry: top_z = " + num(g.top_z) + " m must be above bottom_z = " +
-                               num(g.bottom_z) + " m");
+    throw InputError(
+        kLoc, "membrane geometry: top_z = " + num(g.top_z) + " m must be above bottom_z = " + num(g.bottom_z) + " m");
 }
 
 double sign(double v) { return (v > 0) - (v < 0); }
@@ -66,10 +67,10 @@ FacetedMembrane::FacetedMembrane(const MembraneSceneParams& params, const Membra
   const int n = params.nodes_per_layer > 0 ? params.nodes_per_layer
                                            : derive_nodes_per_layer(geometry.radius, height, params.layers);
   // layers = 0: near-equilateral facets from the given nodes per layer.
-  const int layers = params.layers > 0 ? params.layers
-                                       : std::max(1, static_cast<int>(std::lround(
-                                                         height / (std::sqrt(3.0) / 2 * 2 * std::numbers::pi *
-                                                                   geometry.radius / n))));
+  const int layers =
+      params.layers > 0 ? params.layers
+                        : std::max(1, static_cast<int>(std::lround(
+                                          height / (std::sqrt(3.0) / 2 * 2 * std::numbers::pi * geometry.radius / n))));
   mesh_ = build_cylinder_mesh(geometry.radius, geometry.bottom_z, geometry.top_z, layers, n, options.end_layers);
   x_ref_ = mesh_.position;
   x_ = x_ref_;
@@ -158,7 +159,8 @@ double FacetedMembrane::critical_timestep(double min_grain_mass, double min_grai
     contact_k = std::max(contact_k, std::visit(
                                         [&](const auto& law) {
                                           return pref > 0 ? law.normal_stiffness_at_force(min_grain_radius, force)
-                                                          : law.normal_stiffness_at_overlap(min_grain_radius, 0.05 * min_grain_radius);
+                                                          : law.normal_stiffness_at_overlap(min_grain_radius,
+                                                                                            0.05 * min_grain_radius);
                                         },
                                         contact_));
   }
@@ -167,8 +169,8 @@ double FacetedMembrane::critical_timestep(double min_grain_mass, double min_grai
     const double k_now = contact_k_.size() == row.size() ? 1.5 * contact_k_[a] : 0.0;
     omega2 = std::max(omega2, (row[a] + std::max(k_now, 6 * contact_k)) / mass_[a]);
   }
-  const double dt = omega2 > 0 ? options_.timestep_safety * 2 / std::sqrt(omega2)
-                               : std::numeric_limits<double>::infinity();
+  const double dt =
+      omega2 > 0 ? options_.timestep_safety * 2 / std::sqrt(omega2) : std::numeric_limits<double>::infinity();
   last_dt_crit_ = dt;
   return dt;
 }
@@ -366,7 +368,8 @@ void FacetedMembrane::contact_forces(GrainsRef& grains) {
   dissipated_energy_ += viscous * last_dt_;
 }
 
-std::size_t FacetedMembrane::touched_facets(const GrainsRef& grains, std::size_t s, std::vector<FacetContact>& local) const {
+std::size_t FacetedMembrane::touched_facets(const GrainsRef& grains, std::size_t s,
+                                            std::vector<FacetContact>& local) const {
   const std::int64_t g = candidates_[s].first;
   const double r = grains.radius[g];
   const Eigen::Vector3d p = grains.position.col(g);
@@ -402,8 +405,8 @@ std::size_t FacetedMembrane::touched_facets(const GrainsRef& grains, std::size_t
 }
 
 template <class Law>
-void FacetedMembrane::apply_contacts(const Law& law, GrainsRef& grains, std::int64_t g, const std::vector<FacetContact>& local,
-                                     double& viscous) {
+void FacetedMembrane::apply_contacts(const Law& law, GrainsRef& grains, std::int64_t g,
+                                     const std::vector<FacetContact>& local, double& viscous) {
   const double r = grains.radius[g];
   // grain mass from the density critical_timestep saw (the driver keeps the masses)
   const double inv_mg = grain_density_ > 0 ? 1 / (grain_density_ * 4.0 / 3.0 * std::numbers::pi * r * r * r) : 0;
@@ -419,7 +422,8 @@ void FacetedMembrane::apply_contacts(const Law& law, GrainsRef& grains, std::int
     }
     const double inv_m = inv_mf + inv_mg;
     const Eigen::Vector3d vrel = grains.velocity.col(g) - vq;
-    const contact::ContactGeometry geo{{c.normal.x(), c.normal.y(), c.normal.z()}, c.overlap, {vrel.x(), vrel.y(), vrel.z()}};
+    const contact::ContactGeometry geo{
+        {c.normal.x(), c.normal.y(), c.normal.z()}, c.overlap, {vrel.x(), vrel.y(), vrel.z()}};
     // a flat facet: R* = r; no damping without a mass. dt = 1: the sum of (F_ne - F_n) v_n
     // is multiplied by the step once (frictionless, so the kernel uses dt for nothing else)
     const contact::ContactForce cf = contact::facet_force(law, geo, r, inv_m, history, 1.0, viscous);
@@ -455,7 +459,9 @@ double FacetedMembrane::platen_force_z(int platen) const {
   return platen_force_[platen];
 }
 
-double FacetedMembrane::kinetic_energy() const { return 0.5 * (v_.colwise().squaredNorm().transpose().cwiseProduct(mass_)).sum(); }
+double FacetedMembrane::kinetic_energy() const {
+  return 0.5 * (v_.colwise().squaredNorm().transpose().cwiseProduct(mass_)).sum();
+}
 
 double FacetedMembrane::mean_radius() const {
   double sum = 0;
@@ -577,7 +583,7 @@ void FacetedMembrane::save_restart(std::map<std::string, Eigen::MatrixXd>& out) 
   out["faceted_position"] = x_;
   out["faceted_velocity"] = v_;
   out["faceted_force"] = force_damped_;
-  out["faceted_force_undamped"] = force_;   // the damping share of the next kick
+  out["faceted_force_undamped"] = force_;          // the damping share of the next kick
   out["faceted_pressure_force"] = pressure_node_;  // the fluid work of the next drift (trapezoid)
   Eigen::MatrixXd s(1, 4);
   s << pressure_, max_pressure_, fluid_work_, dissipated_energy_;
@@ -589,9 +595,9 @@ void FacetedMembrane::load_restart(const std::map<std::string, Eigen::MatrixXd>&
     const auto it = in.find(key);
     if (it == in.end()) throw InputError("restart", key + ": missing (faceted membrane restart state)");
     if (it->second.rows() != rows || it->second.cols() != cols)
-      throw InputError("restart", key + ": expected " + std::to_string(rows) + " x " + std::to_string(cols) +
-                                      ", got " + std::to_string(it->second.rows()) + " x " +
-                                      std::to_string(it->second.cols()) + " (different membrane mesh?)");
+      throw InputError("restart", key + ": expected " + std::to_string(rows) + " x " + std::to_string(cols) + ", got " +
+                                      std::to_string(it->second.rows()) + " x " + std::to_string(it->second.cols()) +
+                                      " (different membrane mesh?)");
     if (!it->second.allFinite()) throw InputError("restart", key + ": non-finite value");
     return it->second;
   };

@@ -24,11 +24,11 @@ namespace tx::sim::faceted {
 
 /// Numerical options not exposed in the scene (defaults are the documented ones).
 struct FacetedOptions {
-  bool wrinkling = true;          ///< tension-field relaxation of compressed facets
-  double slack_residual = 1e-3;   ///< stress fraction kept in wrinkled/slack facets
-  double skin_factor = 0.3;       ///< broad-phase skin = skin_factor * largest grain radius
-  double timestep_safety = 0.5;   ///< dt = safety * 2 / omega_max (Gershgorin bound)
-  bool end_layers = true;         ///< one attached facet layer beyond each platen face
+  bool wrinkling = true;         ///< tension-field relaxation of compressed facets
+  double slack_residual = 1e-3;  ///< stress fraction kept in wrinkled/slack facets
+  double skin_factor = 0.3;      ///< broad-phase skin = skin_factor * largest grain radius
+  double timestep_safety = 0.5;  ///< dt = safety * 2 / omega_max (Gershgorin bound)
+  bool end_layers = true;        ///< one attached facet layer beyond each platen face
 };
 
 class FacetedMembrane final : public LateralBoundary {
@@ -99,7 +99,8 @@ class FacetedMembrane final : public LateralBoundary {
   /// the index of the next grain's first candidate.
   std::size_t touched_facets(const GrainsRef& grains, std::size_t s, std::vector<FacetContact>& local) const;
   template <class Law>
-  void apply_contacts(const Law& law, GrainsRef& grains, std::int64_t g, const std::vector<FacetContact>& local, double& viscous);
+  void apply_contacts(const Law& law, GrainsRef& grains, std::int64_t g, const std::vector<FacetContact>& local,
+                      double& viscous);
   /// v += dt/2 F_damped / m on the free nodes; books the work of the damping part exactly.
   void half_kick(double dt);
   double row_polygon_area(int row) const;
@@ -119,8 +120,8 @@ class FacetedMembrane final : public LateralBoundary {
   Matrix3X force_;         ///< net (undamped) force per node, attached nodes zeroed
   Matrix3X force_damped_;  ///< force used in the kicks (Cundall-damped)
   Matrix3X pressure_node_, pressure_node_old_, dx_;
-  Matrix3X internal_;      ///< 3 columns per facet: internal force on its vertices
-  Matrix3X oring_;         ///< one column per attached node (order of attached_): platen -> node
+  Matrix3X internal_;        ///< 3 columns per facet: internal force on its vertices
+  Matrix3X oring_;           ///< one column per attached node (order of attached_): platen -> node
   Matrix3X pressure_facet_;  ///< group (5) force per facet (zero for unloaded facets)
   std::vector<Contact> contacts_;
   double pressure_ = 0;
@@ -129,7 +130,7 @@ class FacetedMembrane final : public LateralBoundary {
   double elastic_energy_ = 0, contact_energy_ = 0, fluid_work_ = 0, dissipated_energy_ = 0;
   double last_dt_ = 0;
   double max_contact_stiffness_ = 0;
-  Eigen::VectorXd contact_k_;  ///< N/m, per node: sum of barycentric shares of contact stiffness
+  Eigen::VectorXd contact_k_;         ///< N/m, per node: sum of barycentric shares of contact stiffness
   mutable double grain_density_ = 0;  ///< kg/m^3 proxy from critical_timestep (for contact damping)
   mutable double last_dt_crit_ = 0;
   double max_strain_ = 0, min_strain_ = 0;

@@ -19,10 +19,10 @@ using namespace tx::sim::bonded;
 using tx::Matrix3X;
 
 struct StretchResult {
-  double force = 0;        // N, total x force on the stretched edge
-  double width = 0;        // m, ny * row spacing
-  double strain_y = 0;     // lateral strain in the middle of the sheet
-  double strain_x = 0;     // axial strain in the middle of the sheet
+  double force = 0;     // N, total x force on the stretched edge
+  double width = 0;     // m, ny * row spacing
+  double strain_y = 0;  // lateral strain in the middle of the sheet
+  double strain_x = 0;  // axial strain in the middle of the sheet
   int steps = 0;
 };
 
@@ -130,9 +130,10 @@ TEST(BondModel, FlatHexSheetUniaxialStretchRecoversEq1Inputs) {
   const double e_raw = wide.force / (wide.width * t) / eps;
   const double e_diff = (wide.force - narrow.force) / ((wide.width - narrow.width) * t) / eps;
   const double nu_meas = -wide.strain_y / eps;
-  std::printf("[sheet stretch] E input %.4g Pa: measured %.5g (raw, 20x32, %+.2f %%), %.5g (differential "
-              "32-16 rows, %+.2f %%); nu input %.3f: measured %.4f (%d + %d steps)\n",
-              e, e_raw, 100 * (e_raw / e - 1), e_diff, 100 * (e_diff / e - 1), nu, nu_meas, narrow.steps, wide.steps);
+  std::printf(
+      "[sheet stretch] E input %.4g Pa: measured %.5g (raw, 20x32, %+.2f %%), %.5g (differential "
+      "32-16 rows, %+.2f %%); nu input %.3f: measured %.4f (%d + %d steps)\n",
+      e, e_raw, 100 * (e_raw / e - 1), e_diff, 100 * (e_diff / e - 1), nu, nu_meas, narrow.steps, wide.steps);
   EXPECT_NEAR(e_raw / e, 1, 0.05);
   EXPECT_NEAR(e_diff / e, 1, 0.02);
   EXPECT_NEAR(nu_meas, nu, 0.01);

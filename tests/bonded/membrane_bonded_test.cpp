@@ -38,7 +38,9 @@ MembraneSceneParams sand_params() {
 const MembraneGeometry kSand{0.019, 0.0, 0.076};
 
 /// Grains (70 GPa, 0.2) against the membrane material, undamped.
-tx::sim::contact::ContactLaw contact_params() { return tx::sim::contact::HertzMindlin::make(70e9, 0.2, 1.4e6, 0.3, 0, 1); }
+tx::sim::contact::ContactLaw contact_params() {
+  return tx::sim::contact::HertzMindlin::make(70e9, 0.2, 1.4e6, 0.3, 0, 1);
+}
 
 std::unique_ptr<BondedMembrane> make(const MembraneSceneParams& p, const MembraneGeometry& g) {
   std::unique_ptr<tx::sim::LateralBoundary> b = tx::sim::make_bonded_membrane(p, g, contact_params());
@@ -77,7 +79,8 @@ TEST(BondedMembrane, FactoryBuildsTheSandLatticeAndRejectsBadInput) {
     make(p, kSand);
     FAIL();
   } catch (const tx::InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("[membrane]: membrane.arrangement = 'triangular': expected 'hexagonal' or 'square'"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("[membrane]: membrane.arrangement = 'triangular': expected 'hexagonal' or 'square'"));
   }
   p = sand_params();
   p.local_damping = 1.5;
@@ -139,8 +142,9 @@ void check_pressure_identity(MembraneSceneParams p, double bottom, double top) {
     }
   const double szz = pressure * (1 - (top * at - bottom * ab) / vol);
   EXPECT_NEAR(sig(2, 2) / pressure, szz / pressure, 1e-12);
-  std::printf("[pressure identity] sigma_xx/p - 1 = %.2e, sigma_yy/p - 1 = %.2e, sigma_zz/p = %.6f (closed form %.6f)\n",
-              sig(0, 0) / pressure - 1, sig(1, 1) / pressure - 1, sig(2, 2) / pressure, szz / pressure);
+  std::printf(
+      "[pressure identity] sigma_xx/p - 1 = %.2e, sigma_yy/p - 1 = %.2e, sigma_zz/p = %.6f (closed form %.6f)\n",
+      sig(0, 0) / pressure - 1, sig(1, 1) / pressure - 1, sig(2, 2) / pressure, szz / pressure);
 }
 
 TEST(BondedMembrane, AppliedRadialStressEqualsPressureOnDeformedLattices) {
@@ -213,9 +217,10 @@ TEST(BondedMembrane, InflationSmallStrainMatchesClosedEndThinShell) {
   const double u = res.mid_radius - r0;
   const double u_shell = p * r0 * r0 / (e * t) * (1 - nu / 2);
   const double ez_shell = p * r0 / (e * t) * (0.5 - nu);
-  std::printf("[inflation small, bonded] p = %.4g Pa, u_r = %.6g m, thin shell %.6g m, ratio %.5f, eps_z = %.4g "
-              "(shell %.4g), dt = %.3g s, %d steps\n",
-              p, u, u_shell, u / u_shell, res.axial_stretch - 1, ez_shell, res.dt, res.steps);
+  std::printf(
+      "[inflation small, bonded] p = %.4g Pa, u_r = %.6g m, thin shell %.6g m, ratio %.5f, eps_z = %.4g "
+      "(shell %.4g), dt = %.3g s, %d steps\n",
+      p, u, u_shell, u / u_shell, res.axial_stretch - 1, ez_shell, res.dt, res.steps);
   EXPECT_NEAR(u / u_shell, 1, 0.05);
   EXPECT_NEAR((res.axial_stretch - 1) / ez_shell, 1, 0.25);
 }
@@ -270,8 +275,8 @@ TEST(BondedMembrane, RecordedGroupsCloseTheMembraneEquilibriumIdentity) {
   for (Eigen::Index k = 0; k < 300; ++k) {
     const double th = 2 * std::numbers::pi * (k + 0.5) / 300;
     g.r(k) = 0.85e-3;
-    g.x.col(k) = Eigen::Vector3d((0.019 - 0.8e-3 + 0.05e-3 * (k % 3)) * std::cos(th),
-                                 (0.019 - 0.8e-3) * std::sin(th), 0.005 + 0.066 * k / 300.0);
+    g.x.col(k) = Eigen::Vector3d((0.019 - 0.8e-3 + 0.05e-3 * (k % 3)) * std::cos(th), (0.019 - 0.8e-3) * std::sin(th),
+                                 0.005 + 0.066 * k / 300.0);
   }
   m->compute_forces(g.ref(), PlatensRef{0, 0.076, 0, 0});
   Frame f;
@@ -414,10 +419,11 @@ TEST(BondedMembrane, SettlesUnderPressureOnFixedGrainsWithoutEscapes) {
   for (Eigen::Index i = 0; i < m->resultant().cols(); ++i) res = std::max(res, m->resultant().col(i).norm());
   std::map<std::string, double> d;
   m->diagnostics(d);
-  std::printf("[settle] %zu grain contacts, max |res| / (p A_i) = %.2e, stretch min/mean/max %.4f/%.4f/%.4f, "
-              "gap_max %.3g m, mean radius %.5f m\n",
-              m->grain_contact_count(), res / load, d["bond_stretch_min"], d["bond_stretch_mean"],
-              d["bond_stretch_max"], d["gap_max"], m->mean_radius());
+  std::printf(
+      "[settle] %zu grain contacts, max |res| / (p A_i) = %.2e, stretch min/mean/max %.4f/%.4f/%.4f, "
+      "gap_max %.3g m, mean radius %.5f m\n",
+      m->grain_contact_count(), res / load, d["bond_stretch_min"], d["bond_stretch_mean"], d["bond_stretch_max"],
+      d["gap_max"], m->mean_radius());
   EXPECT_LT(res / load, 2e-2);
   EXPECT_GT(m->grain_contact_count(), static_cast<std::size_t>(per * (rings - 2)));
   EXPECT_EQ(d.at("escaped_grains"), 0);
@@ -439,7 +445,8 @@ TEST(BondedMembrane, UndampedMotionConservesEnergyAtTheCriticalTimestep) {
   std::normal_distribution<double> nd(0, 1);
   Matrix3X v = Matrix3X::Zero(3, m->position().cols());
   for (Eigen::Index i = 0; i < v.cols(); ++i)
-    if (m->lattice().ring[static_cast<std::size_t>(i)] < 0) v.col(i) = 0.01 * Eigen::Vector3d(nd(rng), nd(rng), nd(rng));
+    if (m->lattice().ring[static_cast<std::size_t>(i)] < 0)
+      v.col(i) = 0.01 * Eigen::Vector3d(nd(rng), nd(rng), nd(rng));
   m->set_state(m->position(), v);
   m->set_pressure(-200);  // internal: the lattice inflates and oscillates
   const double dt = m->critical_timestep(0, 0);

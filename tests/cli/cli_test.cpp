@@ -39,9 +39,6 @@ using test::run_cli;
 fs::path temp_dir(const std::string& name) { return test::temp_dir("tx_cli_", name); }
 std::string read_file(const fs::path& p) { return test::slurp(p); }
 
-
-
-
 TEST(Cli, UnknownCommandAndOptionExitTwoWithOneLine) {
   const fs::path d = temp_dir("bad");
   Result r = run_cli("frobnicate", d);
@@ -81,8 +78,8 @@ TEST(Cli, SimulateDryRunPrintsTheEstimateAndWritesNothing) {
 
 TEST(Cli, EverySubcommandHasHelpWithExamples) {
   const fs::path d = temp_dir("help");
-  for (const char* c : {"simulate", "analyze", "fit", "table", "correct", "compare", "convert", "inspect", "plot",
-                        "demo", "xdmf"}) {
+  for (const char* c :
+       {"simulate", "analyze", "fit", "table", "correct", "compare", "convert", "inspect", "plot", "demo", "xdmf"}) {
     const Result r = run_cli(std::string(c) + " --help", d);
     EXPECT_EQ(r.code, 0) << c << ": " << r.err;
     EXPECT_THAT(r.out, HasSubstr("usage: triaxkit " + std::string(c))) << c;
@@ -190,7 +187,9 @@ TEST(Cli, TableGivesTheAstmCorrectionAndMarkdown) {
   const fs::path d = temp_dir("table");
   const Result r = run_cli(
       "table --membrane-E 1.4MPa --membrane-t 0.3mm --diameter 38mm --height 76mm --cells 60kPa,300kPa "
-      "--steps 0,5%,10% -o " + (d / "t.csv").string(), d);
+      "--steps 0,5%,10% -o " +
+          (d / "t.csv").string(),
+      d);
   ASSERT_EQ(r.code, 0) << r.err;
   const Table t = Table::read_csv(d / "t.csv");
   ASSERT_EQ(t.rows(), 6u);  // 2 pressures x 3 steps
@@ -198,7 +197,8 @@ TEST(Cli, TableGivesTheAstmCorrectionAndMarkdown) {
   EXPECT_NEAR(t.find("d_q_astm")->values[2], 4 * 1.4e6 * 0.3e-3 * 0.1 / 0.038, 1e-6);
   EXPECT_TRUE(fs::exists(d / "t.md"));
   EXPECT_THAT(read_file(d / "t.md"), HasSubstr("|"));
-  const Result bad = run_cli("table --membrane-E 1.4mm --membrane-t 0.3mm --diameter 38mm --height 76mm --cells 60kPa", d);
+  const Result bad =
+      run_cli("table --membrane-E 1.4mm --membrane-t 0.3mm --diameter 38mm --height 76mm --cells 60kPa", d);
   EXPECT_EQ(bad.code, 2);
   EXPECT_THAT(bad.err, HasSubstr("--membrane-E: '1.4mm': unit 'mm' is a length, expected a pressure"));
 }
@@ -228,14 +228,14 @@ std::vector<std::pair<std::string, std::vector<double>>> figure_csv(const fs::pa
   return cols;
 }
 
-const std::string kLabArgs =
-    "--lab " + (kSource / "sample_data/lab/CD_100kPa.csv").string() +
-    " --no-header --axial 1:mm --load 2:kN --volume 3:cm3 --volume-sign expansion --cell 100kPa --height 200mm --diameter 100mm";
+const std::string kLabArgs = "--lab " + (kSource / "sample_data/lab/CD_100kPa.csv").string() +
+                             " --no-header --axial 1:mm --load 2:kN --volume 3:cm3 --volume-sign expansion --cell "
+                             "100kPa --height 200mm --diameter 100mm";
 
 TEST(Cli, CorrectAppliesTheMembraneCorrection) {
   const fs::path d = temp_dir("correct");
-  const Result r = run_cli("correct " + kLabArgs + " --model astm --membrane-E 1.4MPa --membrane-t 0.3mm -o " +
-                               (d / "c.csv").string(), d);
+  const Result r = run_cli(
+      "correct " + kLabArgs + " --model astm --membrane-E 1.4MPa --membrane-t 0.3mm -o " + (d / "c.csv").string(), d);
   ASSERT_EQ(r.code, 0) << r.err;
   const Table t = Table::read_csv(d / "c.csv");
   ASSERT_GT(t.rows(), 3u);
@@ -247,7 +247,8 @@ TEST(Cli, CorrectAppliesTheMembraneCorrection) {
   EXPECT_THAT(r.out, HasSubstr("peak:"));
   const Result bad = run_cli("correct --lab " + (kSource / "sample_data/lab/CD_100kPa.csv").string() +
                                  " --no-header --axial 9:mm --load 2:kN --cell 100kPa --height 200mm --diameter 100mm "
-                                 "--model none", d);
+                                 "--model none",
+                             d);
   EXPECT_EQ(bad.code, 2);
   EXPECT_THAT(bad.err, HasSubstr("CD_100kPa.csv"));
 }
@@ -263,13 +264,14 @@ TEST(Cli, CompareLabWithADemRun) {
   EXPECT_THAT(r.err, HasSubstr("warning: lab CD_100kPa vs DEM sample_lattice: cell pressure 100 kPa vs 60 kPa"));
   EXPECT_THAT(r.err, HasSubstr("note: q is compared as q / sigma_3c (the cell pressures differ"));
   const Result raw = run_cli("compare " + kLabArgs + " " + kSampleRun.string() + " --normalise off --no-figures -o " +
-                                 (d / "raw.csv").string(), d);
+                                 (d / "raw.csv").string(),
+                             d);
   ASSERT_EQ(raw.code, 0) << raw.err;
   EXPECT_THAT(raw.out, HasSubstr("q RMSE"));
   EXPECT_FALSE(fs::exists(d / "raw_figures"));
   // --strict: the warnings are errors, one line naming the check and both values.
-  const Result strict = run_cli("compare " + kLabArgs + " " + kSampleRun.string() + " --strict -o " +
-                                    (d / "s.csv").string(), d);
+  const Result strict =
+      run_cli("compare " + kLabArgs + " " + kSampleRun.string() + " --strict -o " + (d / "s.csv").string(), d);
   EXPECT_EQ(strict.code, 2);
   EXPECT_EQ(std::count(strict.err.begin(), strict.err.end(), '\n'), 1) << strict.err;
   EXPECT_THAT(strict.err, HasSubstr("error: --strict: "));
@@ -283,8 +285,8 @@ TEST(Cli, CompareDrawsSeveralLabTestsAgainstARun) {
                            (kSource / "sample_data/lab/CD_400kPa.csv").string() +
                            " --no-header --axial 1:mm --load 2:kN --volume 3:cm3 --volume-sign expansion "
                            "--cell 100kPa,400kPa --height 200mm --diameter 100mm";
-  const Result r = run_cli("compare " + labs + " --membrane-E 1.4MPa --membrane-t 0.3mm " + kSampleRun.string() +
-                               " -o cmp.csv", d);
+  const Result r =
+      run_cli("compare " + labs + " --membrane-E 1.4MPa --membrane-t 0.3mm " + kSampleRun.string() + " -o cmp.csv", d);
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(Table::read_csv(d / "cmp.csv").rows(), 2u);  // one row per lab test and run
   for (const char* f : {"compare_q", "compare_q_over_p", "compare_phi", "compare_eps_v"}) {
@@ -301,8 +303,11 @@ TEST(Cli, CompareDrawsSeveralLabTestsAgainstARun) {
   EXPECT_THAT(gp, HasSubstr("set multiplot"));
   EXPECT_THAT(gp, HasSubstr("q / sigma_3c [-] (normalised: the cell pressures differ)"));
   EXPECT_THAT(gp, HasSubstr("filledcurves"));
-  const Result bad = run_cli("compare " + labs.substr(0, labs.find("--cell")) + "--cell 100kPa,200kPa,400kPa --height 200mm "
-                                 "--diameter 100mm " + kSampleRun.string(), d);
+  const Result bad = run_cli("compare " + labs.substr(0, labs.find("--cell")) +
+                                 "--cell 100kPa,200kPa,400kPa --height 200mm "
+                                 "--diameter 100mm " +
+                                 kSampleRun.string(),
+                             d);
   EXPECT_EQ(bad.code, 2);
   EXPECT_THAT(bad.err, HasSubstr("--cell: '100kPa,200kPa,400kPa': 3 pressures for 2 --lab files"));
 }
@@ -313,15 +318,18 @@ TEST(Cli, CompareTellsRunsOfOneNameApart) {
   const fs::path d = temp_dir("cmp_same_name");
   fs::copy_file(kSampleRun, d / "a.h5");
   fs::copy_file(kSampleRun, d / "b.h5");
-  const Result r = run_cli("compare " + kLabArgs + " " + (d / "a.h5").string() + " " + (d / "b.h5").string() + " -o out/cmp.csv", d);  // out/ made
+  const Result r =
+      run_cli("compare " + kLabArgs + " " + (d / "a.h5").string() + " " + (d / "b.h5").string() + " -o out/cmp.csv",
+              d);  // out/ made
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("sample_lattice (a.h5) vs CD_100kPa"));
   EXPECT_THAT(r.out, HasSubstr("sample_lattice (b.h5) vs CD_100kPa"));
   const std::string csv = read_file(d / "out/cmp_figures/compare_phi.csv");
   const std::string header = csv.substr(0, csv.find('\n'));
   // one lab test: the lower panel's axis names it, its legend only the run
-  for (const char* s : {"sample_lattice (a.h5): as a lab measures it (y)", "sample_lattice (b.h5): internal (Love-Weber) (y)",
-                        "DEM: membrane and end effects (shaded) (high)", "sample_lattice (b.h5): as measured (y)"})
+  for (const char* s :
+       {"sample_lattice (a.h5): as a lab measures it (y)", "sample_lattice (b.h5): internal (Love-Weber) (y)",
+        "DEM: membrane and end effects (shaded) (high)", "sample_lattice (b.h5): as measured (y)"})
     EXPECT_THAT(header, HasSubstr(s));
   EXPECT_THAT(read_file(d / "out/cmp_figures/compare_phi.gp"), HasSubstr("DEM - CD_100kPa: phi [deg]"));
 }
@@ -329,20 +337,23 @@ TEST(Cli, CompareTellsRunsOfOneNameApart) {
 TEST(Cli, ContradictoryOptionsExitTwoNamingBoth) {
   const fs::path d = temp_dir("contradict");
   // issue 16 item 7: the column silently won (phi 30.7 -> 53.4 deg).
-  const Result c = run_cli("correct " + kLabArgs + " --cell-column 3:kPa --membrane-E 1.4MPa --membrane-t 0.3mm -o c.csv", d);
+  const Result c =
+      run_cli("correct " + kLabArgs + " --cell-column 3:kPa --membrane-E 1.4MPa --membrane-t 0.3mm -o c.csv", d);
   EXPECT_EQ(c.code, 2);
   EXPECT_EQ(std::count(c.err.begin(), c.err.end(), '\n'), 1) << c.err;
   EXPECT_THAT(c.err, HasSubstr("--cell: '100kPa' contradicts --cell-column '3:kPa'"));
   EXPECT_FALSE(fs::exists(d / "c.csv"));
-  const Result t = run_cli("table --membrane-E 1.4MPa --membrane-t 0.3mm --cells 60kPa --run " + kSampleRun.string() + " " +
-                               kLabArgs + " -o t.csv", d);
+  const Result t = run_cli("table --membrane-E 1.4MPa --membrane-t 0.3mm --cells 60kPa --run " + kSampleRun.string() +
+                               " " + kLabArgs + " -o t.csv",
+                           d);
   EXPECT_EQ(t.code, 2);
   EXPECT_EQ(std::count(t.err.begin(), t.err.end(), '\n'), 1) << t.err;
   EXPECT_THAT(t.err, HasSubstr("--run: '" + kSampleRun.string() + "' contradicts --lab"));
   EXPECT_FALSE(fs::exists(d / "t.csv"));
   // A GDSLAB export records its cell pressure: a --cell beside it is a contradiction too.
   const Result g = run_cli("correct --lab " + (kSource / "sample_data/lab/TRIAX10m_Rawdata.csv").string() +
-                               " --cell 100kPa --model none -o g.csv", d);
+                               " --cell 100kPa --model none -o g.csv",
+                           d);
   EXPECT_EQ(g.code, 2);
   EXPECT_THAT(g.err, HasSubstr("--cell: '100kPa' contradicts the GDSLAB export"));
   const Result m = run_cli("correct " + kLabArgs + " --membrane-E 1.4MPa -o m.csv", d);
@@ -393,8 +404,8 @@ TEST(Cli, SimulateWritesARunAndRefusesBadScenes) {
   EXPECT_EQ(bad.code, 2);
   EXPECT_THAT(bad.err, HasSubstr((d / "bad.toml").string() + ":"));
   EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
-  const Result unit = run_cli("simulate " + scene.string() + " -o " + (d / "u.h5").string() +
-                                  " --set loading.confining_pressure=60mm", d);
+  const Result unit = run_cli(
+      "simulate " + scene.string() + " -o " + (d / "u.h5").string() + " --set loading.confining_pressure=60mm", d);
   EXPECT_EQ(unit.code, 2);
   EXPECT_THAT(unit.err, HasSubstr("--set"));
   EXPECT_THAT(unit.err, HasSubstr("expected a pressure"));
@@ -404,8 +415,8 @@ TEST(Cli, ConvertALammpsDumpAndAnalyseItLikeTheLibrary) {
   const fs::path d = temp_dir("convert");
   const fs::path atoms = kSource / "sample_data/readers/lammps/atoms_2frames.lammpstrj.gz";
   const fs::path pairs = kSource / "sample_data/readers/lammps/contacts_2frames.local.gz";
-  const Result r = run_cli("convert " + atoms.string() + " --pairs " + pairs.string() + " -o " +
-                               (d / "pack.h5").string(), d);
+  const Result r =
+      run_cli("convert " + atoms.string() + " --pairs " + pairs.string() + " -o " + (d / "pack.h5").string(), d);
   ASSERT_EQ(r.code, 0) << r.err;
   RunReader reader(d / "pack.h5");
   ASSERT_EQ(reader.frame_count(), 2u);
@@ -429,8 +440,8 @@ class CliMembraneRun : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new fs::path(temp_dir("membrane_run"));
-    const Result r = run_cli("simulate " + (kSource / "sample_data/faceted/tiny_faceted.toml").string() +
-                                 " -o tiny_faceted.h5 -q", *dir_);
+    const Result r = run_cli(
+        "simulate " + (kSource / "sample_data/faceted/tiny_faceted.toml").string() + " -o tiny_faceted.h5 -q", *dir_);
     ASSERT_EQ(r.code, 0) << r.err;
   }
   static void TearDownTestSuite() { delete dir_; }
@@ -493,17 +504,18 @@ TEST_F(CliMembraneRun, LabLikeStressIsWhatALabComputesFromThePistonLoad) {
     ++n;
   }
   EXPECT_GT(n, 5);
-  std::cerr << "lab-like vs p + F_dev/A: largest difference " << 100 * worst << " % of p over " << n << " shear frames\n";
+  std::cerr << "lab-like vs p + F_dev/A: largest difference " << 100 * worst << " % of p over " << n
+            << " shear frames\n";
 }
 
 TEST(Cli, DemoOnATinySceneLeavesEveryFigure) {
   const fs::path d = temp_dir("demo");
-  const Result r = run_cli("demo --scene " + (kSource / "sample_data/faceted/tiny_faceted.toml").string() +
-                               " --out demo -q", d);
+  const Result r =
+      run_cli("demo --scene " + (kSource / "sample_data/faceted/tiny_faceted.toml").string() + " --out demo -q", d);
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* f : {"fig08_stress_strain", "fig09_membrane_radial_stress", "fig10_volumetric_vs_membrane",
-                        "fig12_membrane_models", "fig14_vertical_components", "fig15_eq7_fit",
-                        "fig16_q_p_internal_vs_measured", "fig18_phi_and_components"}) {
+  for (const char* f :
+       {"fig08_stress_strain", "fig09_membrane_radial_stress", "fig10_volumetric_vs_membrane", "fig12_membrane_models",
+        "fig14_vertical_components", "fig15_eq7_fit", "fig16_q_p_internal_vs_measured", "fig18_phi_and_components"}) {
     EXPECT_TRUE(fs::exists(d / "demo/figures" / (std::string(f) + ".png"))) << f;
     EXPECT_TRUE(fs::exists(d / "demo/figures" / (std::string(f) + ".csv"))) << f;
   }
@@ -517,7 +529,8 @@ TEST(Cli, DemoOnATinySceneLeavesEveryFigure) {
 TEST(Cli, StudyTabulatesTimesAndErrorsAgainstTheReference) {
   const fs::path d = temp_dir("study");
   const Result r = run_cli("study " + (kSource / "sample_data/scenes/tiny_rigid.toml").string() +
-                               " -o st --vary numerics.timestep_safety=0.1,0.3 --seeds 2", d);
+                               " -o st --vary numerics.timestep_safety=0.1,0.3 --seeds 2",
+                           d);
   ASSERT_EQ(r.code, 0) << r.err;
   const Table t = Table::read_csv(d / "st/study.csv");
   // 2 settings + the scene's seed (7) and the next
@@ -546,7 +559,8 @@ TEST(Cli, StudyTabulatesTimesAndErrorsAgainstTheReference) {
   EXPECT_GE(at("pareto", 0) + at("pareto", 1), 1.0);
   // --resume keeps the complete runs of the same scene and settings, with their times ...
   const Result again = run_cli("study " + (kSource / "sample_data/scenes/tiny_rigid.toml").string() +
-                                   " -o st --vary numerics.timestep_safety=0.1,0.3 --seeds 2 --resume", d);
+                                   " -o st --vary numerics.timestep_safety=0.1,0.3 --seeds 2 --resume",
+                               d);
   ASSERT_EQ(again.code, 0) << again.err;
   const Table u = Table::read_csv(d / "st/study.csv");
   for (std::size_t i = 0; i < 4; ++i) {
@@ -557,18 +571,20 @@ TEST(Cli, StudyTabulatesTimesAndErrorsAgainstTheReference) {
   EXPECT_THAT(again.err, HasSubstr("kept from the earlier study"));
   // ... and runs again what another --set changed
   const Result other = run_cli("study " + (kSource / "sample_data/scenes/tiny_rigid.toml").string() +
-                                   " -o st --vary numerics.timestep_safety=0.3 --set damping.local=0.2 --resume", d);
+                                   " -o st --vary numerics.timestep_safety=0.3 --set damping.local=0.2 --resume",
+                               d);
   ASSERT_EQ(other.code, 0) << other.err;
   EXPECT_THAT(other.err, Not(HasSubstr("kept from the earlier study")));
-  const Result bad = run_cli("study " + (kSource / "sample_data/scenes/tiny_rigid.toml").string() +
-                                 " --vary numerics.nope=1,2", d);
+  const Result bad =
+      run_cli("study " + (kSource / "sample_data/scenes/tiny_rigid.toml").string() + " --vary numerics.nope=1,2", d);
   EXPECT_EQ(bad.code, 2);
   EXPECT_THAT(bad.err, HasSubstr("numerics.nope"));
 }
 
 TEST(Cli, CalibrateRunsAtTheLabPressureAndResumes) {
   const fs::path d = temp_dir("calibrate");
-  const std::string cmd = "calibrate " + (kSource / "sample_data/scenes/tiny_rigid.toml").string() + " -o cal " + kLabArgs +
+  const std::string cmd = "calibrate " + (kSource / "sample_data/scenes/tiny_rigid.toml").string() + " -o cal " +
+                          kLabArgs +
                           " --vary materials.grain_grain.friction=0.1:0.5 --grid 3 --max-points 3 --seeds 2 --jobs 2 "
                           "--no-verify";
   const Result r = run_cli(cmd, d);
@@ -593,7 +609,8 @@ TEST(Cli, CalibrateRunsAtTheLabPressureAndResumes) {
   EXPECT_THAT(read_file(d / "cal/calibration.md"), HasSubstr("6 runs (0 run now, 6 kept"));
   EXPECT_EQ(read_file(d / "cal/calibration.md").substr(0, md.find("## Cost")), md.substr(0, md.find("## Cost")));
   const Result bad = run_cli("calibrate " + (kSource / "sample_data/scenes/tiny_rigid.toml").string() + " " + kLabArgs +
-                                 " --vary materials.grain_grain.friction=0.5:0.1", d);
+                                 " --vary materials.grain_grain.friction=0.5:0.1",
+                             d);
   EXPECT_EQ(bad.code, 2);
   EXPECT_THAT(bad.err, HasSubstr("--vary: 'materials.grain_grain.friction=0.5:0.1': expected lo < hi"));
 }
@@ -632,7 +649,9 @@ Eigen::Matrix3d lw_of(const Table& t, std::size_t row) {
   for (int c = 0; c < 9; ++c) m(c / 3, c % 3) = t.find(std::string("sigma_lw_") + c9[c])->values[row];
   return m;
 }
-double rel(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) { return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff(); }
+double rel(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
+}
 
 TEST(CliReanalysis, YadeExportsGiveTheirOwnVolumeAndStressWithNoOption) {
   const fs::path d = temp_dir("reanalysis_yade");
@@ -687,7 +706,8 @@ TEST(CliReanalysis, YadeExportsGiveTheirOwnVolumeAndStressWithNoOption) {
         EXPECT_NEAR(t.find("app_zz_closed")->values[k], t.find("sigma_g5_ax")->values[k], 1e-9 * 1e5);
       }
       // the contact points as YADE gives them (mid-overlap, off the node plane): ~12 % of p
-      const Result rc = run_cli("analyze " + c.dir.string() + " --transfer-point contact -o " + (d / "c.csv").string(), d);
+      const Result rc =
+          run_cli("analyze " + c.dir.string() + " --transfer-point contact -o " + (d / "c.csv").string(), d);
       ASSERT_EQ(rc.code, 0) << rc.err;
       EXPECT_GT(Table::read_csv(d / "c.csv").find("eq6_res_frac")->values[0], 0.1);
     }
@@ -698,8 +718,9 @@ class CliLiggghtsCell : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = temp_dir("reanalysis_lig");
-    base_ = (kReaders / "liggghts/atoms.liggghts.gz").string() + " --pairs " + (kReaders / "liggghts/pairs.local.gz").string() +
-            " --walls " + (kReaders / "liggghts/walls.local.gz").string();
+    base_ = (kReaders / "liggghts/atoms.liggghts.gz").string() + " --pairs " +
+            (kReaders / "liggghts/pairs.local.gz").string() + " --walls " +
+            (kReaders / "liggghts/walls.local.gz").string();
     for (const std::string& l : [&] {
            std::vector<std::string> v;
            std::istringstream s(read_file(kReaders / "liggghts/walls.txt"));
@@ -724,14 +745,16 @@ TEST_F(CliLiggghtsCell, WithoutGeometryExitsTwoNamingTheOptions) {
   const Result r = run_cli("analyze " + base_ + " -o " + (dir_ / "a.csv").string(), dir_);
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-  for (const char* o : {"--radius", "--diameter", "--volume", "--mesh", "--volume-from hull"}) EXPECT_THAT(r.err, HasSubstr(o));
+  for (const char* o : {"--radius", "--diameter", "--volume", "--mesh", "--volume-from hull"})
+    EXPECT_THAT(r.err, HasSubstr(o));
   EXPECT_FALSE(fs::exists(dir_ / "a.csv"));
 }
 
 TEST_F(CliLiggghtsCell, RadiusAndPressureGivePiR2HPerFrameAndEveryColumn) {
   const double R = 5.5e-3;
   Result r;
-  Table t = analyze("--radius 5.5mm --confining-pressure 60kPa --platens " + (kReaders / "liggghts/walls.txt").string(), &r);
+  Table t =
+      analyze("--radius 5.5mm --confining-pressure 60kPa --platens " + (kReaders / "liggghts/walls.txt").string(), &r);
   ASSERT_EQ(t.rows(), 5u);
   EXPECT_THAT(r.err, HasSubstr("sample volume: user_radius: pi R^2 H with R = 5.5 mm (--radius 5.5mm)"));
   EXPECT_THAT(r.err, HasSubstr("confining pressure: 60 kPa (--confining-pressure 60kPa)"));
@@ -751,7 +774,8 @@ TEST_F(CliLiggghtsCell, RadiusAndPressureGivePiR2HPerFrameAndEveryColumn) {
   EXPECT_THAT(t.find("height_source")->unit, HasSubstr("walls.txt"));
   // Without --platens the height comes from the wall points of the platen contacts (6 digits).
   t = analyze("--radius 5.5mm --confining-pressure 60kPa");
-  for (std::size_t k = 0; k < 5; ++k) EXPECT_NEAR(t.find("volume")->values[k], std::numbers::pi * R * R * z_top_[k], 3e-6 * 2.3e-6);
+  for (std::size_t k = 0; k < 5; ++k)
+    EXPECT_NEAR(t.find("volume")->values[k], std::numbers::pi * R * R * z_top_[k], 3e-6 * 2.3e-6);
   // The cell's own lateral mesh (a 24-gon): the prism between the platens.
   const double a24 = 12 * R * R * std::sin(2 * std::numbers::pi / 24);
   t = analyze("--mesh " + (kReaders / "liggghts/membrane.stl.gz").string() + " --confining-pressure 60kPa --platens " +
@@ -778,7 +802,8 @@ TEST_F(CliLiggghtsCell, HullOnlyWhenAskedAndMarkedInTableAndFigures) {
   const Table t = analyze("--volume-from hull --confining-pressure 60kPa", &r);
   EXPECT_THAT(t.find("volume_source")->unit, HasSubstr("CONVEX HULL"));
   EXPECT_THAT(r.err, HasSubstr("sample volume: grain_convex_hull"));
-  const Result p = run_cli("plot " + base_ + " --volume-from hull --confining-pressure 60kPa -o " + (dir_ / "fig").string(), dir_);
+  const Result p =
+      run_cli("plot " + base_ + " --volume-from hull --confining-pressure 60kPa -o " + (dir_ / "fig").string(), dir_);
   ASSERT_EQ(p.code, 0) << p.err;
   EXPECT_THAT(read_file(dir_ / "fig/fig08_stress_strain.gp"), HasSubstr("convex hull"));
   const Result both = run_cli("analyze " + base_ + " --volume-from hull --radius 5mm -o x.csv", dir_);
@@ -808,7 +833,8 @@ TEST_F(CliLiggghtsCell, PlotFitConvertOfTheReanalysedRun) {
   EXPECT_THAT(a.err, HasSubstr("confining pressure: 60 kPa (--confining-pressure 60kPa)"));
   const Table direct = analyze(opts), stored = Table::read_csv(dir_ / "h5.csv");
   for (const char* col : {"volume", "q_meas", "sigma_lw_zz"})
-    for (std::size_t k = 0; k < 5; ++k) EXPECT_DOUBLE_EQ(stored.find(col)->values[k], direct.find(col)->values[k]) << col;
+    for (std::size_t k = 0; k < 5; ++k)
+      EXPECT_DOUBLE_EQ(stored.find(col)->values[k], direct.find(col)->values[k]) << col;
   // an analysis table cannot take sample options
   const Result bad = run_cli("plot " + (dir_ / "h5.csv").string() + " --radius 5mm -o " + (dir_ / "f2").string(), dir_);
   EXPECT_EQ(bad.code, 2);
@@ -820,7 +846,8 @@ TEST(CliReanalysis, YadeMembraneFitAndPlotEndToEnd) {
   const fs::path d = temp_dir("reanalysis_yade_fit");
   const Result p = run_cli("plot " + m.string() + " -o " + (d / "fig").string(), d);
   ASSERT_EQ(p.code, 0) << p.err;
-  for (const char* f : {"fig08_stress_strain", "fig09_membrane_radial_stress", "fig15_eq7_fit", "fig16_q_p_internal_vs_measured"})
+  for (const char* f :
+       {"fig08_stress_strain", "fig09_membrane_radial_stress", "fig15_eq7_fit", "fig16_q_p_internal_vs_measured"})
     EXPECT_TRUE(fs::exists(d / "fig" / (std::string(f) + ".png"))) << f << "\n" << p.err;
   const Result f = run_cli("fit " + m.string() + " -o " + (d / "fit.csv").string(), d);
   ASSERT_EQ(f.code, 0) << f.err;

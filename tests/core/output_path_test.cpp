@@ -31,8 +31,9 @@ TEST(OutputPath, AnOutputThatIsAnInputIsRefusedByPathLinkOrTemporary) {
   const fs::path d = temp_dir("same");
   const fs::path in = d / "x.csv";
   touch(in);
-  EXPECT_THAT([&] { check_not_an_input(in, {in}, "-o"); },
-              ThrowsMessage<InputError>(HasSubstr("-o " + in.string() + ": is the input " + in.string() + " (the same file)")));
+  EXPECT_THAT(
+      [&] { check_not_an_input(in, {in}, "-o"); },
+      ThrowsMessage<InputError>(HasSubstr("-o " + in.string() + ": is the input " + in.string() + " (the same file)")));
   fs::create_hard_link(in, d / "hard.csv");
   EXPECT_THROW(check_not_an_input(d / "hard.csv", {in}, "-o"), InputError);
   fs::create_symlink(in, d / "soft.csv");
@@ -59,9 +60,11 @@ TEST(OutputPath, FileAndFolderOutputsAreCheckedBeforeWriting) {
   EXPECT_THAT([&] { check_output_file(d / "D", "-o"); }, ThrowsMessage<InputError>(HasSubstr("is a directory")));
   EXPECT_THAT([&] { check_output_file(d / "nowhere" / "a.csv", "-o"); },
               ThrowsMessage<InputError>(HasSubstr("folder " + (d / "nowhere").string() + " does not exist")));
-  EXPECT_THAT([&] { check_output_file("/dev/null", "-o"); }, ThrowsMessage<InputError>(HasSubstr("not a regular file")));
+  EXPECT_THAT([&] { check_output_file("/dev/null", "-o"); },
+              ThrowsMessage<InputError>(HasSubstr("not a regular file")));
   EXPECT_NO_THROW(check_output_file(d / "F", "-o"));
-  EXPECT_THAT([&] { check_output_dir(d / "F", "-o"); }, ThrowsMessage<InputError>(HasSubstr("exists and is not a folder")));
+  EXPECT_THAT([&] { check_output_dir(d / "F", "-o"); },
+              ThrowsMessage<InputError>(HasSubstr("exists and is not a folder")));
   EXPECT_NO_THROW(check_output_dir(d / "D", "-o"));
   EXPECT_NO_THROW(check_output_dir(d / "new" / "deeper", "-o"));  // created later from an existing parent
 }

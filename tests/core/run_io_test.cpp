@@ -225,8 +225,8 @@ TEST(RunIo, WrongShapeNamesFileAndDataset) {
     ASSERT_GE(H5Ldelete(f, "/frames/1/groups/grain_grain/force", H5P_DEFAULT), 0);
     hsize_t dims[2] = {8, 2};
     hid_t s = H5Screate_simple(2, dims, nullptr);
-    hid_t d = H5Dcreate2(f, "/frames/1/groups/grain_grain/force", H5T_IEEE_F64LE, s, H5P_DEFAULT, H5P_DEFAULT,
-                         H5P_DEFAULT);
+    hid_t d =
+        H5Dcreate2(f, "/frames/1/groups/grain_grain/force", H5T_IEEE_F64LE, s, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
     std::vector<double> zeros(16, 0.0);
     H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, zeros.data());
     H5Dclose(d);
@@ -295,8 +295,9 @@ TEST(RunIo, DatasetsOfTheWrongTypeAreRefusedNotConverted) {
   // integer radii: HDF5 would convert them silently (issue 16)
   const std::vector<long long> ints(40, 1);
   replace_dataset(p, "/frames/0/grains/radius", H5T_STD_I64LE, H5T_NATIVE_LLONG, 40, ints.data());
-  EXPECT_EQ(frame_error(p, 0), p.string() + ": /frames/0/grains/radius: expected floating-point values (float64 in the "
-                                            "run format), got a dataset of integer type");
+  EXPECT_EQ(frame_error(p, 0), p.string() +
+                                   ": /frames/0/grains/radius: expected floating-point values (float64 in the "
+                                   "run format), got a dataset of integer type");
   // positions as strings: named as such, not "truncated or corrupt"
   const fs::path q = write_random_run(temp_dir("strings"), 1, nullptr);
   {
@@ -329,7 +330,8 @@ TEST(RunIo, AFrameWithoutGrainsIsRefused) {
     H5Sclose(s);
     H5Fclose(f);
   }
-  EXPECT_EQ(frame_error(p, 0), p.string() + ": /frames/0/grains/position: the frame has no grains (0 rows): nothing to analyse");
+  EXPECT_EQ(frame_error(p, 0),
+            p.string() + ": /frames/0/grains/position: the frame has no grains (0 rows): nothing to analyse");
 }
 
 TEST(RunIo, NonFinitePlatenStateIsRejectedLikeEveryDataset) {
@@ -337,8 +339,9 @@ TEST(RunIo, NonFinitePlatenStateIsRejectedLikeEveryDataset) {
   Frame f = testing::random_full_frame(rng, 10, 4, 0);
   ASSERT_TRUE(f.platens);
   f.platens->top_force.x() = std::nan("");
-  EXPECT_THAT([&] { validate_frame(f, "run.h5: /frames/0"); },
-              ::testing::ThrowsMessage<InputError>(HasSubstr("run.h5: /frames/0: platens/force: value nan at element 3")));
+  EXPECT_THAT(
+      [&] { validate_frame(f, "run.h5: /frames/0"); },
+      ::testing::ThrowsMessage<InputError>(HasSubstr("run.h5: /frames/0: platens/force: value nan at element 3")));
   f.platens->top_force.x() = 0;
   f.platens->bottom_z = INFINITY;
   EXPECT_THAT([&] { validate_frame(f, "x"); }, ::testing::ThrowsMessage<InputError>(HasSubstr("platens/z")));
@@ -376,7 +379,8 @@ TEST(RunIo, RejectsWrongSchemaAndForeignFiles) {
   const fs::path text = dir / "notes.h5";
   std::ofstream(text) << "hello";
   EXPECT_THAT([&] { RunReader r(text); }, ::testing::ThrowsMessage<InputError>(HasSubstr("not a readable HDF5")));
-  EXPECT_THAT([&] { RunReader r(dir / "missing.h5"); }, ::testing::ThrowsMessage<InputError>(HasSubstr("no such file")));
+  EXPECT_THAT([&] { RunReader r(dir / "missing.h5"); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("no such file")));
 }
 
 TEST(RunIo, NeverOverwritesAnExistingRunOrPartial) {
@@ -436,8 +440,7 @@ TEST(RunIo, SigkilledWriterLeavesReadableFrames) {
     header_bytes = fs::file_size(dir / "timing.h5.partial");
     for (int k = 0; k < 3; ++k) w.append(testing::random_full_frame(rng, 2000, 200, k));
   }
-  const double frame_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 3;
+  const double frame_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 3;
   std::mt19937 delays(11);
   std::uniform_real_distribution<double> frames_before_kill(0.3, 6.0);
   int total_frames = 0;
@@ -453,7 +456,8 @@ TEST(RunIo, SigkilledWriterLeavesReadableFrames) {
       RunWriter w(p, testing::full_meta());
       for (int k = 0;; ++k) w.append(testing::random_full_frame(rng, 2000, 200, k));
     }
-    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(stretch * frame_ms * frames_before_kill(delays)));
+    std::this_thread::sleep_for(
+        std::chrono::duration<double, std::milli>(stretch * frame_ms * frames_before_kill(delays)));
     ::kill(child, SIGKILL);
     int status = 0;
     ::waitpid(child, &status, 0);

@@ -32,7 +32,8 @@ TEST(SampleRun, LatticeIsInExactEquilibrium) {
     for (std::size_t c = 0; c < fs.size(); ++c) {
       const auto k = static_cast<Eigen::Index>(c);
       net.col(fs.body[c]) += fs.force.col(k);
-      if (g == ForceGroup::grain_grain) net.col(fs.other[c]) -= fs.force.col(k);
+      if (g == ForceGroup::grain_grain)
+        net.col(fs.other[c]) -= fs.force.col(k);
       else
         boundary += fs.force.col(k) * fs.point.col(k).transpose();
     }

@@ -34,8 +34,8 @@ TEST(Table, CsvRoundTripKeepsAbsentValuesEmpty) {
 TEST(Table, MalformedCsvNamesLineAndColumn) {
   const auto p = std::filesystem::temp_directory_path() / ("tx_table_bad_" + std::to_string(::getpid()) + ".csv");
   std::ofstream(p) << "a [1],b [Pa]\n1,2\n3,x4\n";
-  EXPECT_THAT([&] { Table::read_csv(p); },
-              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr(p.string() + ":3: column 'b': expected a number, got 'x4'")));
+  EXPECT_THAT([&] { Table::read_csv(p); }, ::testing::ThrowsMessage<InputError>(::testing::HasSubstr(
+                                               p.string() + ":3: column 'b': expected a number, got 'x4'")));
 }
 
 }  // namespace

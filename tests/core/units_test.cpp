@@ -21,8 +21,9 @@ TEST(ParseQuantity, ConvertsUnitsToSi) {
 }
 
 TEST(ParseQuantity, RejectsWrongDimensionUnknownUnitAndGarbage) {
-  EXPECT_THAT([] { parse_quantity("60 mm", Dim::pressure, "s.toml:3"); },
-              ::testing::ThrowsMessage<InputError>(HasSubstr("s.toml:3: '60 mm': unit 'mm' is a length, expected a pressure")));
+  EXPECT_THAT(
+      [] { parse_quantity("60 mm", Dim::pressure, "s.toml:3"); },
+      ::testing::ThrowsMessage<InputError>(HasSubstr("s.toml:3: '60 mm': unit 'mm' is a length, expected a pressure")));
   EXPECT_THAT([] { parse_quantity("60 psi", Dim::pressure, "x"); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("unknown unit 'psi'")));
   EXPECT_THROW(parse_quantity("abc", Dim::length), InputError);

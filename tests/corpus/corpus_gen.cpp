@@ -133,7 +133,8 @@ void op_reshape(hid_t f, const std::string& path, const std::string& shape) {
   write_dataset(f, path, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, zeros.data(), dims);
 }
 
-void op_attr(hid_t f, const std::string& path, const std::string& name, const std::string& type, const std::string& value) {
+void op_attr(hid_t f, const std::string& path, const std::string& name, const std::string& type,
+             const std::string& value) {
   hid_t obj = H5Oopen(f, path.c_str(), H5P_DEFAULT);
   if (obj < 0) fail("no object " + path);
   if (H5Aexists(obj, name.c_str()) > 0) check(H5Adelete(obj, name.c_str()), "deleting attribute " + name);
@@ -171,14 +172,22 @@ int gen_h5(int argc, char** argv) {
     const std::vector<std::string> p = split(argv[k], ':');
     if (p.empty()) fail("empty op");
     const std::string& op = p[0];
-    if (op == "del" && p.size() == 2) check(H5Ldelete(f, p[1].c_str(), H5P_DEFAULT), "deleting " + p[1]);
-    else if (op == "retype" && p.size() == 3) op_retype(f, p[1], p[2]);
-    else if (op == "set" && p.size() == 4) op_set(f, p[1], p[2], p[3]);
-    else if (op == "reshape" && p.size() == 3) op_reshape(f, p[1], p[2]);
-    else if (op == "attr" && p.size() == 5) op_attr(f, p[1], p[2], p[3], p[4]);
-    else if (op == "delattr" && p.size() == 3) check(H5Adelete_by_name(f, p[1].c_str(), p[2].c_str(), H5P_DEFAULT), "deleting attribute");
-    else if (op == "mv" && p.size() == 3) check(H5Lmove(f, p[1].c_str(), f, p[2].c_str(), H5P_DEFAULT, H5P_DEFAULT), "moving " + p[1]);
-    else fail("unknown or malformed op '" + std::string(argv[k]) + "'");
+    if (op == "del" && p.size() == 2)
+      check(H5Ldelete(f, p[1].c_str(), H5P_DEFAULT), "deleting " + p[1]);
+    else if (op == "retype" && p.size() == 3)
+      op_retype(f, p[1], p[2]);
+    else if (op == "set" && p.size() == 4)
+      op_set(f, p[1], p[2], p[3]);
+    else if (op == "reshape" && p.size() == 3)
+      op_reshape(f, p[1], p[2]);
+    else if (op == "attr" && p.size() == 5)
+      op_attr(f, p[1], p[2], p[3], p[4]);
+    else if (op == "delattr" && p.size() == 3)
+      check(H5Adelete_by_name(f, p[1].c_str(), p[2].c_str(), H5P_DEFAULT), "deleting attribute");
+    else if (op == "mv" && p.size() == 3)
+      check(H5Lmove(f, p[1].c_str(), f, p[2].c_str(), H5P_DEFAULT, H5P_DEFAULT), "moving " + p[1]);
+    else
+      fail("unknown or malformed op '" + std::string(argv[k]) + "'");
   }
   H5Fclose(f);
   return 0;
@@ -189,13 +198,16 @@ int gen_dump(int argc, char** argv) {
   const long n = std::atol(argv[3]);
   const bool cut = std::atoi(argv[4]) != 0;
   std::ofstream o(argv[2]);
-  o << "ITEM: TIMESTEP\n1000\nITEM: NUMBER OF ATOMS\n" << n << "\nITEM: BOX BOUNDS ff ff ff\n0 0.1\n0 0.1\n0 0.1\n"
+  o << "ITEM: TIMESTEP\n1000\nITEM: NUMBER OF ATOMS\n"
+    << n << "\nITEM: BOX BOUNDS ff ff ff\n0 0.1\n0 0.1\n0 0.1\n"
     << "ITEM: ATOMS id type x y z radius\n";
   for (long i = 1; i <= n; ++i) {
     const double x = 1e-3 * static_cast<double>(i % 97), y = 1e-3 * static_cast<double>((i / 97) % 97),
                  z = 1e-3 * static_cast<double>(i / 9409);
-    if (cut && i == n) o << i << " 1 " << x;  // the file ends inside the last row
-    else o << i << " 1 " << x << " " << y << " " << z << " 0.0004\n";
+    if (cut && i == n)
+      o << i << " 1 " << x;  // the file ends inside the last row
+    else
+      o << i << " 1 " << x << " " << y << " " << z << " 0.0004\n";
   }
   return o ? 0 : 1;
 }
@@ -207,8 +219,10 @@ int gen_labcsv(int argc, char** argv) {
   std::ofstream o(argv[2]);
   for (long i = 0; i < n; ++i) {
     const double d = 20.0 * static_cast<double>(i) / static_cast<double>(n);  // mm of a 200 mm sample
-    if (bad && i == n - 1) o << d << ",x1.5," << -0.1 * d << "\n";
-    else o << d << "," << 2.0 * std::sqrt(d + 0.01) << "," << -0.1 * d << "\n";
+    if (bad && i == n - 1)
+      o << d << ",x1.5," << -0.1 * d << "\n";
+    else
+      o << d << "," << 2.0 * std::sqrt(d + 0.01) << "," << -0.1 * d << "\n";
   }
   return o ? 0 : 1;
 }

@@ -40,11 +40,12 @@ namespace {
 struct Case {
   std::string id;
   int exit = 0;
-  std::set<std::string> flags;  ///< "nobody": run unprivileged (root: as nobody); "replaces=F": F is a leftover the command may replace
-  std::string setup;            ///< sh commands, "-" = none
-  std::string args;             ///< triaxkit arguments (shell-like quoting)
-  std::string pattern;          ///< ECMAScript regex on the first stderr line
-  int line = 0;                 ///< line in the table
+  std::set<std::string>
+      flags;  ///< "nobody": run unprivileged (root: as nobody); "replaces=F": F is a leftover the command may replace
+  std::string setup;    ///< sh commands, "-" = none
+  std::string args;     ///< triaxkit arguments (shell-like quoting)
+  std::string pattern;  ///< ECMAScript regex on the first stderr line
+  int line = 0;         ///< line in the table
 };
 
 std::string trim(const std::string& s) {
@@ -68,7 +69,8 @@ std::vector<Case> read_table(const fs::path& p) {
     std::size_t pos = 0;
     for (int k = 0; k < 5; ++k) {
       const std::size_t bar = line.find(" | ", pos);
-      if (bar == std::string::npos) throw std::runtime_error(p.string() + ":" + std::to_string(n) + ": expected 6 fields separated by ' | '");
+      if (bar == std::string::npos)
+        throw std::runtime_error(p.string() + ":" + std::to_string(n) + ": expected 6 fields separated by ' | '");
       f.push_back(trim(line.substr(pos, bar - pos)));
       pos = bar + 3;
     }
@@ -85,7 +87,8 @@ std::vector<Case> read_table(const fs::path& p) {
     c.args = f[4];
     c.pattern = f[5];
     c.line = n;
-    if (!ids.insert(c.id).second) throw std::runtime_error(p.string() + ":" + std::to_string(n) + ": duplicate id " + c.id);
+    if (!ids.insert(c.id).second)
+      throw std::runtime_error(p.string() + ":" + std::to_string(n) + ": duplicate id " + c.id);
     cases.push_back(c);
   }
   return cases;
@@ -171,7 +174,8 @@ Outcome run_command(const std::vector<std::string>& argv, const fs::path& dir, b
   if (pid == 0) {
     setpgid(0, 0);
     if (chdir(dir.c_str()) != 0) _exit(126);
-    const int fo = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666), fe = open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666);
+    const int fo = open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666),
+              fe = open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0666);
     const int fi = open("/dev/null", O_RDONLY);
     if (fo < 0 || fe < 0 || fi < 0) _exit(126);
     dup2(fi, 0);
@@ -251,8 +255,10 @@ std::string run_case(const Case& c, const Env& env, bool& skipped, double& secon
       skipped = true;
       return "cannot copy the binary for the unprivileged run: " + ec.message();
     }
-    fs::permissions(binary, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
-                                fs::perms::others_read | fs::perms::others_exec, ec);
+    fs::permissions(binary,
+                    fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec | fs::perms::others_read |
+                        fs::perms::others_exec,
+                    ec);
   } else {
     make_writable(dir);
     fs::remove_all(dir, ec);
@@ -278,16 +284,22 @@ std::string run_case(const Case& c, const Env& env, bool& skipped, double& secon
   seconds = o.seconds;
   const auto after = snapshot(dir);
   if (std::getenv("TX_CORPUS_SHOW"))  // writing cases: what the command said
-    std::cout << "SHOW " << c.id << " exit " << o.code << " " << o.seconds << " s: " << o.err << (o.err.empty() ? "\n" : "");
+    std::cout << "SHOW " << c.id << " exit " << o.code << " " << o.seconds << " s: " << o.err
+              << (o.err.empty() ? "\n" : "");
   std::vector<std::string> problems;
-  if (o.timed_out) problems.push_back("hang: killed after " + std::to_string(env.timeout_s) + " s");
-  else if (o.signal) problems.push_back(std::string("crash: signal ") + strsignal(o.signal));
-  else if (o.code == 125 && nobody) problems.push_back("cannot drop privileges");
-  else if (o.code != c.exit) problems.push_back("exit " + std::to_string(o.code) + ", expected " + std::to_string(c.exit));
+  if (o.timed_out)
+    problems.push_back("hang: killed after " + std::to_string(env.timeout_s) + " s");
+  else if (o.signal)
+    problems.push_back(std::string("crash: signal ") + strsignal(o.signal));
+  else if (o.code == 125 && nobody)
+    problems.push_back("cannot drop privileges");
+  else if (o.code != c.exit)
+    problems.push_back("exit " + std::to_string(o.code) + ", expected " + std::to_string(c.exit));
   std::string first = o.err.substr(0, o.err.find('\n'));
   const std::size_t lines = static_cast<std::size_t>(std::count(o.err.begin(), o.err.end(), '\n')) +
                             (!o.err.empty() && o.err.back() != '\n' ? 1 : 0);
-  if (!std::regex_search(first, std::regex(c.pattern))) problems.push_back("first stderr line does not match /" + c.pattern + "/");
+  if (!std::regex_search(first, std::regex(c.pattern)))
+    problems.push_back("first stderr line does not match /" + c.pattern + "/");
   if (c.exit == 2 && (lines != 1 || first.rfind("error: ", 0) != 0))
     problems.push_back("expected one stderr line 'error: ...', got " + std::to_string(lines) + " lines");
   for (const char* s : {"runtime error:", "AddressSanitizer", "LeakSanitizer", "UndefinedBehaviorSanitizer"})
@@ -295,8 +307,10 @@ std::string run_case(const Case& c, const Env& env, bool& skipped, double& secon
   for (const auto& [name, h] : before) {
     if (c.flags.count("replaces=" + name)) continue;  // a leftover of an earlier output, not an input
     auto it = after.find(name);
-    if (it == after.end()) problems.push_back("input " + name + " was removed");
-    else if (it->second != h) problems.push_back("input " + name + " changed");
+    if (it == after.end())
+      problems.push_back("input " + name + " was removed");
+    else if (it->second != h)
+      problems.push_back("input " + name + " changed");
   }
   const std::string command = argv.size() > 1 ? argv[1] : "";
   if (o.code != 0 && command != "simulate" && command != "demo" && command != "study")
@@ -310,7 +324,8 @@ std::string run_case(const Case& c, const Env& env, bool& skipped, double& secon
   }
   std::string msg;
   for (const auto& p : problems) msg += (msg.empty() ? "" : "; ") + p;
-  return msg + "\n    stderr: " + (o.err.empty() ? "(empty)" : o.err.substr(0, 2000)) + "    work folder: " + dir.string();
+  return msg + "\n    stderr: " + (o.err.empty() ? "(empty)" : o.err.substr(0, 2000)) +
+         "    work folder: " + dir.string();
 }
 
 }  // namespace

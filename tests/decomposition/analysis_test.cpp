@@ -90,7 +90,8 @@ TEST(AnalyzeRun, OneRowPerFrameWithStrainsAndUnits) {
   // Notes name the absent groups and count frames.
   bool found = false;
   for (const std::string& n : rep.notes)
-    if (n.find("group (5) fluid_membrane absent") != std::string::npos && n.find("(3 of 3 frames)") != std::string::npos)
+    if (n.find("group (5) fluid_membrane absent") != std::string::npos &&
+        n.find("(3 of 3 frames)") != std::string::npos)
       found = true;
   EXPECT_TRUE(found);
   EXPECT_NE(rep.notes.front().find("volume: frame_scalar"), std::string::npos) << rep.notes.front();

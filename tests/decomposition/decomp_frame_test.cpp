@@ -68,7 +68,8 @@ EquilibriumScene equilibrium_scene(unsigned seed, bool bonded = false) {
     const int a = pick_m(rng), b = (a + 1) % nm, cc = (a + 2) % nm;
     Eigen::Vector3d wts(w(rng), w(rng), w(rng));
     wts /= wts.sum();
-    const Eigen::Vector3d x = wts(0) * m.node_position.col(a) + wts(1) * m.node_position.col(b) + wts(2) * m.node_position.col(cc);
+    const Eigen::Vector3d x =
+        wts(0) * m.node_position.col(a) + wts(1) * m.node_position.col(b) + wts(2) * m.node_position.col(cc);
     const Eigen::Vector3d F = vec(5.0);
     push(g2, F, x, i, a);
     fg.col(i) += F;
@@ -95,8 +96,8 @@ EquilibriumScene equilibrium_scene(unsigned seed, bool bonded = false) {
     push(g1, -fg.col(i), f.grains.position.col(i) + vec(1e-3), i, i % 2);
   }
   for (int i = 0; i < nm; ++i) push(g4, -fm.col(i), m.node_position.col(i), i, i % 2);
-  f.groups = {{ForceGroup::platen_grain, g1},   {ForceGroup::membrane_grain, g2}, {ForceGroup::grain_grain, g3},
-              {ForceGroup::oring, g4},          {ForceGroup::fluid_membrane, g5}, {ForceGroup::membrane_internal, g6}};
+  f.groups = {{ForceGroup::platen_grain, g1}, {ForceGroup::membrane_grain, g2}, {ForceGroup::grain_grain, g3},
+              {ForceGroup::oring, g4},        {ForceGroup::fluid_membrane, g5}, {ForceGroup::membrane_internal, g6}};
   f.grain_resultant = Matrix3X::Zero(3, ng);
   f.membrane_resultant = Matrix3X::Zero(3, nm);
   sc.meta.confining_pressure = 50e3;
@@ -127,15 +128,17 @@ TEST(DecomposeFrame, ExactEquilibriumClosesEqs456ToRoundOff) {
     // its residual is res5 - res4.
     EXPECT_LT(test::rel(*d.eq6.residual, *d.eq5.residual - *d.eq4.residual, s), 1e-13);
     // the membrane stress is its breakdown; the transfer term is the r-term of group 2
-    EXPECT_LT(test::rel(*d.membrane_stress, *d.mem_oring + *d.mem_internal + *d.mem_transfer + *d.mem_unbalanced, s), 1e-13);
+    EXPECT_LT(test::rel(*d.membrane_stress, *d.mem_oring + *d.mem_internal + *d.mem_transfer + *d.mem_unbalanced, s),
+              1e-13);
     EXPECT_LT(test::rel(*d.mem_transfer, d.boundary_r_term.at(ForceGroup::membrane_grain), s), 1e-15);
     // the literal form (contact points on the left) leaves exactly the r-terms in the residual
     DecompositionOptions lit;
     lit.boundary_at_contact_points = true;
     const FrameDecomposition dl = decompose_frame(sc.frame, sc.meta, sc.geo, lit);
-    EXPECT_LT(test::rel(*dl.eq4.residual,
-                        d.boundary_r_term.at(ForceGroup::platen_grain) + d.boundary_r_term.at(ForceGroup::membrane_grain), s),
-              1e-13);
+    EXPECT_LT(
+        test::rel(*dl.eq4.residual,
+                  d.boundary_r_term.at(ForceGroup::platen_grain) + d.boundary_r_term.at(ForceGroup::membrane_grain), s),
+        1e-13);
     EXPECT_LT(test::rel(*dl.eq5.residual, d.boundary_r_term.at(ForceGroup::platen_grain), s), 1e-13);
   }
 }
@@ -199,7 +202,8 @@ TEST(DecomposeFrame, GravityEntersOnlyWhenTheRunHasIt) {
   // Add weights: each grain's platen force also carries m g, the resultant stays zero.
   const Eigen::Vector3d g(0, 0, -9.81);
   ForceSet& g1 = sc.frame.groups.at(ForceGroup::platen_grain);
-  for (std::size_t k = 0; k < g1.size(); ++k) g1.force.col(static_cast<Eigen::Index>(k)) -= sc.frame.grains.mass(g1.body[k]) * g;
+  for (std::size_t k = 0; k < g1.size(); ++k)
+    g1.force.col(static_cast<Eigen::Index>(k)) -= sc.frame.grains.mass(g1.body[k]) * g;
   // Without gravity in the run metadata the weight is unaccounted: Eq. 4 does not close.
   const FrameDecomposition d_no = decompose_frame(sc.frame, sc.meta, sc.geo);
   sc.meta.gravity = g;
@@ -241,8 +245,8 @@ TEST(DecomposeFrame, UnknownConfiningPressureLeavesThePressureTermsEmpty) {
   RunMeta meta;
   const FrameDecomposition d = decompose_frame(f, meta, geo);
   EXPECT_NEAR(d.measured_inv.sigma_ax, 120e3, 1e-6);  // from the platen forces: no p needed
-  for (double v : {d.measured_inv.sigma_rad, d.measured_inv.q, d.measured_inv.p, d.measured_inv.phi, d.delta_q, d.delta_p,
-                   d.applied_zz_closed_form, d.eq4.residual_fraction})
+  for (double v : {d.measured_inv.sigma_rad, d.measured_inv.q, d.measured_inv.p, d.measured_inv.phi, d.delta_q,
+                   d.delta_p, d.applied_zz_closed_form, d.eq4.residual_fraction})
     EXPECT_TRUE(std::isnan(v));
   EXPECT_FALSE(std::isnan(d.internal_inv.phi));  // the internal stress does not need p
   bool said = false;

@@ -54,8 +54,8 @@ TEST(Geometry, RandomDeformedMeshesAppliedPressureIdentityAndVolume) {
     if (kind == 2) {
       shape.bulge = 0.2 * (u(rng) - 0.5);
       for (int k = 0; k < 4; ++k)
-        shape.modes.push_back({0.05 * u(rng), 1.0 + static_cast<int>(u(rng) * 4), static_cast<double>(static_cast<int>(u(rng) * 5)),
-                               2 * std::numbers::pi * u(rng)});
+        shape.modes.push_back({0.05 * u(rng), 1.0 + static_cast<int>(u(rng) * 4),
+                               static_cast<double>(static_cast<int>(u(rng) * 5)), 2 * std::numbers::pi * u(rng)});
       shape.jitter = 0.2;
     }
     const MembraneState m = test::hex_tube(n_theta, n_rows, r_end, H, z0, cx, cy, shape, rng);
@@ -324,7 +324,8 @@ Matrix3X prism_soup(int n, double r, double z0, double h, bool platens) {
     const Eigen::Vector3d a = p(k, z0), b = p(k + 1, z0), c = p(k + 1, z0 + h), d = p(k, z0 + h);
     for (const Eigen::Vector3d& x : {a, c, b, a, d, c}) v.push_back(x);
     if (platens)
-      for (const Eigen::Vector3d& x : {Eigen::Vector3d(0, 0, z0), a, b, Eigen::Vector3d(0, 0, z0 + h), c, d}) v.push_back(x);
+      for (const Eigen::Vector3d& x : {Eigen::Vector3d(0, 0, z0), a, b, Eigen::Vector3d(0, 0, z0 + h), c, d})
+        v.push_back(x);
   }
   Matrix3X m(3, static_cast<Eigen::Index>(v.size()));
   for (std::size_t i = 0; i < v.size(); ++i) m.col(static_cast<Eigen::Index>(i)) = v[i];

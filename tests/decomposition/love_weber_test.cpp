@@ -53,7 +53,8 @@ TEST(LoveWeber, StaticLatticeEq2Eq3AndAppliedStressAgree) {
   EXPECT_LT(rel(b1.at_points, b1.at_centres + b1.r_term, scale * V), 1e-12);
   // The internal form alone misses the outer half-contacts: exactly (n-1)/n of the applied stress.
   const Eigen::Matrix3d expect_i3 =
-      Q * Eigen::Vector3d(kSx * (nx - 1.0) / nx, kSy * (ny - 1.0) / ny, kSz * (nz - 1.0) / nz).asDiagonal() * Q.transpose();
+      Q * Eigen::Vector3d(kSx * (nx - 1.0) / nx, kSy * (ny - 1.0) / ny, kSz * (nz - 1.0) / nz).asDiagonal() *
+      Q.transpose();
   EXPECT_LT(rel(to_stress(I3, V), expect_i3, scale), 1e-12);
 }
 

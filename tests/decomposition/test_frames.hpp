@@ -16,8 +16,8 @@
 
 namespace tx::test {
 
-inline void push(ForceSet& fs, const Eigen::Vector3d& f, const Eigen::Vector3d& x, std::int64_t body, std::int64_t other,
-                 const Eigen::Vector3d* branch = nullptr) {
+inline void push(ForceSet& fs, const Eigen::Vector3d& f, const Eigen::Vector3d& x, std::int64_t body,
+                 std::int64_t other, const Eigen::Vector3d* branch = nullptr) {
   const Eigen::Index n = fs.force.cols();
   fs.force.conservativeResize(3, n + 1);
   fs.point.conservativeResize(3, n + 1);
@@ -98,9 +98,9 @@ inline Frame cubic_lattice(int nx, int ny, int nz, double r, double sx, double s
 
 /// Shape of a deformed membrane: radius factor as a function of (theta, z/H).
 struct MeshShape {
-  double bulge = 0;                        ///< sin(pi z/H) amplitude (negative: necked)
+  double bulge = 0;                          ///< sin(pi z/H) amplitude (negative: necked)
   std::vector<std::array<double, 4>> modes;  ///< (amplitude, m (axial), n (hoop), phase)
-  double jitter = 0;                       ///< random node displacement / spacing (interior rows)
+  double jitter = 0;                         ///< random node displacement / spacing (interior rows)
 };
 
 /// Hexagonal node mesh of a tube (rows offset by half a spacing) from z0 to z0 + H, end rows

@@ -75,7 +75,8 @@ inline std::vector<double> json_numbers(const std::string& path, const std::stri
   pos = s.find(':', pos) + 1;
   std::vector<double> out;
   while (out.size() < count) {
-    while (pos < s.size() && (s[pos] == ' ' || s[pos] == '\n' || s[pos] == '[' || s[pos] == ',' || s[pos] == ']')) ++pos;
+    while (pos < s.size() && (s[pos] == ' ' || s[pos] == '\n' || s[pos] == '[' || s[pos] == ',' || s[pos] == ']'))
+      ++pos;
     char* end = nullptr;
     out.push_back(std::strtod(s.c_str() + pos, &end));
     pos = static_cast<std::size_t>(end - s.c_str());

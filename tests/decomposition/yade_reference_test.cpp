@@ -25,7 +25,9 @@ namespace {
 
 constexpr double kTol = 1e-14;  // relative: max |diff| / max |reference|
 
-std::string dir(const std::string& c) { return std::string(TX_SOURCE_DIR) + "/sample_data/decomposition/yade/" + c + "/"; }
+std::string dir(const std::string& c) {
+  return std::string(TX_SOURCE_DIR) + "/sample_data/decomposition/yade/" + c + "/";
+}
 
 Eigen::Matrix3d json_tensor(const std::string& path, const std::string& key) {
   const std::vector<double> v = test::json_numbers(path, key, 9);
@@ -74,8 +76,9 @@ YadeFrame load_grains(const std::string& d) {
   for (std::size_t r = 0; r < c.rows; ++r) {
     const Eigen::Vector3d F(c["fnx"][r] + c["fsx"][r], c["fny"][r] + c["fsy"][r], c["fnz"][r] + c["fsz"][r]);
     const Eigen::Vector3d l(-c["bx"][r], -c["by"][r], -c["bz"][r]);
-    test::push(g3, F, Eigen::Vector3d(c["cpx"][r], c["cpy"][r], c["cpz"][r]), y.grain.at(static_cast<std::int64_t>(c["id2"][r])),
-               y.grain.at(static_cast<std::int64_t>(c["id1"][r])), &l);
+    test::push(g3, F, Eigen::Vector3d(c["cpx"][r], c["cpy"][r], c["cpz"][r]),
+               y.grain.at(static_cast<std::int64_t>(c["id2"][r])), y.grain.at(static_cast<std::int64_t>(c["id1"][r])),
+               &l);
   }
   f.groups[ForceGroup::grain_grain] = g3;
   return y;
@@ -90,9 +93,10 @@ void add_wall_contacts(YadeFrame& y, const std::string& d, GroupOf group_of, boo
   for (std::size_t r = 0; r < w.rows; ++r) {
     if (!with_duplicates && w["isDuplicate"][r] == 1) continue;
     const auto [group, other] = group_of(static_cast<std::int64_t>(w["wall_id"][r]));
-    test::push(y.frame.groups[group], Eigen::Vector3d(w["f_on_sphere_x"][r], w["f_on_sphere_y"][r], w["f_on_sphere_z"][r]),
-               Eigen::Vector3d(w["cpx"][r], w["cpy"][r], w["cpz"][r]), y.grain.at(static_cast<std::int64_t>(w["sphere_id"][r])),
-               other);
+    test::push(y.frame.groups[group],
+               Eigen::Vector3d(w["f_on_sphere_x"][r], w["f_on_sphere_y"][r], w["f_on_sphere_z"][r]),
+               Eigen::Vector3d(w["cpx"][r], w["cpy"][r], w["cpz"][r]),
+               y.grain.at(static_cast<std::int64_t>(w["sphere_id"][r])), other);
   }
 }
 
@@ -128,7 +132,8 @@ TEST(YadeReference, WallsParticleCentredStressAndBoundaryFormClosure) {
   add_wall_contacts(
       y, d,
       [](std::int64_t id) {
-        return id == 2 || id == 3 ? std::pair{ForceGroup::platen_grain, id - 2} : std::pair{ForceGroup::membrane_grain, id};
+        return id == 2 || id == 3 ? std::pair{ForceGroup::platen_grain, id - 2}
+                                  : std::pair{ForceGroup::membrane_grain, id};
       },
       false);
   const std::string js = d + "iso_yade.json";
@@ -200,7 +205,8 @@ TEST(YadeReference, MembraneParticleCentredStressAndClosure) {
   RecordProperty("rel_eq4_residual", test::sci(closure));
   EXPECT_LT(closure, kTol);
   // README 7: particle-centred LW sigma_rr = -94.0 kPa, sigma_zz = -89.4 kPa at iso.
-  const Eigen::Matrix3d s = dec.internal.at(ForceGroup::grain_grain) + dec.boundary_r_term.at(ForceGroup::platen_grain) +
+  const Eigen::Matrix3d s = dec.internal.at(ForceGroup::grain_grain) +
+                            dec.boundary_r_term.at(ForceGroup::platen_grain) +
                             dec.boundary_r_term.at(ForceGroup::membrane_grain);
   EXPECT_NEAR(0.5 * (s(0, 0) + s(1, 1)), 94.0e3, 0.5e3);
   EXPECT_NEAR(s(2, 2), 89.4e3, 0.1e3);
@@ -247,8 +253,10 @@ YadeFrame membrane_system(const std::string& d, bool project_points) {
     facet_nodes[static_cast<std::int64_t>(pf["pfacet_id"][r])] = t;
   }
   for (std::size_t r = 0; r < links.rows; ++r) {
-    const std::int64_t a = node.at(static_cast<std::int64_t>(links["id1"][r])), b = node.at(static_cast<std::int64_t>(links["id2"][r]));
-    const Eigen::Vector3d F(links["fnx"][r] + links["fsx"][r], links["fny"][r] + links["fsy"][r], links["fnz"][r] + links["fsz"][r]);
+    const std::int64_t a = node.at(static_cast<std::int64_t>(links["id1"][r])),
+                       b = node.at(static_cast<std::int64_t>(links["id2"][r]));
+    const Eigen::Vector3d F(links["fnx"][r] + links["fsx"][r], links["fny"][r] + links["fsy"][r],
+                            links["fnz"][r] + links["fsz"][r]);
     const Eigen::Vector3d l = m.node_position.col(a) - m.node_position.col(b);
     test::push(g6, F, 0.5 * (m.node_position.col(a) + m.node_position.col(b)), b, a, &l);
   }

@@ -144,8 +144,9 @@ TEST(CstElement, ForceIsMinusEnergyGradient) {
       for (int k = 0; k < 3; ++k) {
         auto yp = y, ym = y;
         yp[a][k] += h, ym[a][k] -= h;
-        const double dw = (cst_evaluate(ref, mat, yp[0], yp[1], yp[2]).energy -
-                           cst_evaluate(ref, mat, ym[0], ym[1], ym[2]).energy) / (2 * h);
+        const double dw =
+            (cst_evaluate(ref, mat, yp[0], yp[1], yp[2]).energy - cst_evaluate(ref, mat, ym[0], ym[1], ym[2]).energy) /
+            (2 * h);
         EXPECT_NEAR(r.node_force(k, a), -dw, 1e-6 * r.node_force.norm()) << a << "," << k;
       }
   }

@@ -24,12 +24,14 @@ Eigen::Matrix3d virial(const tx::ForceSet& g, bool use_branch) {
 double radial(const Eigen::Matrix3d& s) { return 0.5 * (s(0, 0) + s(1, 1)); }
 
 TEST(FacetedScene, ConsolidatesAndShearsWithExactPressureIdentityAndClosure) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("tx_faceted_scene_test_" + std::to_string(::getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("tx_faceted_scene_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::filesystem::path out = dir / "tiny_faceted.h5";
   std::filesystem::remove(out);
   std::filesystem::remove(out.string() + ".partial");
-  const tx::sim::Scene scene = tx::sim::load_scene(std::string(TX_SOURCE_DIR) + "/sample_data/faceted/tiny_faceted.toml");
+  const tx::sim::Scene scene =
+      tx::sim::load_scene(std::string(TX_SOURCE_DIR) + "/sample_data/faceted/tiny_faceted.toml");
   tx::sim::SimulationOptions opt;
   opt.output = out;
   opt.quiet = true;
@@ -61,8 +63,8 @@ TEST(FacetedScene, ConsolidatesAndShearsWithExactPressureIdentityAndClosure) {
       force += g5.force.col(c).norm();
     }
     const double p_now = force / area;
-    worst_id = std::max({worst_id, std::abs(-radial(w5) / v / p_now - 1),
-                         std::abs(-w5(2, 2) / v / p_now - (1 - h * a_end / v))});
+    worst_id = std::max(
+        {worst_id, std::abs(-radial(w5) / v / p_now - 1), std::abs(-w5(2, 2) / v / p_now - (1 - h * a_end / v))});
     const Eigen::Matrix3d balance = w5 - virial(*f.group(tx::ForceGroup::membrane_grain), false) +
                                     virial(*f.group(tx::ForceGroup::oring), false) -
                                     virial(*f.group(tx::ForceGroup::membrane_internal), true);
@@ -77,10 +79,11 @@ TEST(FacetedScene, ConsolidatesAndShearsWithExactPressureIdentityAndClosure) {
     EXPECT_EQ(f.scalars.at("membrane_inverted_facets"), 0) << "frame " << k;
     ++checked;
   }
-  std::printf("[faceted scene] %d frames (%d shear): group-5 identity %.1e, exact balance %.1e, Eq. 5 closure "
-              "without resultant on shear frames %.2e p; dt %.3g s, membrane dt_crit %.3g s, %.3g s wall\n",
-              checked, shear, worst_id, worst_exact, worst_qs, sum.timestep,
-              run.frame(run.frame_count() - 1).scalars.at("membrane_dt_crit"), sum.wall_seconds);
+  std::printf(
+      "[faceted scene] %d frames (%d shear): group-5 identity %.1e, exact balance %.1e, Eq. 5 closure "
+      "without resultant on shear frames %.2e p; dt %.3g s, membrane dt_crit %.3g s, %.3g s wall\n",
+      checked, shear, worst_id, worst_exact, worst_qs, sum.timestep,
+      run.frame(run.frame_count() - 1).scalars.at("membrane_dt_crit"), sum.wall_seconds);
   EXPECT_GT(shear, 3);
   EXPECT_LT(worst_id, 1e-9);
   EXPECT_LT(worst_exact, 1e-9);

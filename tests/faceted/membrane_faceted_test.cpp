@@ -173,8 +173,8 @@ TEST(FacetedMembrane, RigidRotationAboutTheAxisGivesNoInternalForce) {
 }
 
 struct InflationResult {
-  double mid_radius = 0;     // m, mean radius of the mid-height row
-  double axial_stretch = 0;  // H / H0
+  double mid_radius = 0;         // m, mean radius of the mid-height row
+  double axial_stretch = 0;      // H / H0
   double mid_axial_stretch = 0;  // stretch of the middle half of the height (away from the O-rings)
   double dt = 0;
   int steps = 0;
@@ -245,10 +245,10 @@ TEST(FacetedMembrane, InflationSmallStrainMatchesClosedEndThinShell) {
   const double u_shell = p * r0 * r0 / (e * t) * (1 - nu / 2);
   const double u = res.mid_radius - r0;
   const double ez_shell = p * r0 / (e * t) * (0.5 - nu);
-  std::printf("[inflation small] p = %.4g Pa, u_r = %.6g m, thin shell %.6g m, ratio %.5f; mid-height eps_z = "
-              "%.4g (shell %.4g), overall H/H0 - 1 = %.4g; dt = %.3g s, %d steps\n",
-              p, u, u_shell, u / u_shell, res.mid_axial_stretch - 1, ez_shell, res.axial_stretch - 1, res.dt,
-              res.steps);
+  std::printf(
+      "[inflation small] p = %.4g Pa, u_r = %.6g m, thin shell %.6g m, ratio %.5f; mid-height eps_z = "
+      "%.4g (shell %.4g), overall H/H0 - 1 = %.4g; dt = %.3g s, %d steps\n",
+      p, u, u_shell, u / u_shell, res.mid_axial_stretch - 1, ez_shell, res.axial_stretch - 1, res.dt, res.steps);
   EXPECT_NEAR(u / u_shell, 1, 0.01);
   EXPECT_NEAR((res.mid_axial_stretch - 1) / ez_shell, 1, 0.02);
 }
@@ -277,9 +277,10 @@ TEST(FacetedMembrane, InflationLargeStrainMatchesSvkClosedEndSolution) {
   const InflationResult res = inflate(p, 40, 30, 4 * r0);
   const double hoop = res.mid_radius / r0 - 1;
   const double linear = p * r0 / (e * t) * (1 - nu / 2);
-  std::printf("[inflation 10%%] p = %.5g Pa: hoop strain %.5f (SVK exact 0.10000, linear shell %.5f), "
-              "mid-height axial stretch %.5f (SVK exact %.5f), overall H/H0 %.5f, %d steps\n",
-              p, hoop, linear, res.mid_axial_stretch, lz, res.axial_stretch, res.steps);
+  std::printf(
+      "[inflation 10%%] p = %.5g Pa: hoop strain %.5f (SVK exact 0.10000, linear shell %.5f), "
+      "mid-height axial stretch %.5f (SVK exact %.5f), overall H/H0 %.5f, %d steps\n",
+      p, hoop, linear, res.mid_axial_stretch, lz, res.axial_stretch, res.steps);
   EXPECT_NEAR(hoop / 0.10, 1, 0.01);
   EXPECT_NEAR(res.mid_axial_stretch, lz, 0.002);
 }
@@ -354,7 +355,8 @@ TEST(FacetedMembrane, VertexAndEdgeContactsOnAnInwardFoldComeFromEachTouchedFace
     x.col(na).head<2>() *= 0.017 / 0.019;
     if (case_ == 1) x.col(nb).head<2>() *= 0.017 / 0.019;
     m.set_state(x, m.node_velocity());
-    const Eigen::Vector3d apex = case_ == 0 ? Eigen::Vector3d(x.col(na)) : Eigen::Vector3d(0.5 * (x.col(na) + x.col(nb)));
+    const Eigen::Vector3d apex =
+        case_ == 0 ? Eigen::Vector3d(x.col(na)) : Eigen::Vector3d(0.5 * (x.col(na) + x.col(nb)));
     const Eigen::Vector3d radial = Eigen::Vector3d(apex.x(), apex.y(), 0).normalized();
     OneGrain g;
     const double overlap = 0.03e-3;
@@ -431,8 +433,10 @@ TEST(FacetedMembrane, EnergyBudgetClosesWithDampingAndADrivenGrain) {
   }
   const double w = (m.fluid_work() - w_fluid0) + w_grain;  // no pressure: the grain's work
   const double de = m.elastic_energy() - e0, dk = m.kinetic_energy() - k0, dd = m.dissipated_energy() - d0;
-  std::printf("[energy] dt %.3g s, peak contact %.4g N: W %.6g J (grain %.6g), dE %.4g, dK %.3g, D %.6g; "
-              "error %.3g of W\n", dt, peak_force, w, w_grain, de, dk, dd, std::abs(w - de - dk - dd) / std::abs(w));
+  std::printf(
+      "[energy] dt %.3g s, peak contact %.4g N: W %.6g J (grain %.6g), dE %.4g, dK %.3g, D %.6g; "
+      "error %.3g of W\n",
+      dt, peak_force, w, w_grain, de, dk, dd, std::abs(w - de - dk - dd) / std::abs(w));
   ASSERT_GT(peak_force, 1e-3);  // the grain did press the membrane
   EXPECT_GT(dd, 0.2 * w);       // and the damping took a good share: the test sees its booking
   EXPECT_LT(std::abs(w - de - dk - dd), 5e-3 * std::abs(w));
@@ -467,7 +471,8 @@ TEST(FacetedMembrane, RecordFillsGroupsAndRestartRoundTrips) {
   for (std::size_t k = 0; k < g4.size(); ++k) sum.col(g4.body[k]) += g4.force.col(static_cast<Eigen::Index>(k));
   const auto& g5 = *frame.group(tx::ForceGroup::fluid_membrane);
   for (std::size_t k = 0; k < g5.size(); ++k)
-    for (int a = 0; a < 3; ++a) sum.col(m.mesh().facets(a, g5.body[k])) += g5.force.col(static_cast<Eigen::Index>(k)) / 3;
+    for (int a = 0; a < 3; ++a)
+      sum.col(m.mesh().facets(a, g5.body[k])) += g5.force.col(static_cast<Eigen::Index>(k)) / 3;
   const auto& g6 = *frame.group(tx::ForceGroup::membrane_internal);
   for (std::size_t k = 0; k < g6.size(); ++k) sum.col(g6.body[k]) += g6.force.col(static_cast<Eigen::Index>(k));
   EXPECT_LT((sum - *frame.membrane_resultant).norm(), 1e-12 * 60e3 * 1e-4);

@@ -99,15 +99,16 @@ TEST_P(MembraneStability, SettlesOnFixedSpheresAndClosesTheMembraneBalance) {
   const double quasi_static = std::abs(radial(balance)) / pv;
   std::map<std::string, double> diag;
   m.diagnostics(diag);
-  std::printf("[stability] E_m = %.3g Pa, p = %.3g Pa: dt = %.3g s (min %.3g), %d steps, %zu contacts, max "
-              "|res|/load %.2g, radial closure without resultant %.2e p, sigma_rad(2) = %.4f p; principal strain "
-              "%.3g..%.3g, wrinkled %.2f, slack %.2f\n",
-              c.youngs_modulus, c.pressure, dt, dt_min, steps, fr.group(tx::ForceGroup::membrane_grain)->size(),
-              res_ratio, quasi_static, -radial(w2) / pv, diag["membrane_min_strain"], diag["membrane_max_strain"],
-              diag["membrane_wrinkled_fraction"], diag["membrane_slack_fraction"]);
+  std::printf(
+      "[stability] E_m = %.3g Pa, p = %.3g Pa: dt = %.3g s (min %.3g), %d steps, %zu contacts, max "
+      "|res|/load %.2g, radial closure without resultant %.2e p, sigma_rad(2) = %.4f p; principal strain "
+      "%.3g..%.3g, wrinkled %.2f, slack %.2f\n",
+      c.youngs_modulus, c.pressure, dt, dt_min, steps, fr.group(tx::ForceGroup::membrane_grain)->size(), res_ratio,
+      quasi_static, -radial(w2) / pv, diag["membrane_min_strain"], diag["membrane_max_strain"],
+      diag["membrane_wrinkled_fraction"], diag["membrane_slack_fraction"]);
   EXPECT_LT((balance - wres).norm() / pv, 1e-9);  // exact identity of the recorded groups
-  EXPECT_LT(res_ratio, 1e-3);                    // settled
-  EXPECT_LT(quasi_static, 0.02);                 // paper Eq. 5 closure on a quasi-static frame
+  EXPECT_LT(res_ratio, 1e-3);                     // settled
+  EXPECT_LT(quasi_static, 0.02);                  // paper Eq. 5 closure on a quasi-static frame
   EXPECT_EQ(m.inverted_facets(), 0);
   EXPECT_GT(fr.group(tx::ForceGroup::membrane_grain)->size(), 0u);
   // The spheres carry the pressure: the radial stress of group (2) on them is of order p (less
@@ -117,7 +118,7 @@ TEST_P(MembraneStability, SettlesOnFixedSpheresAndClosesTheMembraneBalance) {
 }
 
 INSTANTIATE_TEST_SUITE_P(EmByPressure, MembraneStability,
-                         testing::Values(Case{0.1e6, 10e3}, Case{1.4e6, 10e3}, Case{1.4e6, 60e3},
-                                         Case{1.4e6, 300e3}, Case{100e6, 10e3}, Case{100e6, 1e6}));
+                         testing::Values(Case{0.1e6, 10e3}, Case{1.4e6, 10e3}, Case{1.4e6, 60e3}, Case{1.4e6, 300e3},
+                                         Case{100e6, 10e3}, Case{100e6, 1e6}));
 
 }  // namespace

@@ -33,7 +33,7 @@ double at(const tx::Table& t, const char* col, std::size_t row) { return t.find(
 
 TEST(CorrectionTable, TabulatesEveryCorrection) {
   const tx::Table t = tc::correction_table(sand(), kEpsA, kEpsV);
-  ASSERT_EQ(t.rows(), 4u);  // 2 pressures x 2 steps
+  ASSERT_EQ(t.rows(), 4u);                         // 2 pressures x 2 steps
   EXPECT_EQ(t.find("d_q_filter_paper"), nullptr);  // not asked for: absent, not zero
   // Row 0: p = 60 kPa, eps_a = 0.1, eps_v interpolated = -0.02.
   EXPECT_EQ(at(t, "cell_pressure", 0), 60e3);
@@ -58,8 +58,8 @@ TEST(CorrectionTable, TabulatesEveryCorrection) {
 
 TEST(CorrectionTable, FilterPaperColumnWhenGiven) {
   tc::CorrectionTableSpec s = sand();
-  s.filter_load_per_perimeter = 200;   // N/m
-  s.filter_covered_perimeter = 0.05;   // m
+  s.filter_load_per_perimeter = 200;  // N/m
+  s.filter_covered_perimeter = 0.05;  // m
   const tx::Table t = tc::correction_table(s, kEpsA, kEpsV);
   // 200 * 0.05 / 1.1341149e-3 = 8817.448 Pa beyond 2 % strain.
   EXPECT_NEAR(at(t, "d_q_filter_paper", 0), 8817.448, 1e-3);

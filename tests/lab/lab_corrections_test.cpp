@@ -199,8 +199,7 @@ TEST(LabCorrections, PeakDeltaIsTakenOnTheMeasuredPeakRow) {
   p.sigma_ax = {100e3, 300e3, 298e3};
   p.sigma_rad = {100e3, 100e3, 100e3};
   const std::vector<double> cell(3, 100e3);
-  const tc::CorrectedPath c =
-      tc::correct_stress_path(p, cell, sand(tc::MembraneModel::none, tc::CurvatureTerm::eq7));
+  const tc::CorrectedPath c = tc::correct_stress_path(p, cell, sand(tc::MembraneModel::none, tc::CurvatureTerm::eq7));
   tc::StateOptions opt;
   opt.cs_window = 0.01;
   const tc::CorrectionSummary s = tc::summarise(p.eps_a, c, opt);

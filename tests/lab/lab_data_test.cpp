@@ -34,8 +34,9 @@ tc::LabCsvMapping ffrancoa_cd(double cell_kpa) {
 class LabFiles : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("tx_lab_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-                                        "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("tx_lab_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -211,7 +212,8 @@ TEST_F(LabFiles, GdslabRejectsTruncatedRowAndBadNumber) {
       "\"Initial Height (mm)\",\"100\"\n\"Initial Diameter (mm)\",\"50\"\nStart of Repeated Data\n"
       "\"Stage Number\",\"Axial Displacement (mm)\",\"Load Cell (kN)\",\"Radial Pressure (kPa)\","
       "\"Back Volume (mm\xb3)\",\"Pore Pressure (kPa)\"\n";
-  const fs::path ok = write("ok.gds", head + "\"3\",\"0\",\"0\",\"100\",\"0\",\"50\"\n\"3\",\"1,5\",\"0.1\",\"100\",\"0\",\"60\"\n");
+  const fs::path ok =
+      write("ok.gds", head + "\"3\",\"0\",\"0\",\"100\",\"0\",\"50\"\n\"3\",\"1,5\",\"0.1\",\"100\",\"0\",\"60\"\n");
   const tc::LabTest t = tc::read_gdslab(ok);
   // Decimal comma "1,5" mm: eps_a = 1.5/100.
   EXPECT_NEAR(t.eps_a.back(), 0.015, 1e-12);

@@ -220,7 +220,7 @@ TEST(LabDem, CalibrationFitCarriesTheSeedScatterThroughTheModel) {
     pts.push_back(p);
   }
   tc::CurveStates lab;
-  lab.states.peak.phi = 26 * kDeg;      // model: x = 0.3
+  lab.states.peak.phi = 26 * kDeg;        // model: x = 0.3
   lab.states.critical.phi = 21.5 * kDeg;  // model: x = 0.35
   tc::ObjectiveOptions peak_only;
   peak_only.critical = false;

@@ -32,12 +32,13 @@ void report(const std::string& label, const tc::LabTest& t, tc::MembraneModel mo
   const tc::StressPath sp = tc::stress_path(t);
   const tc::CorrectedPath c = tc::correct_stress_path(sp, t.cell_pressure, o);
   const tc::CorrectionSummary s = tc::summarise(sp.eps_a, c);
-  std::printf("%-10s %-10s peak eps_a %.3f q %.1f kPa: dq %.3f dp %.3f kPa dphi %.3f deg | "
-              "cs q %.1f kPa: dq %.3f dp %.3f kPa dphi %.3f deg (phi %.2f)\n",
-              label.c_str(), model == tc::MembraneModel::astm ? "astm" : "thin_shell", s.measured.peak.eps_a,
-              s.measured.peak.q / 1e3, s.delta_q_peak / 1e3, s.delta_p_peak / 1e3, s.delta_phi_peak * kDeg,
-              s.measured.critical.q / 1e3, s.delta_q_cs / 1e3, s.delta_p_cs / 1e3, s.delta_phi_cs * kDeg,
-              s.measured.critical.phi * kDeg);
+  std::printf(
+      "%-10s %-10s peak eps_a %.3f q %.1f kPa: dq %.3f dp %.3f kPa dphi %.3f deg | "
+      "cs q %.1f kPa: dq %.3f dp %.3f kPa dphi %.3f deg (phi %.2f)\n",
+      label.c_str(), model == tc::MembraneModel::astm ? "astm" : "thin_shell", s.measured.peak.eps_a,
+      s.measured.peak.q / 1e3, s.delta_q_peak / 1e3, s.delta_p_peak / 1e3, s.delta_phi_peak * kDeg,
+      s.measured.critical.q / 1e3, s.delta_q_cs / 1e3, s.delta_p_cs / 1e3, s.delta_phi_cs * kDeg,
+      s.measured.critical.phi * kDeg);
 }
 }  // namespace
 
@@ -55,15 +56,16 @@ int main() {
       d.sigma_zz_total.push_back(NAN);
     }
     const tc::Eq7Fit f = tc::fit_eq7(d);
-    std::printf("closed form, eps_r in [-%.2f, 0]: LSQ k = %.4f (pointwise k at the end %.4f); "
-                "k = 1.8 max abs residual %.4f p\n",
-                top, f.k, tc::closed_form_sigma_zz_eps_r(1, -top) / top, f.paper.max_abs);
+    std::printf(
+        "closed form, eps_r in [-%.2f, 0]: LSQ k = %.4f (pointwise k at the end %.4f); "
+        "k = 1.8 max abs residual %.4f p\n",
+        top, f.k, tc::closed_form_sigma_zz_eps_r(1, -top) / top, f.paper.max_abs);
   }
   // 2. Lab records.
   const std::string root = std::string(TX_SOURCE_DIR) + "/sample_data/lab/";
   const tc::LabTest g = tc::read_gdslab(root + "TRIAX10m_Rawdata.csv");
-  std::printf("TRIAX10m: %zu readings, H_c %.4f mm, D_c %.4f mm, eps_a at the end %.4f\n", g.size(),
-              g.height_c * 1e3, g.diameter_c * 1e3, g.eps_a.back());
+  std::printf("TRIAX10m: %zu readings, H_c %.4f mm, D_c %.4f mm, eps_a at the end %.4f\n", g.size(), g.height_c * 1e3,
+              g.diameter_c * 1e3, g.eps_a.back());
   report("TRIAX10m", g, tc::MembraneModel::astm);
   report("TRIAX10m", g, tc::MembraneModel::thin_shell);
   std::vector<tc::TestCurves> cds;
@@ -87,9 +89,10 @@ int main() {
   }
   // 3. Comparison machinery on two real curves.
   const tc::TestComparison c = tc::compare_tests(cds[0], cds[1]);
-  std::printf("CD_100kPa vs CD_200kPa: q RMSE %.2f kPa (max %.2f at eps_a %.3f), eps_v RMSE %.5f, "
-              "phi RMSE %.3f deg, %zu points\n",
-              c.q.rmse / 1e3, c.q.max_abs / 1e3, c.q.x_at_max, c.eps_v.rmse, c.phi.rmse * kDeg, c.q.n);
+  std::printf(
+      "CD_100kPa vs CD_200kPa: q RMSE %.2f kPa (max %.2f at eps_a %.3f), eps_v RMSE %.5f, "
+      "phi RMSE %.3f deg, %zu points\n",
+      c.q.rmse / 1e3, c.q.max_abs / 1e3, c.q.x_at_max, c.eps_v.rmse, c.phi.rmse * kDeg, c.q.n);
   // 4. Sand sample of the seed paper on a dilating path eps_v = -0.2 eps_a.
   tc::CorrectionTableSpec s;
   s.youngs_modulus = 1.4e6;

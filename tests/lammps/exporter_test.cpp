@@ -30,9 +30,6 @@ using tx::test::run_cli;
 using tx::test::slurp;
 fs::path temp_dir(const std::string& name) { return tx::test::temp_dir("tx_export_", name); }
 
-
-
-
 TEST(LammpsContact, TsujiCoefficientOfRestitutionHalfIsTheReferenceDecksNumber) {
   // the reference deck (shared/reference/lammps/README.md) uses 0.36665 for e = 0.5, alpha = 0.4818
   const tx::exporters::LammpsDamping d = tx::exporters::lammps_damping(0.5, "k", "here");
@@ -66,10 +63,14 @@ TEST(LammpsContact, PairCoeffCarriesTheMatchedParameters) {
   const std::string a = tx::exporters::pair_coeff_args(g, "here");
   // hertz/material E c nu; mindlin k_t = 8 G*, x_gamma_t = sqrt(4 G*/E*) = 0.9428 (reference README)
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(a, m, std::regex(R"(^hertz/material 70000000000 (\S+) 0.2 tangential mindlin (\S+) (\S+) 0.2 damping tsuji limit_damping$)")))
+  ASSERT_TRUE(std::regex_search(
+      a, m,
+      std::regex(
+          R"(^hertz/material 70000000000 (\S+) 0.2 tangential mindlin (\S+) (\S+) 0.2 damping tsuji limit_damping$)")))
       << a;
   EXPECT_NEAR(std::stod(m[1]), 0.36665, 5e-5);
-  const double gs = tx::sim::effective_shear(70e9, 0.2, 70e9, 0.2), es = tx::sim::effective_youngs(70e9, 0.2, 70e9, 0.2);
+  const double gs = tx::sim::effective_shear(70e9, 0.2, 70e9, 0.2),
+               es = tx::sim::effective_youngs(70e9, 0.2, 70e9, 0.2);
   EXPECT_DOUBLE_EQ(std::stod(m[2]), 8 * gs);
   EXPECT_NEAR(std::stod(m[3]), 0.9428, 5e-5);
   EXPECT_NEAR(es, 36.46e9, 0.01e9);
@@ -106,15 +107,19 @@ TEST(LammpsExportCli, TinyRigidFolderHasDeckDataReadmeAndMetadata) {
   EXPECT_THAT(deck, HasSubstr("TRIAXKIT_DONE"));
   EXPECT_THAT(slurp(d / "lmp/README.md"), HasSubstr("mpirun -np 2 lmp -in in.triaxkit"));
   // the scene as exported parses back to the same canonical scene
-  const tx::sim::Scene a = tx::sim::load_scene(kScenes / "tiny_rigid.toml"), b = tx::sim::load_scene(d / "lmp/scene.toml");
+  const tx::sim::Scene a = tx::sim::load_scene(kScenes / "tiny_rigid.toml"),
+                       b = tx::sim::load_scene(d / "lmp/scene.toml");
   EXPECT_EQ(a.canonical, b.canonical);
   // an existing folder is not replaced without --overwrite, and stays intact
   const std::string before = slurp(d / "lmp/in.triaxkit");
-  r = run_cli("export lammps " + (kScenes / "tiny_rigid.toml").string() + " -o lmp --set loading.confining_pressure=100kPa", d);
+  r = run_cli(
+      "export lammps " + (kScenes / "tiny_rigid.toml").string() + " -o lmp --set loading.confining_pressure=100kPa", d);
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("--overwrite"));
   EXPECT_EQ(slurp(d / "lmp/in.triaxkit"), before);
-  r = run_cli("export lammps " + (kScenes / "tiny_rigid.toml").string() + " -o lmp --overwrite --set loading.confining_pressure=100kPa", d);
+  r = run_cli("export lammps " + (kScenes / "tiny_rigid.toml").string() +
+                  " -o lmp --overwrite --set loading.confining_pressure=100kPa",
+              d);
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(std::regex_search(slurp(d / "lmp/in.triaxkit"), std::regex("\nvariable p +equal 100000 ")));
   fs::remove_all(d);
@@ -133,7 +138,8 @@ TEST(LammpsExportCli, FacetedMembraneIsRefusedWithOneLineSayingWhy) {
 
 TEST(LammpsExportCli, BondedMembraneIsRefusedUntilValidated) {
   const fs::path d = temp_dir("bonded");
-  const Result r = run_cli("export lammps " + (kScenes / "default_sand.toml").string() + " --set lateral.model=bonded -o lmp", d);
+  const Result r =
+      run_cli("export lammps " + (kScenes / "default_sand.toml").string() + " --set lateral.model=bonded -o lmp", d);
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("lateral.model = bonded: not exported yet"));
   EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;

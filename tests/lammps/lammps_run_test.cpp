@@ -35,8 +35,6 @@ bool have_lmp() { return !kLmp.empty() && fs::exists(kLmp); }
 using tx::test::slurp;
 fs::path temp_dir(const std::string& name) { return tx::test::temp_dir("tx_lammps_", name); }
 
-
-
 int sh(const std::string& cmd) {
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -46,7 +44,8 @@ int sh(const std::string& cmd) {
 int run_lammps(const fs::path& dir, const std::string& deck, int ranks, const std::string& log) {
   std::string cmd = "cd " + dir.string() + " && ";
   if (ranks > 1) {
-    cmd += kMpirun + " --oversubscribe " + (::geteuid() == 0 ? "--allow-run-as-root " : "") + "-np " + std::to_string(ranks) + " ";
+    cmd += kMpirun + " --oversubscribe " + (::geteuid() == 0 ? "--allow-run-as-root " : "") + "-np " +
+           std::to_string(ranks) + " ";
   }
   cmd += kLmp + " -in " + deck + " -log " + log + " -screen none >/dev/null 2>&1";
   return sh(cmd);
@@ -67,7 +66,8 @@ std::string two_sphere_deck(const tx::sim::ContactMaterial& g, double distance, 
   std::ostringstream o;
   o << "units si\natom_style sphere\natom_modify map array\nboundary f f f\nnewton off\ncomm_modify vel yes\n"
     << "region box block -0.01 0.01 -0.01 0.01 -0.01 0.01\ncreate_box 1 box\n"
-    << "create_atoms 1 single 0 0 0 units box\ncreate_atoms 1 single " << tx::exporters::num(distance) << " 0 0 units box\n"
+    << "create_atoms 1 single 0 0 0 units box\ncreate_atoms 1 single " << tx::exporters::num(distance)
+    << " 0 0 units box\n"
     << "set atom * diameter " << tx::exporters::num(2 * kR) << "\nset atom * density " << kRho << "\n"
     << "pair_style granular\npair_coeff * * " << tx::exporters::pair_coeff_args(g, "test") << "\n"
     << "neighbor 0.0002 bin\nfix 1 all nve/sphere\ntimestep " << tx::exporters::num(dt) << "\n"
@@ -124,8 +124,8 @@ TEST(LammpsLaw, TwoSphereHertzForceAndRestitutionMatchOurKernel) {
   const double e_ours = (sys.velocity(0, 1) - sys.velocity(0, 0)) / speed;
   EXPECT_GT(e_ours, 0.5);  // the no-attraction clamp: a bit above e (dem_system_test)
   EXPECT_LT(e_ours, 0.6);
-  std::printf("static F: LAMMPS %.12g N, triaxkit %.12g N; restitution: LAMMPS %.6f, triaxkit %.6f\n", f_lmp, f_ours, e_lmp,
-              e_ours);
+  std::printf("static F: LAMMPS %.12g N, triaxkit %.12g N; restitution: LAMMPS %.6f, triaxkit %.6f\n", f_lmp, f_ours,
+              e_lmp, e_ours);
   EXPECT_NEAR(e_lmp, e_ours, 2e-4) << "LAMMPS e = " << e_lmp << ", triaxkit e = " << e_ours;
   fs::remove_all(d);
 }
@@ -206,7 +206,8 @@ RankRun run_and_analyse(const fs::path& dir, int ranks, double p) {
   const std::string log = slurp(dir / "log.lammps");
   std::smatch m;
   if (std::regex_search(log, m, std::regex("TRIAXKIT_DONE[^\\n]*"))) r.done_line = m[0];
-  const int code = sh("cd " + dir.string() + " && " + std::string(TX_CLI_BINARY) + " analyze . -o analysis.csv >analyze.out 2>analyze.err");
+  const int code = sh("cd " + dir.string() + " && " + std::string(TX_CLI_BINARY) +
+                      " analyze . -o analysis.csv >analyze.out 2>analyze.err");
   EXPECT_EQ(code, 0) << slurp(dir / "analyze.err");
   const Csv c = read_csv(dir / "analysis.csv");
   const std::size_t stage = c.col("stage"), eps = c.col("eps_a"), pc = c.col("confining_pressure"),
@@ -249,17 +250,20 @@ TEST(LammpsRun, TinyRigidExportedRunOnOneAndTwoRanksAndAnalysedWithNoOptions) {
     ASSERT_EQ(sh("cd " + d.string() + " && " + TX_CLI_BINARY + " export lammps " + scene + " --from run.h5" + set +
                  " -o " + name + " 2>/dev/null >/dev/null"),
               0);
-  const tx::sim::Scene s = tx::sim::load_scene(scene, {"loading.target_axial_strain=0.002", "output.every_strain=0.001"});
+  const tx::sim::Scene s =
+      tx::sim::load_scene(scene, {"loading.target_axial_strain=0.002", "output.every_strain=0.001"});
   const RankRun one = run_and_analyse(d / "np1", 1, s.confining_pressure);
   const RankRun two = run_and_analyse(d / "np2", 2, s.confining_pressure);
   for (const RankRun* r : {&one, &two}) {
     EXPECT_THAT(r->done_line, HasSubstr("TRIAXKIT_DONE"));
     EXPECT_GE(r->shear_frames, 3);
     EXPECT_NEAR(r->eps_a_end, 0.002, 1e-4);
-    std::printf("%s: %d shear frames, eps_a %.5f, q %.1f Pa, wall pressure within %.2f %% of p, static residual <= %.2f %% of p\n",
-                r == &one ? "1 rank" : "2 ranks", r->shear_frames, r->eps_a_end, r->q_end, 100 * r->wall_pressure_err,
-                100 * r->max_static_res);
-    EXPECT_LT(r->wall_pressure_err, 0.03);  // servo on the wall force, frames between servo updates
+    std::printf(
+        "%s: %d shear frames, eps_a %.5f, q %.1f Pa, wall pressure within %.2f %% of p, static residual <= %.2f %% of "
+        "p\n",
+        r == &one ? "1 rank" : "2 ranks", r->shear_frames, r->eps_a_end, r->q_end, 100 * r->wall_pressure_err,
+        100 * r->max_static_res);
+    EXPECT_LT(r->wall_pressure_err, 0.03);            // servo on the wall force, frames between servo updates
     EXPECT_GT(r->q_end, 0.1 * s.confining_pressure);  // the sample carries a deviator
     EXPECT_LT(r->max_static_res, 0.05);
   }

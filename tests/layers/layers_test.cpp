@@ -40,7 +40,10 @@ const std::vector<Layer> kLayers = {
     // the seams the models plug into
     {"sim seams", kSeams, with({"core/", "sim/contact/"}, kSeams)},
     // the driver, its stages and the rest of the simulator's core (grain system, scene, registry)
-    {"sim driver", {"sim/driver/", "sim/driver.", "sim/dem_system.", "sim/scene.", "sim/scene_estimate.", "sim/run_estimate.", "sim/lateral_boundaries."}, {"core/", "sim/"}},
+    {"sim driver",
+     {"sim/driver/", "sim/driver.", "sim/dem_system.", "sim/scene.", "sim/scene_estimate.", "sim/run_estimate.",
+      "sim/lateral_boundaries."},
+     {"core/", "sim/"}},
     // writers of other codes' inputs (LAMMPS): read a scene and a run's state, never the driver's stages
     {"exporters", {"exporters/"}, {"core/", "sim/", "exporters/"}},
     {"cli", {"cli/"}, {"core/", "readers/", "corrections/", "sim/", "exporters/", "cli/"}},
@@ -114,9 +117,11 @@ TEST(Layers, EveryIncludeIsAllowedByItsLayer) {
 
 TEST(Layers, NoModelSeesTheDriver) {
   // the arrow issue 17 removed: the bonded membrane included sim/driver.hpp for an exception
-  for (const std::string model : {"sim/bonded/membrane_bonded.hpp", "sim/faceted/membrane_faceted.cpp", "sim/rigid_cylinder.cpp",
-                                   "sim/contact/hertz_mindlin.hpp", "sim/lateral_boundary.hpp"}) {
-    for (const std::string driver : {"sim/driver.hpp", "sim/driver/simulation.hpp", "sim/scene.hpp", "sim/dem_system.hpp"})
+  for (const std::string model :
+       {"sim/bonded/membrane_bonded.hpp", "sim/faceted/membrane_faceted.cpp", "sim/rigid_cylinder.cpp",
+        "sim/contact/hertz_mindlin.hpp", "sim/lateral_boundary.hpp"}) {
+    for (const std::string driver :
+         {"sim/driver.hpp", "sim/driver/simulation.hpp", "sim/scene.hpp", "sim/dem_system.hpp"})
       EXPECT_THAT(check_include(model, driver), ::testing::HasSubstr("includes " + driver)) << model;
     EXPECT_EQ(check_include(model, "sim/errors.hpp"), "") << model;
   }

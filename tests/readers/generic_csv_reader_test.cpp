@@ -14,10 +14,10 @@ using ::testing::HasSubstr;
 namespace {
 std::string error_of(const std::string& grains, const std::string& contacts, ReaderOptions o = {}) {
   try {
-    GenericCsvSource src(std::make_unique<LineReader>(memory_bytes(grains), "grains.csv"),
-                         contacts.empty() ? nullptr : std::make_unique<LineReader>(memory_bytes(contacts), "contacts.csv"), o);
-    while (src.next()) {
-    }
+    GenericCsvSource src(
+        std::make_unique<LineReader>(memory_bytes(grains), "grains.csv"),
+        contacts.empty() ? nullptr : std::make_unique<LineReader>(memory_bytes(contacts), "contacts.csv"), o);
+    while (src.next()) {}
   } catch (const InputError& e) {
     return e.what();
   }
@@ -59,7 +59,8 @@ TEST(GenericCsvReader, ConvertsHeaderUnitsAndGivesTheClosedFormStress) {
 TEST(GenericCsvReader, LengthUnitAppliesToColumnsWithoutUnits) {
   ReaderOptions o;
   o.length_unit = 1e-3;
-  GenericCsvSource src(std::make_unique<LineReader>(memory_bytes("step,id,x,y,z,radius\n1,1,2,3,4,0.5\n"), "g.csv"), nullptr, o);
+  GenericCsvSource src(std::make_unique<LineReader>(memory_bytes("step,id,x,y,z,radius\n1,1,2,3,4,0.5\n"), "g.csv"),
+                       nullptr, o);
   std::optional<Frame> f = src.next();
   EXPECT_DOUBLE_EQ(f->grains.position(2, 0), 4e-3);
   EXPECT_DOUBLE_EQ(f->grains.radius(0), 5e-4);
@@ -69,18 +70,24 @@ TEST(GenericCsvReader, LengthUnitAppliesToColumnsWithoutUnits) {
 
 TEST(GenericCsvReader, ErrorsNameLineAndColumn) {
   const std::string head = "step,id,x,y,z,radius\n";
-  EXPECT_THAT(error_of(head + "1,1,0,0,0,1\n1,2,0,0,zz,1\n", ""), HasSubstr("grains.csv:3: column 'z': expected a number, got 'zz'"));
-  EXPECT_THAT(error_of(head + "1,1,0,0,0,1\n1,2,0,0\n", ""), HasSubstr("grains.csv:3: expected 6 fields, got 4 (line cut?)"));
+  EXPECT_THAT(error_of(head + "1,1,0,0,0,1\n1,2,0,0,zz,1\n", ""),
+              HasSubstr("grains.csv:3: column 'z': expected a number, got 'zz'"));
+  EXPECT_THAT(error_of(head + "1,1,0,0,0,1\n1,2,0,0\n", ""),
+              HasSubstr("grains.csv:3: expected 6 fields, got 4 (line cut?)"));
   EXPECT_THAT(error_of(head + "2,1,0,0,0,1\n1,2,0,0,0,1\n", ""), HasSubstr("grains.csv:3: column 'step': 1 after 2"));
-  EXPECT_THAT(error_of("step,id,x,y,radius\n", ""), HasSubstr("grains.csv:1: header: columns 'x', 'y', 'z' must all be present"));
+  EXPECT_THAT(error_of("step,id,x,y,radius\n", ""),
+              HasSubstr("grains.csv:1: header: columns 'x', 'y', 'z' must all be present"));
   EXPECT_THAT(error_of("step,id,x [furlong],y,z,radius\n1,1,0,0,0,1\n", ""), HasSubstr("column 'x'"));
   EXPECT_THAT(error_of(head + "1,1,0,0,0,-1\n", ""), HasSubstr("grains.csv:2: column 'radius': must be > 0"));
   const std::string chead = "step,group,body,other,fx,fy,fz,px,py,pz\n";
   EXPECT_THAT(error_of(head + "1,1,0,0,0,1\n", chead + "1,3,1,7,0,0,0,0,0,0\n"),
               HasSubstr("contacts.csv:2: column 'other': grain 7 not in step 1"));
-  EXPECT_THAT(error_of(head + "1,1,0,0,0,1\n", chead + "1,9,1,0,0,0,0,0,0,0\n"), HasSubstr("contacts.csv:2: column 'group'"));
+  EXPECT_THAT(error_of(head + "1,1,0,0,0,1\n", chead + "1,9,1,0,0,0,0,0,0,0\n"),
+              HasSubstr("contacts.csv:2: column 'group'"));
   EXPECT_THAT(error_of(head + "1,1,0,0,0,1\n1,2,1,0,0,1\n", chead + "1,3,2,2,0,0,0,0,0,0\n"),
               HasSubstr("contacts.csv:2: column 'other': contact of grain 2 with itself"));
-  EXPECT_THAT(error_of(head + "1,1,0,0,0,1\n", chead + "1,1,1,5,0,0,0,0,0,0\n"), HasSubstr("platen must be 0 (bottom) or 1 (top)"));
-  EXPECT_THAT(error_of(head + "1,1,0,0,0,1\n", chead + "1,1,1,0,0,0,nan,0,0,0\n"), HasSubstr("contacts.csv:2: column 'fz': not a finite number"));
+  EXPECT_THAT(error_of(head + "1,1,0,0,0,1\n", chead + "1,1,1,5,0,0,0,0,0,0\n"),
+              HasSubstr("platen must be 0 (bottom) or 1 (top)"));
+  EXPECT_THAT(error_of(head + "1,1,0,0,0,1\n", chead + "1,1,1,0,0,0,nan,0,0,0\n"),
+              HasSubstr("contacts.csv:2: column 'fz': not a finite number"));
 }

@@ -41,8 +41,7 @@ std::vector<std::vector<double>> stress_rows() {
 std::string error_of(const std::filesystem::path& atoms, const ReaderOptions& o) {
   try {
     LammpsDumpSource src({atoms}, o, DumpFlavor::lammps);
-    while (src.next()) {
-    }
+    while (src.next()) {}
   } catch (const InputError& e) {
     return e.what();
   }
@@ -115,7 +114,9 @@ TEST(LammpsDumpReader, LoveWeberStressOfEachFrameMatchesLammpsVirialPressure) {
     EXPECT_DOUBLE_EQ(f->scalars.at("sample_volume"), lx * ly * lz);
     EXPECT_DOUBLE_EQ(f->scalars.at("sample_height"), lz);
     const bool before_deform = f->step == 2000;
-    EXPECT_LT(test::rel_err(sigma, p), before_deform ? 1e-5 : 5e-4) << "step " << f->step << "\n" << sigma << "\nvs\n" << p;
+    EXPECT_LT(test::rel_err(sigma, p), before_deform ? 1e-5 : 5e-4) << "step " << f->step << "\n"
+                                                                    << sigma << "\nvs\n"
+                                                                    << p;
     // The per-contact forces rebuild each atom's total force (README: to 1.6e-10 N).
     Eigen::Matrix3Xd sum = test::pair_force_per_grain(f->groups.at(ForceGroup::grain_grain), f->grains.size());
     EXPECT_LT((sum - *f->grain_resultant).cwiseAbs().maxCoeff(), before_deform ? 1e-9 : 1e-2);
@@ -155,7 +156,8 @@ TEST(LammpsDumpReader, ConvertsUnitsAtTheBoundary) {
   EXPECT_DOUBLE_EQ((*f->grain_resultant)(0, 0), 6.05132e-06 * 1e-5);
   EXPECT_DOUBLE_EQ(f->grains.radius(0), 0.000871537 * 1e-2);
   o.units = "lj";
-  EXPECT_THAT(error_of(test::sample("lammps/atoms_g6.lammpstrj.gz"), o), HasSubstr("unknown or unsupported style 'lj'"));
+  EXPECT_THAT(error_of(test::sample("lammps/atoms_g6.lammpstrj.gz"), o),
+              HasSubstr("unknown or unsupported style 'lj'"));
 }
 
 TEST(LammpsDumpReader, ManyFilesPerSeriesInNaturalOrderAndAxisRotation) {
@@ -191,7 +193,9 @@ class LammpsDumpReaderErrors : public ::testing::Test {
     lines_ = test::lines(test::slurp(test::sample("lammps/atoms_g6.lammpstrj.gz")));
     dir_ = test::temp_dir("errors");
   }
-  std::filesystem::path write(const std::vector<std::string>& l) { return test::write_file(dir_ / "bad.lammpstrj", test::join(l)); }
+  std::filesystem::path write(const std::vector<std::string>& l) {
+    return test::write_file(dir_ / "bad.lammpstrj", test::join(l));
+  }
   std::string loc(int line) const { return (dir_ / "bad.lammpstrj").string() + ":" + std::to_string(line); }
   std::vector<std::string> lines_;
   std::filesystem::path dir_;
@@ -205,7 +209,8 @@ TEST_F(LammpsDumpReaderErrors, CutLine) {
 
 TEST_F(LammpsDumpReaderErrors, FileCutInsideAFrame) {
   std::vector<std::string> l(lines_.begin(), lines_.begin() + 600);  // frame 2 has 82 of 500 rows
-  EXPECT_THAT(error_of(write(l), {}), HasSubstr(loc(600) + ": unexpected end of file: the frame of step 4000 declares 500 atoms, got 82"));
+  EXPECT_THAT(error_of(write(l), {}),
+              HasSubstr(loc(600) + ": unexpected end of file: the frame of step 4000 declares 500 atoms, got 82"));
 }
 
 TEST_F(LammpsDumpReaderErrors, MissingColumn) {
@@ -221,20 +226,25 @@ TEST_F(LammpsDumpReaderErrors, MissingColumn) {
 
 TEST_F(LammpsDumpReaderErrors, TextInANumberField) {
   std::vector<std::string> l = lines_;
-  l[11] = "3 1 0.00397709 0.000523448 0.000167959 -1.87781e-06 4.60117e-06 9.01866e-06 abc -1.30094e-06 -6.39714e-06 0.000819478 -0.00602801 0.00210296 0.000175445";
+  l[11] =
+      "3 1 0.00397709 0.000523448 0.000167959 -1.87781e-06 4.60117e-06 9.01866e-06 abc -1.30094e-06 -6.39714e-06 "
+      "0.000819478 -0.00602801 0.00210296 0.000175445";
   EXPECT_THAT(error_of(write(l), {}), HasSubstr(loc(12) + ": column 'fx': expected a number, got 'abc'"));
 }
 
 TEST_F(LammpsDumpReaderErrors, NanIsRejected) {
   std::vector<std::string> l = lines_;
-  l[11] = "3 1 0.00397709 0.000523448 0.000167959 -1.87781e-06 4.60117e-06 9.01866e-06 nan -1.30094e-06 -6.39714e-06 0.000819478 -0.00602801 0.00210296 0.000175445";
+  l[11] =
+      "3 1 0.00397709 0.000523448 0.000167959 -1.87781e-06 4.60117e-06 9.01866e-06 nan -1.30094e-06 -6.39714e-06 "
+      "0.000819478 -0.00602801 0.00210296 0.000175445";
   EXPECT_THAT(error_of(write(l), {}), HasSubstr(loc(12) + ": column 'fx': not a finite number 'nan'"));
 }
 
 TEST_F(LammpsDumpReaderErrors, HeaderThatLiesAboutTheCount) {
   std::vector<std::string> l = lines_;
   l[3] = "501";  // one more than the rows: the next frame's header arrives early
-  EXPECT_THAT(error_of(write(l), {}), HasSubstr(loc(510) + ": the frame of step 2000 declares 501 atoms, but only 500 rows follow"));
+  EXPECT_THAT(error_of(write(l), {}),
+              HasSubstr(loc(510) + ": the frame of step 2000 declares 501 atoms, but only 500 rows follow"));
   l[3] = "499";  // one fewer: a data row where a frame header must start
   EXPECT_THAT(error_of(write(l), {}), HasSubstr(loc(509) + ": expected 'ITEM: TIMESTEP'"));
   l[3] = "-4";
@@ -247,8 +257,9 @@ TEST_F(LammpsDumpReaderErrors, FewerAtomsDeclaredThanRowsIsNamedBeforeTheContact
   l[3] = "400";
   ReaderOptions o;
   o.pair_files = {test::sample("lammps/contacts_2frames.local.gz")};
-  EXPECT_THAT(error_of(write(l), o), HasSubstr(loc(410) + ": expected 'ITEM: TIMESTEP' after the 400 atoms that the frame of "
-                                                          "step 2000 declares (line 4), got a data row"));
+  EXPECT_THAT(error_of(write(l), o),
+              HasSubstr(loc(410) + ": expected 'ITEM: TIMESTEP' after the 400 atoms that the frame of "
+                                   "step 2000 declares (line 4), got a data row"));
 }
 
 TEST_F(LammpsDumpReaderErrors, APairDumpOfAnotherRunIsAnErrorNotSilence) {
@@ -257,10 +268,12 @@ TEST_F(LammpsDumpReaderErrors, APairDumpOfAnotherRunIsAnErrorNotSilence) {
     if (c[k] == "ITEM: TIMESTEP") c[k + 1] = std::to_string(std::stoll(c[k + 1]) + 1);  // steps no atom frame has
   ReaderOptions o;
   o.pair_files = {test::write_file(dir_ / "other.local", test::join(c))};
-  EXPECT_THAT(error_of(test::sample("lammps/atoms_2frames.lammpstrj.gz"), o),
-              HasSubstr("other.local: pair dump: no frame has the step of an atom dump frame (first local frame: step 2001)"));
+  EXPECT_THAT(
+      error_of(test::sample("lammps/atoms_2frames.lammpstrj.gz"), o),
+      HasSubstr("other.local: pair dump: no frame has the step of an atom dump frame (first local frame: step 2001)"));
   o.pair_files = {test::write_file(dir_ / "empty.local", "")};
-  EXPECT_THAT(error_of(test::sample("lammps/atoms_2frames.lammpstrj.gz"), o), HasSubstr("empty.local: pair dump: no frame"));
+  EXPECT_THAT(error_of(test::sample("lammps/atoms_2frames.lammpstrj.gz"), o),
+              HasSubstr("empty.local: pair dump: no frame"));
 }
 
 TEST_F(LammpsDumpReaderErrors, ContactWithAnUnknownAtomAndWrongLayout) {
@@ -269,9 +282,11 @@ TEST_F(LammpsDumpReaderErrors, ContactWithAnUnknownAtomAndWrongLayout) {
   ReaderOptions o;
   o.pair_files = {test::write_file(dir_ / "c.local", test::join(c))};
   EXPECT_THAT(error_of(test::sample("lammps/atoms_g6.lammpstrj.gz"), o),
-              HasSubstr((dir_ / "c.local").string() + ":10: column 'c_pp[2]' (id2): atom id 9999 is not in the atom dump of step 2000"));
+              HasSubstr((dir_ / "c.local").string() +
+                        ":10: column 'c_pp[2]' (id2): atom id 9999 is not in the atom dump of step 2000"));
   o.pair_columns = "id1 id2 fx fy fz";
-  EXPECT_THAT(error_of(test::sample("lammps/atoms_g6.lammpstrj.gz"), o), HasSubstr("pair_columns: the layout 'id1 id2 fx fy fz' has 5 roles, the dump has 14 columns"));
+  EXPECT_THAT(error_of(test::sample("lammps/atoms_g6.lammpstrj.gz"), o),
+              HasSubstr("pair_columns: the layout 'id1 id2 fx fy fz' has 5 roles, the dump has 14 columns"));
   o.pair_columns = "id1 id2 dist fn fnx fny fnz ftx fty ftz ft rx ry bogus";
   EXPECT_THAT(error_of(test::sample("lammps/atoms_g6.lammpstrj.gz"), o), HasSubstr("unknown role 'bogus'"));
 }

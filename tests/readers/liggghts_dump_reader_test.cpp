@@ -58,7 +58,8 @@ TEST(LiggghtsDumpReader, CountsAndValuesAtKnownRows) {
     EXPECT_EQ(f->step, 76000 + 2000 * static_cast<std::int64_t>(k));
     ASSERT_EQ(f->grains.size(), 500u);
     EXPECT_EQ(f->groups.at(ForceGroup::grain_grain).size(), pairs[k]);
-    EXPECT_EQ(f->groups.at(ForceGroup::platen_grain).size() + f->groups.at(ForceGroup::membrane_grain).size(), walls[k]);
+    EXPECT_EQ(f->groups.at(ForceGroup::platen_grain).size() + f->groups.at(ForceGroup::membrane_grain).size(),
+              walls[k]);
     EXPECT_FALSE(f->has(ForceGroup::fluid_membrane));
     if (k == 0) {
       // First row (unsorted ids): "381 1 -0.00074342 -0.00458744 0.00080794 ... 0.00080798 5.85513e-06"
@@ -181,8 +182,8 @@ TEST(LiggghtsDumpReader, PlatenPlanesFromWallPointsAndFromThePlatenTable) {
   std::size_t k = 0;
   while (std::optional<Frame> f = src.next()) {
     ASSERT_TRUE(f->platens);
-    EXPECT_EQ(f->platens->top_z, rows[k][1]);          // from the table, all 15 digits
-    EXPECT_NEAR(f->platens->bottom_z, 0.0, 1e-18);     // the table has no zbot: the wall points
+    EXPECT_EQ(f->platens->top_z, rows[k][1]);       // from the table, all 15 digits
+    EXPECT_NEAR(f->platens->bottom_z, 0.0, 1e-18);  // the table has no zbot: the wall points
     EXPECT_EQ(f->platens->bottom_force.z(), rows[k][4]);
     EXPECT_EQ(f->platens->top_force.z(), rows[k][7]);
     ++k;

@@ -61,8 +61,7 @@ TEST(LineReader, TruncatedGzipIsAnInputErrorNamingTheFile) {
   LineReader r(cut);
   std::string_view l;
   try {
-    while (r.next(l)) {
-    }
+    while (r.next(l)) {}
     // Boost may report a cut stream as a clean end; then fewer bytes than the full text came out.
     EXPECT_LT(r.bytes(), gz.size());
   } catch (const tx::InputError& e) {

@@ -33,7 +33,8 @@ inline std::string slurp(const std::filesystem::path& p) {
 
 /// A fresh temp directory for this test (per process: ctest -j runs tests side by side).
 inline std::filesystem::path temp_dir(const std::string& name) {
-  std::filesystem::path d = std::filesystem::temp_directory_path() / ("tx_readers_test_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::path d =
+      std::filesystem::temp_directory_path() / ("tx_readers_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;

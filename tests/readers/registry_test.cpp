@@ -88,7 +88,9 @@ TEST(ReaderRegistry, ConvertStreamsFramesIntoTheRunFormat) {
   std::unique_ptr<FrameSource> direct = open({test::sample("lammps/atoms_2frames.lammpstrj.gz")}, o);
   direct->next();
   Frame g = *direct->next();
-  EXPECT_LT(test::rel_err(test::pair_sum(f.groups.at(ForceGroup::grain_grain)), test::pair_sum(g.groups.at(ForceGroup::grain_grain))), 1e-15);
+  EXPECT_LT(test::rel_err(test::pair_sum(f.groups.at(ForceGroup::grain_grain)),
+                          test::pair_sum(g.groups.at(ForceGroup::grain_grain))),
+            1e-15);
 }
 
 TEST(ReaderRegistry, ConvertsYadeMembraneWithAllSixGroups) {

@@ -25,8 +25,8 @@ using namespace tx::sim;
 const fs::path kDir = fs::path(TX_SOURCE_DIR) / "tests/sim/contact_laws";
 
 struct Row {
-  double in[7];    // overlap, n (3), v (3)
-  double out[8];   // F_n, F_ne, S_n, F_t (3), dissipated, spring energy after the step
+  double in[7];   // overlap, n (3), v (3)
+  double out[8];  // F_n, F_ne, S_n, F_t (3), dissipated, spring energy after the step
   bool has_out = false;
 };
 
@@ -73,8 +73,9 @@ ContactMaterial material(const Golden& g, const std::string& side) {
   m.restitution = g.keys.count(side + ".restitution") ? g.number(side + ".restitution") : 1;
   contact::for_each_law([&](auto t) {
     for (const LawKey& k : decltype(t)::type::keys)
-      m.values[std::string(k.leaf)] = g.keys.count(side + "." + std::string(k.leaf)) ? g.number(side + "." + std::string(k.leaf))
-                                                                                      : std::stod(std::string(k.def));
+      m.values[std::string(k.leaf)] = g.keys.count(side + "." + std::string(k.leaf))
+                                          ? g.number(side + "." + std::string(k.leaf))
+                                          : std::stod(std::string(k.def));
   });
   return m;
 }
@@ -120,7 +121,8 @@ TEST_P(ContactLawGolden, KernelGivesItsGoldenForces) {
           ASSERT_TRUE(r.has_out) << "row " << k + 1 << " has no golden values (print them with TX_GOLDEN_PRINT=1)";
           // every value to 1e-12 of itself (a component that is zero up to round-off: 1e-15 of
           // the row's largest force; energies: 1e-24 J)
-          const double fscale = std::max({std::abs(r.out[0]), std::abs(r.out[3]), std::abs(r.out[4]), std::abs(r.out[5])});
+          const double fscale =
+              std::max({std::abs(r.out[0]), std::abs(r.out[3]), std::abs(r.out[4]), std::abs(r.out[5])});
           for (int c = 0; c < 8; ++c) {
             const double floor = c == 6 || c == 7 ? 1e-24 : c == 2 ? 0 : 1e-15 * fscale;
             EXPECT_NEAR(got[c], r.out[c], 1e-12 * std::abs(r.out[c]) + floor) << "row " << k + 1 << " column " << c + 1;

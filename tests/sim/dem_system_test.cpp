@@ -49,7 +49,7 @@ TEST(DemSystem, ElasticHeadOnCollisionConservesEnergy) {
   ASSERT_LT(steps, 200000);
   EXPECT_LT(emin, 0.5 * e0);  // a real collision happened
   EXPECT_NEAR(d.kinetic_energy(), e0, 1e-6 * e0);
-  EXPECT_NEAR(d.velocity(0, 0), -0.1, 1e-6 * 0.1);  // velocities exchanged
+  EXPECT_NEAR(d.velocity(0, 0), -0.1, 1e-6 * 0.1);      // velocities exchanged
   EXPECT_NEAR(d.dissipated_energy(), 0.0, 1e-14 * e0);  // round-off of the spring bookkeeping
 }
 

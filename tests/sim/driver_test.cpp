@@ -44,7 +44,10 @@ TEST(Driver, PsdHasRequestedD50AndCu) {
   double d50 = 0;
   for (double x : d) {
     acc += x * x * x;
-    if (acc >= 0.5 * total) { d50 = x; break; }
+    if (acc >= 0.5 * total) {
+      d50 = x;
+      break;
+    }
   }
   EXPECT_NEAR(d50, 1.7e-3, 0.005 * 1.7e-3);
   EXPECT_GE(d.front(), a);
@@ -67,7 +70,8 @@ TEST(Driver, TimestepAboveCriticalIsRefused) {
   EXPECT_FALSE(fs::exists(o.output));
   // the critical timestep itself: Rayleigh time of the smallest grain for these materials
   const double rmin = tx::sim::psd_bounds(1.7e-3, 1.34).first / 2;
-  const tx::sim::TimestepLimit lim = tx::sim::critical_timestep(s, rmin, 2650 * 4.0 / 3 * M_PI * rmin * rmin * rmin, nullptr);
+  const tx::sim::TimestepLimit lim =
+      tx::sim::critical_timestep(s, rmin, 2650 * 4.0 / 3 * M_PI * rmin * rmin * rmin, nullptr);
   EXPECT_NEAR(lim.critical, tx::sim::rayleigh_time(rmin, 2650, 70e9, 0.2), 1e-20);
 }
 
@@ -153,16 +157,17 @@ TEST(Driver, SoftGrainMembraneContactIsWarnedBeforeTheRun) {
   o.output = temp_run("soft_contact");
   o.quiet = true;
   o.max_steps = 1;
-  const tx::sim::Scene soft =
-      tx::sim::load_scene(kTinyFaceted, {"materials.grain_membrane.youngs_modulus=0.1 MPa", "loading.confining_pressure=60 kPa"});
+  const tx::sim::Scene soft = tx::sim::load_scene(
+      kTinyFaceted, {"materials.grain_membrane.youngs_modulus=0.1 MPa", "loading.confining_pressure=60 kPa"});
   const tx::sim::RunSummary s = tx::sim::run_simulation(soft, o);
-  const double e_star = tx::sim::effective_youngs(soft.grain_grain.youngs_modulus, soft.grain_grain.poisson_ratio, 0.1e6,
-                                                  soft.grain_membrane.poisson_ratio);
+  const double e_star = tx::sim::effective_youngs(soft.grain_grain.youngs_modulus, soft.grain_grain.poisson_ratio,
+                                                  0.1e6, soft.grain_membrane.poisson_ratio);
   EXPECT_NEAR(s.membrane_overlap_ratio, std::pow(3 * M_PI * 60e3 / (4 * e_star), 2.0 / 3.0), 1e-12);
   EXPECT_GT(s.membrane_overlap_ratio, 1.0);  // the case that lost a grain (docs/results.md)
   bool warned = false;
   for (const auto& w : s.warnings)
-    warned |= w.find("squeezed through") != std::string::npos && w.find("materials.grain_membrane.youngs_modulus") != std::string::npos;
+    warned |= w.find("squeezed through") != std::string::npos &&
+              w.find("materials.grain_membrane.youngs_modulus") != std::string::npos;
   EXPECT_TRUE(warned);
   // the bundled membrane (1.4 MPa at 60 kPa): about 20 % of the radius, no warning
   fs::remove(o.output.string() + ".partial");
@@ -206,7 +211,8 @@ TEST(Driver, GrowthThatJamsHandsOverToConsolidationAndReachesP) {
   ASSERT_TRUE(r.finished);
   bool jam_warned = false;
   for (const auto& w : r.warnings)
-    jam_warned |= w.find("instead of e0 = 0.5 (the packing jammed") != std::string::npos && w.find("grains.void_ratio") != std::string::npos;
+    jam_warned |= w.find("instead of e0 = 0.5 (the packing jammed") != std::string::npos &&
+                  w.find("grains.void_ratio") != std::string::npos;
   EXPECT_TRUE(jam_warned);
   EXPECT_GT(r.generation_steps, 0);
   EXPECT_LT(r.generation_steps, 40000);  // measured 13,426
@@ -277,7 +283,8 @@ TEST(Driver, ProgressLinesWhenStderrIsNotATerminal) {
   o.output = temp_run("lines");
   o.progress_line_seconds = 0;  // every progress call instead of every 30 s
   ::testing::internal::CaptureStderr();
-  const tx::sim::RunSummary s = tx::sim::run_simulation(tx::sim::load_scene(kTiny, {"loading.target_axial_strain=0.002"}), o);
+  const tx::sim::RunSummary s =
+      tx::sim::run_simulation(tx::sim::load_scene(kTiny, {"loading.target_axial_strain=0.002"}), o);
   const std::string err = ::testing::internal::GetCapturedStderr();
   ASSERT_TRUE(s.finished);
   for (const std::string stage : {"generation", "consolidation", "shear"}) {
@@ -330,8 +337,10 @@ struct NoOmpEnv {
     ::unsetenv("OMP_NUM_THREADS");
   }
   ~NoOmpEnv() {
-    if (had) ::setenv("OMP_NUM_THREADS", saved.c_str(), 1);
-    else ::unsetenv("OMP_NUM_THREADS");
+    if (had)
+      ::setenv("OMP_NUM_THREADS", saved.c_str(), 1);
+    else
+      ::unsetenv("OMP_NUM_THREADS");
   }
 };
 
@@ -389,7 +398,8 @@ TEST(Driver, ThreadsComeFromTheOptionTheSceneOrTheEnvironmentAndAreKeptOnResume)
   EXPECT_THAT(run_and_capture(scene, o, s), HasSubstr("threads: 3 (OMP_NUM_THREADS)"));
   EXPECT_EQ(s.threads, 3);
   fs::remove(o.output.string() + ".partial");
-  EXPECT_THAT(run_and_capture(tx::sim::load_scene(kTiny, {"numerics.threads=2"}), o, s), HasSubstr("threads: 2 (numerics.threads)"));
+  EXPECT_THAT(run_and_capture(tx::sim::load_scene(kTiny, {"numerics.threads=2"}), o, s),
+              HasSubstr("threads: 2 (numerics.threads)"));
   fs::remove(o.output.string() + ".partial");
   o.threads = 1;
   EXPECT_THAT(run_and_capture(scene, o, s), HasSubstr("threads: 1 (--threads)"));
@@ -441,10 +451,10 @@ void write_as_positional_restart(const fs::path& from, const fs::path& to) {
     tx::Frame f = r.frame(k);
     const auto& a = f.restart_attributes;
     Eigen::MatrixXd m(1, 15);
-    m << a.at("driver.stage"), a.at("driver.step"), a.at("driver.time"), a.at("driver.stage_step"), a.at("driver.stage_time"),
-        a.at("shear.h0"), a.at("shear.next_strain"), a.at("driver.platen_work"), a.at("driver.frames"), a.at("driver.boundary"),
-        a.at("driver.threads"), a.at("driver.dt"), a.at("generation.growth_stopped"), a.at("consolidation.ramp_from"),
-        a.at("consolidation.membrane_radius");
+    m << a.at("driver.stage"), a.at("driver.step"), a.at("driver.time"), a.at("driver.stage_step"),
+        a.at("driver.stage_time"), a.at("shear.h0"), a.at("shear.next_strain"), a.at("driver.platen_work"),
+        a.at("driver.frames"), a.at("driver.boundary"), a.at("driver.threads"), a.at("driver.dt"),
+        a.at("generation.growth_stopped"), a.at("consolidation.ramp_from"), a.at("consolidation.membrane_radius");
     f.restart["driver_state"] = m;
     f.restart_attributes.clear();
     w.append(f);
@@ -504,7 +514,8 @@ TEST(Driver, RestartStateIsNamedAndOldPositionalRestartsStillResume) {
   EXPECT_EQ(fa.restart_attributes.at("driver.step"), fb.restart_attributes.at("driver.step"));
   EXPECT_EQ(fb.restart_attributes.count("driver.stage"), 1u);  // frames appended after the resume are named
   EXPECT_EQ(fb.restart_attributes.count("consolidation.membrane_top_z"), 0u);  // unknown to the old layout
-  EXPECT_GT(fa.restart_attributes.at("consolidation.membrane_top_z"), fa.restart_attributes.at("consolidation.membrane_bottom_z"));
+  EXPECT_GT(fa.restart_attributes.at("consolidation.membrane_top_z"),
+            fa.restart_attributes.at("consolidation.membrane_bottom_z"));
   fs::remove(named);
   fs::remove(old.output.string() + ".partial");
 }
@@ -562,7 +573,8 @@ TEST(Driver, ResumeFromAFrameWithoutDriverStateNamesTheFile) {
     (void)tx::sim::run_simulation(tx::sim::load_scene(kTiny), again);
     FAIL() << "resumed without a driver state";
   } catch (const tx::InputError& e) {
-    EXPECT_THAT(std::string(e.what()), HasSubstr(stripped.string() + ".partial: resume: the last frame has no driver restart state"));
+    EXPECT_THAT(std::string(e.what()),
+                HasSubstr(stripped.string() + ".partial: resume: the last frame has no driver restart state"));
   }
   fs::remove(partial);
   fs::remove(stripped.string() + ".partial");
@@ -606,7 +618,9 @@ TEST(Driver, ResumeAcceptsKeysAddedSinceAtTheirDefaultOnly) {
     (void)tx::sim::run_simulation(s, b);
     FAIL() << "resumed a run started without loading.ramp_time although the scene sets it";
   } catch (const tx::InputError& e) {
-    EXPECT_THAT(std::string(e.what()), HasSubstr("resume: the run was started with no loading.ramp_time (a key added since: its default 0.002"));
+    EXPECT_THAT(
+        std::string(e.what()),
+        HasSubstr("resume: the run was started with no loading.ramp_time (a key added since: its default 0.002"));
     EXPECT_THAT(std::string(e.what()), HasSubstr("now loading.ramp_time = 0.00050000000000000001"));
   }
   for (const fs::path& p : {o.output, a.output, b.output}) fs::remove(p.string() + ".partial");
@@ -625,8 +639,9 @@ TEST(Driver, ContactLawIsSelectedByKeyAndItsKeysAreRequired) {
   } catch (const tx::InputError& e) {
     // the first table the run builds a law for: the grains' (the scene's size and timestep
     // estimate, made before anything is allocated)
-    EXPECT_THAT(std::string(e.what()), ::testing::StartsWith(kTiny + ": materials.grain_grain.normal_stiffness: required by contact.law = "
-                                                                     "linear_spring_dashpot"));
+    EXPECT_THAT(std::string(e.what()),
+                ::testing::StartsWith(kTiny + ": materials.grain_grain.normal_stiffness: required by contact.law = "
+                                              "linear_spring_dashpot"));
   }
   EXPECT_THAT(std::string([&] {
                 try {
@@ -637,9 +652,9 @@ TEST(Driver, ContactLawIsSelectedByKeyAndItsKeysAreRequired) {
                 return std::string("no error");
               }()),
               HasSubstr("--set: contact.law = hooke: must be one of hertz_mindlin|linear_spring_dashpot"));
-  const tx::sim::Scene s = tx::sim::load_scene(kTiny, {"contact.law=linear_spring_dashpot", "materials.grain_grain.normal_stiffness=1MN/m",
-                                                       "materials.grain_platen.normal_stiffness=1.5MN/m",
-                                                       "materials.grain_membrane.normal_stiffness=1.5MN/m"});
+  const tx::sim::Scene s = tx::sim::load_scene(
+      kTiny, {"contact.law=linear_spring_dashpot", "materials.grain_grain.normal_stiffness=1MN/m",
+              "materials.grain_platen.normal_stiffness=1.5MN/m", "materials.grain_membrane.normal_stiffness=1.5MN/m"});
   const tx::sim::RunSummary r = tx::sim::run_simulation(s, o);
   EXPECT_EQ(r.steps, 300);
   EXPECT_THAT(r.critical_pair, HasSubstr("2/omega of a pair of smallest grains"));

@@ -105,7 +105,8 @@ TEST(GenerationControl, IsostaticPackingHoldingItsStressIsJammedThenUnloadedAndS
   EXPECT_NEAR(c.jam_void_ratio(), 0.65, 1e-12);
   EXPECT_GT(c.jam_mean_stress(), 0.3e5);
   // unloading to sigma_h = 1e3 Pa: radius factor down to where the stress is sigma_h
-  for (; k < 60000 && c.phase() == Phase::decompressing; ++k) c.update(sample(stress_of(c.radius_factor()), 0.65, 6.1), -1);
+  for (; k < 60000 && c.phase() == Phase::decompressing; ++k)
+    c.update(sample(stress_of(c.radius_factor()), 0.65, 6.1), -1);
   ASSERT_EQ(c.phase(), Phase::settling);
   EXPECT_LE(stress_of(c.radius_factor()), 1e3);
   EXPECT_GT(stress_of(c.radius_factor()), 0.5e3);  // unloaded to about sigma_h, not off its contacts
@@ -178,7 +179,8 @@ TEST(GenerationControl, DensestPackingEstimate) {
 struct Lattice {
   tx::sim::DemSystem dem;
   std::unique_ptr<tx::sim::RigidServoCylinder> wall;
-  Lattice(int n, const std::vector<Eigen::Vector3d>& extra_centres, const std::vector<double>& extra_radii, int skip = -1) {
+  Lattice(int n, const std::vector<Eigen::Vector3d>& extra_centres, const std::vector<double>& extra_radii,
+          int skip = -1) {
     const double r = 0.85e-3, a = 2 * r * (1 - 1e-4);  // slight overlap
     tx::sim::DemSystem::Config c;
     c.grain_grain = tx::sim::contact::HertzMindlin::make(70e9, 0.2, 70e9, 0.2, 0.0, 1.0);
@@ -201,13 +203,15 @@ struct Lattice {
     for (std::size_t e = 0; e < extra_centres.size(); ++e) x.push_back(extra_centres[e]), rad.push_back(extra_radii[e]);
     tx::Matrix3X pos(3, static_cast<Eigen::Index>(x.size()));
     Eigen::VectorXd rr(static_cast<Eigen::Index>(x.size())), m(static_cast<Eigen::Index>(x.size()));
-    for (std::size_t i = 0; i < x.size(); ++i) pos.col(static_cast<Eigen::Index>(i)) = x[i], rr[static_cast<Eigen::Index>(i)] = rad[i];
+    for (std::size_t i = 0; i < x.size(); ++i)
+      pos.col(static_cast<Eigen::Index>(i)) = x[i], rr[static_cast<Eigen::Index>(i)] = rad[i];
     m.setConstant(6.8e-6);
     dem.set_grains(pos, rr, m);
     dem.compute_forces(1e-8, true);
     tx::sim::RigidCylinderParams p;
     p.radius = 1.0;  // far away: no wall contacts
-    wall = std::make_unique<tx::sim::RigidServoCylinder>(p, tx::sim::contact::HertzMindlin::make(70e9, 0.2, 210e9, 0.3, 0, 1.0));
+    wall = std::make_unique<tx::sim::RigidServoCylinder>(
+        p, tx::sim::contact::HertzMindlin::make(70e9, 0.2, 210e9, 0.3, 0, 1.0));
   }
   double zm() const { return tx::sim::mechanical_coordination(dem, *wall); }
   double a() const { return 2 * 0.85e-3 * (1 - 1e-4); }

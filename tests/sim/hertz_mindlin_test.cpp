@@ -60,7 +60,7 @@ TEST(HertzMindlin, SpherePlatenForceMatchesHertz) {
   d.set_config(c);
   const double r = 0.85e-3, overlap = 3e-6;
   tx::Matrix3X x(3, 2);
-  x.col(0) = Eigen::Vector3d(0, 0, r - overlap);          // on the bottom platen (z = 0)
+  x.col(0) = Eigen::Vector3d(0, 0, r - overlap);            // on the bottom platen (z = 0)
   x.col(1) = Eigen::Vector3d(0.01, 0, 0.02 - r + overlap);  // under the top platen (z = 0.02)
   Eigen::VectorXd rad(2), m(2);
   rad << r, r;
@@ -90,7 +90,8 @@ TEST(HertzMindlin, SpherePlatenForceMatchesHertz) {
 TEST(HertzMindlin, RestitutionBetaAndRayleigh) {
   // beta(e) = ln e / sqrt(ln^2 e + pi^2); e = 1 gives no damping
   EXPECT_EQ(tx::sim::restitution_beta(1.0), 0.0);
-  EXPECT_NEAR(tx::sim::restitution_beta(0.5), std::log(0.5) / std::sqrt(std::log(0.5) * std::log(0.5) + M_PI * M_PI), 1e-15);
+  EXPECT_NEAR(tx::sim::restitution_beta(0.5), std::log(0.5) / std::sqrt(std::log(0.5) * std::log(0.5) + M_PI * M_PI),
+              1e-15);
   // reference/lammps/README: T_R = 8.85e-7 s for d = 1.7 mm, rho 2650, E 70 GPa, nu 0.2
   EXPECT_NEAR(tx::sim::rayleigh_time(0.85e-3, 2650, 70e9, 0.2), 8.85e-7, 0.01e-7);
 }

@@ -51,7 +51,8 @@ TEST(LateralBoundaries, OneRowPerModelAndUnknownNamesAreErrorsAtTheirLine) {
     (void)tx::sim::lateral_boundary_model("faceted_membrane", "scene.toml:31");  // a run name, not a scene name
     FAIL() << "unknown name accepted";
   } catch (const tx::InputError& e) {
-    EXPECT_THAT(std::string(e.what()), StartsWith("scene.toml:31: lateral.model = faceted_membrane: unknown lateral boundary"));
+    EXPECT_THAT(std::string(e.what()),
+                StartsWith("scene.toml:31: lateral.model = faceted_membrane: unknown lateral boundary"));
     EXPECT_THAT(std::string(e.what()), HasSubstr("rigid_servo_cylinder|faceted|bonded"));
   }
   // in a scene file: the line of the key
@@ -62,14 +63,16 @@ TEST(LateralBoundaries, OneRowPerModelAndUnknownNamesAreErrorsAtTheirLine) {
     (void)tx::sim::parse_scene(text, "tiny.toml");
     FAIL() << "lateral.model = rubber accepted";
   } catch (const tx::InputError& e) {
-    EXPECT_THAT(std::string(e.what()), StartsWith("tiny.toml:" + std::to_string(line_of(text, "model = \"rubber\"")) + ": lateral.model = rubber"));
+    EXPECT_THAT(std::string(e.what()), StartsWith("tiny.toml:" + std::to_string(line_of(text, "model = \"rubber\"")) +
+                                                  ": lateral.model = rubber"));
   }
 }
 
 TEST(LateralBoundaries, EveryRowBuildsItsBoundaryAndItsLateralStressIsTyped) {
   const std::string path = std::string(TX_SOURCE_DIR) + "/sample_data/faceted/tiny_faceted.toml";
   for (const tx::sim::LateralBoundaryModel& m : tx::sim::lateral_boundary_models()) {
-    const tx::sim::Scene s = tx::sim::load_scene(path, {"lateral.model=" + std::string(m.scene_name), "membrane.sphere_radius=0.5mm"});
+    const tx::sim::Scene s =
+        tx::sim::load_scene(path, {"lateral.model=" + std::string(m.scene_name), "membrane.sphere_radius=0.5mm"});
     const tx::sim::BoundarySetup setup{s, tx::sim::MembraneGeometry{s.diameter / 2, 0, s.height},
                                        tx::sim::scene_contact_law(s, s.grain_membrane)};
     std::unique_ptr<tx::sim::LateralBoundary> b = m.make(setup);
@@ -125,7 +128,8 @@ TEST(LateralBoundaries, MembraneParameterErrorsNameTheKeyAtItsFileAndLine) {
   rings.replace(rings.find("rings = 0"), 9, "rings = 2");
   const std::string file = (fs::temp_directory_path() / ("rings_" + std::to_string(::getpid()) + ".toml")).string();
   const std::string e1 = run_error(rings, "rings");
-  EXPECT_THAT(e1, StartsWith(file + ":" + std::to_string(line_of(rings, "rings = 2")) + ": membrane.rings = 2: need at least 3 rings"));
+  EXPECT_THAT(e1, StartsWith(file + ":" + std::to_string(line_of(rings, "rings = 2")) +
+                             ": membrane.rings = 2: need at least 3 rings"));
   EXPECT_THAT(e1, HasSubstr("(lateral.model = bonded)"));
   EXPECT_THAT(e1, ::testing::Not(HasSubstr("layers")));
   // a value the schema allows and the bonded lattice does not (hexagonal: nu <= 1/3)
@@ -133,15 +137,17 @@ TEST(LateralBoundaries, MembraneParameterErrorsNameTheKeyAtItsFileAndLine) {
   nu.replace(nu.find("poisson_ratio = 0.3\nthickness"), 19, "poisson_ratio = 0.45");
   const std::string e2 = run_error(nu, "nu");
   const std::string file2 = (fs::temp_directory_path() / ("nu_" + std::to_string(::getpid()) + ".toml")).string();
-  EXPECT_THAT(e2, StartsWith(file2 + ":" + std::to_string(line_of(nu, "poisson_ratio = 0.45")) + ": membrane.poisson_ratio = 0.45: must be in (-1, 1/3]"));
+  EXPECT_THAT(e2, StartsWith(file2 + ":" + std::to_string(line_of(nu, "poisson_ratio = 0.45")) +
+                             ": membrane.poisson_ratio = 0.45: must be in (-1, 1/3]"));
   // given by --set: named as such
-  EXPECT_THAT(run_error(bonded, "set", {"membrane.rings=2"}), StartsWith("--set: membrane.rings = 2: need at least 3 rings"));
+  EXPECT_THAT(run_error(bonded, "set", {"membrane.rings=2"}),
+              StartsWith("--set: membrane.rings = 2: need at least 3 rings"));
   // the faceted membrane: layers = 0 without nodes_per_layer
   std::string faceted = read(std::string(TX_SOURCE_DIR) + "/sample_data/faceted/tiny_faceted.toml");
   faceted.replace(faceted.find("layers = 6"), 10, "layers = 0");
   const std::string file3 = (fs::temp_directory_path() / ("layers_" + std::to_string(::getpid()) + ".toml")).string();
-  EXPECT_THAT(run_error(faceted, "layers"),
-              StartsWith(file3 + ":" + std::to_string(line_of(faceted, "layers = 0")) + ": membrane.layers = 0: must be >= 1"));
+  EXPECT_THAT(run_error(faceted, "layers"), StartsWith(file3 + ":" + std::to_string(line_of(faceted, "layers = 0")) +
+                                                       ": membrane.layers = 0: must be >= 1"));
 }
 
 }  // namespace

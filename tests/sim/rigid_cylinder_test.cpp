@@ -46,7 +46,8 @@ TEST(RigidServoCylinder, ServoHoldsThePressure) {
   const int n = 12;
   tx::Matrix3X x(3, n), v = tx::Matrix3X::Zero(3, n), f(3, n);
   Eigen::VectorXd rad = Eigen::VectorXd::Constant(n, 1e-3);
-  for (int i = 0; i < n; ++i) x.col(i) = Eigen::Vector3d(4e-3 * std::cos(2 * M_PI * i / n), 4e-3 * std::sin(2 * M_PI * i / n), 5e-3);
+  for (int i = 0; i < n; ++i)
+    x.col(i) = Eigen::Vector3d(4e-3 * std::cos(2 * M_PI * i / n), 4e-3 * std::sin(2 * M_PI * i / n), 5e-3);
   const PlatensRef pl{0, h, 0, 0};
   for (int s = 0; s < 20000; ++s) {
     wall.advance_positions(1e-7, pl);

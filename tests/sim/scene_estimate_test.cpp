@@ -49,10 +49,12 @@ TEST(SceneEstimate, TheMemoryLimitAppliesToGivenAndDerivedCounts) {
   const tx::sim::SceneEstimate e = tx::sim::estimate_scene(big);
   EXPECT_GT(e.bytes, 1e11);  // about 2 kB a grain
   EXPECT_THAT([&] { tx::sim::check_scene_estimate(big, e, 8e9); },
-              ThrowsMessage<tx::InputError>(HasSubstr("grains.count: the run needs about 200 GB, more than the 8 GB of --max-memory")));
+              ThrowsMessage<tx::InputError>(
+                  HasSubstr("grains.count: the run needs about 200 GB, more than the 8 GB of --max-memory")));
   const tx::sim::Scene fine = tx::sim::load_scene(kTiny, {"grains.count=0", "grains.d50=5um"});
-  EXPECT_THAT([&] { tx::sim::check_scene_estimate(fine, tx::sim::estimate_scene(fine), 1e15); },
-              ThrowsMessage<tx::InputError>(HasSubstr("--set: grains.d50: 6.28e+09 grains, above the 1e+08 the driver takes")));
+  EXPECT_THAT(
+      [&] { tx::sim::check_scene_estimate(fine, tx::sim::estimate_scene(fine), 1e15); },
+      ThrowsMessage<tx::InputError>(HasSubstr("--set: grains.d50: 6.28e+09 grains, above the 1e+08 the driver takes")));
   EXPECT_GT(tx::sim::available_memory_bytes(), 0);  // /proc/meminfo on Linux
 }
 

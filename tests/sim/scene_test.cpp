@@ -100,13 +100,15 @@ TEST(Scene, WrongDimensionIsRejected) {
 }
 
 TEST(Scene, SetOverridesAndItsErrorsNameSet) {
-  const tx::sim::Scene s = parse_scene(kScene, "s.toml", {"loading.confining_pressure=300kPa", "lateral.model = faceted"});
+  const tx::sim::Scene s =
+      parse_scene(kScene, "s.toml", {"loading.confining_pressure=300kPa", "lateral.model = faceted"});
   EXPECT_DOUBLE_EQ(s.confining_pressure, 300e3);
   EXPECT_EQ(s.lateral_model, "faceted");
   EXPECT_EQ(s.location("loading.confining_pressure"), "--set");
   EXPECT_THAT(error_of(kScene, {"loading.confining_presure=1kPa"}), HasSubstr("--set: unknown key"));
   EXPECT_THAT(error_of(kScene, {"sample.height=-1mm"}), HasSubstr("--set: sample.height = -1mm: must be > 0"));
-  EXPECT_THAT(error_of(kScene, {"lateral.model=rubber"}), HasSubstr("must be one of rigid_servo_cylinder|faceted|bonded"));
+  EXPECT_THAT(error_of(kScene, {"lateral.model=rubber"}),
+              HasSubstr("must be one of rigid_servo_cylinder|faceted|bonded"));
 }
 
 TEST(Scene, SchemaListsEveryKeyWithUnit) {
@@ -141,14 +143,17 @@ TEST(Scene, AQuantityStringWithoutAUnitIsRefused) {
   EXPECT_THAT(error_of(text), HasSubstr("s.toml:15: loading.confining_pressure: '60': a unit of pressure is required"));
   EXPECT_THAT(error_of(kScene, {"loading.shear_velocity=0.05"}),
               HasSubstr("--set: loading.shear_velocity: '0.05': a unit of velocity is required"));
-  EXPECT_EQ(parse_scene(kScene, "s.toml", {"numerics.timestep=0", "loading.target_axial_strain=0.2"}).target_axial_strain, 0.2);
+  EXPECT_EQ(
+      parse_scene(kScene, "s.toml", {"numerics.timestep=0", "loading.target_axial_strain=0.2"}).target_axial_strain,
+      0.2);
   std::string number = kScene;
   number.replace(number.find("\"60kPa\""), 7, "60000");
   EXPECT_EQ(parse_scene(number, "s.toml").confining_pressure, 60000.0);
 }
 
 TEST(Scene, AFolderOrAnEmptyFileIsNamedAsSuch) {
-  const std::filesystem::path d = std::filesystem::temp_directory_path() / ("tx_scene_dir_" + std::to_string(::getpid()));
+  const std::filesystem::path d =
+      std::filesystem::temp_directory_path() / ("tx_scene_dir_" + std::to_string(::getpid()));
   std::filesystem::create_directories(d);
   auto load_error = [](const std::filesystem::path& p) {
     try {

@@ -12,7 +12,8 @@
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::cerr << "usage: tx_sim_run SCENE OUTPUT [--resume] [--kill-after-frames K] [--max-steps N] [--set key=value]...\n";
+    std::cerr
+        << "usage: tx_sim_run SCENE OUTPUT [--resume] [--kill-after-frames K] [--max-steps N] [--set key=value]...\n";
     return 2;
   }
   std::vector<std::string> sets;
@@ -22,11 +23,16 @@ int main(int argc, char** argv) {
   long kill_after = -1;
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--resume") o.resume = true;
-    else if (a == "--kill-after-frames" && i + 1 < argc) kill_after = std::atol(argv[++i]);
-    else if (a == "--set" && i + 1 < argc) sets.emplace_back(argv[++i]);
-    else if (a == "--max-steps" && i + 1 < argc) o.max_steps = std::atoll(argv[++i]);
-    else if (a == "--progress") o.quiet = false;
+    if (a == "--resume")
+      o.resume = true;
+    else if (a == "--kill-after-frames" && i + 1 < argc)
+      kill_after = std::atol(argv[++i]);
+    else if (a == "--set" && i + 1 < argc)
+      sets.emplace_back(argv[++i]);
+    else if (a == "--max-steps" && i + 1 < argc)
+      o.max_steps = std::atoll(argv[++i]);
+    else if (a == "--progress")
+      o.quiet = false;
     else {
       std::cerr << "tx_sim_run: unknown argument " << a << "\n";
       return 2;
@@ -39,12 +45,13 @@ int main(int argc, char** argv) {
   try {
     const tx::sim::Scene s = tx::sim::load_scene(argv[1], sets);
     const tx::sim::RunSummary r = tx::sim::run_simulation(s, o);
-    std::cout << "grains " << r.grains << " steps " << r.steps << " threads " << r.threads << " frames " << r.frames << " dt " << r.timestep
-              << " critical " << r.critical_timestep << " (" << r.critical_pair << ")"
-              << " wall_s " << r.wall_seconds << " particle_steps_per_s " << r.particle_steps_per_second
-              << " p_err " << r.consolidated_pressure_error << " top_err " << r.consolidated_top_stress_error
-              << " eps_a " << r.final_axial_strain << " I_max " << r.max_inertial_number << " generation_steps " << r.generation_steps
-              << " generation_s " << r.generation_seconds << " generated_e " << r.generated_void_ratio << "\n";
+    std::cout << "grains " << r.grains << " steps " << r.steps << " threads " << r.threads << " frames " << r.frames
+              << " dt " << r.timestep << " critical " << r.critical_timestep << " (" << r.critical_pair << ")"
+              << " wall_s " << r.wall_seconds << " particle_steps_per_s " << r.particle_steps_per_second << " p_err "
+              << r.consolidated_pressure_error << " top_err " << r.consolidated_top_stress_error << " eps_a "
+              << r.final_axial_strain << " I_max " << r.max_inertial_number << " generation_steps "
+              << r.generation_steps << " generation_s " << r.generation_seconds << " generated_e "
+              << r.generated_void_ratio << "\n";
     for (const std::string& w : r.warnings) std::cout << "warning: " << w << "\n";
     return r.finished ? 0 : 3;
   } catch (const tx::InputError& e) {

@@ -37,8 +37,8 @@ struct Result {
 /// Runs `triaxkit ARGS` in `dir`; its stdout and stderr go to dir/stdout.txt and dir/stderr.txt.
 inline Result run_cli(const std::string& args, const std::filesystem::path& dir) {
   const std::filesystem::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  const std::string cmd = "cd " + dir.string() + " && " + std::string(TX_CLI_BINARY) + " " + args + " >" + out.string() +
-                          " 2>" + err.string();
+  const std::string cmd = "cd " + dir.string() + " && " + std::string(TX_CLI_BINARY) + " " + args + " >" +
+                          out.string() + " 2>" + err.string();
   const int status = std::system(cmd.c_str());
   Result r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
