@@ -10,6 +10,7 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -69,6 +70,22 @@ double cpu_seconds() {  // user+sys CPU of the process (robust against a busy ma
   getrusage(RUSAGE_SELF, &u);
   return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
          1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+// FNV-1a of the grain state's bytes: equal hashes = bitwise equal runs (kernel changes that
+// must not change results are checked with it, old and new binary on the same input)
+std::uint64_t state_hash(const tx::sim::DemSystem& d) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto add = [&](const double* p, Eigen::Index n) {
+    const auto* b = reinterpret_cast<const unsigned char*>(p);
+    for (Eigen::Index k = 0; k < n * static_cast<Eigen::Index>(sizeof(double)); ++k) h = (h ^ b[k]) * 1099511628211ull;
+  };
+  add(d.position.data(), d.position.size());
+  add(d.velocity.data(), d.velocity.size());
+  add(d.angular_velocity.data(), d.angular_velocity.size());
+  const double e = d.dissipated_energy();
+  add(&e, 1);
+  return h;
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
@@ -137,11 +154,12 @@ int main(int argc, char** argv) {
     std::printf(
         "threads %d cpu_s %.2f wall_s %.2f per_core_by_cpu %.4g steps_per_s %.1f particle_steps_per_s %.4g per_core "
         "%.4g speedup %.2f | pair %.1f%% integrate+box %.1f%% | rebuilds %zu | Z %.2f P %.2f kPa | neighbours/grain "
-        "%.2f\n",
+        "%.2f | state %016llx\n",
         nt, cpu, wall, static_cast<double>(n) * static_cast<double>(nsteps) / cpu, static_cast<double>(nsteps) / wall,
         pss, pss / nt, pss / base, 100 * t_pair / wall, 100 * t_int / wall, dem.rebuild_count() - rebuilds0,
         2.0 * static_cast<double>(g.size()) / static_cast<double>(n), pressure / 1e3,
-        static_cast<double>(dem.neighbour_count()) / static_cast<double>(n));
+        static_cast<double>(dem.neighbour_count()) / static_cast<double>(n),
+        static_cast<unsigned long long>(state_hash(dem)));
     std::fflush(stdout);
   }
   return 0;

@@ -6,7 +6,9 @@
 # (../shared/reference/liggghts/bench.lig). Runs are interleaved REPS times; prints
 # particle-timesteps/s per core (from the wall time, and from the CPU time, which a busy
 # machine distorts less), the ratio triaxkit / each peer and to the fastest peer per set.
-# Usage: bench/sim_vs_peers.sh BUILD_DIR [NSTEPS=5000] [N=5000] [REPS=2]
+# With TX_BASE=<another tx_sim_bench binary> (e.g. one built from main) it runs that one too in every
+# set and prints new / base: a kernel change measured against its predecessor in the same run.
+# Usage: [TX_BASE=old/tx_sim_bench] bench/sim_vs_peers.sh BUILD_DIR [NSTEPS=5000] [N=5000] [REPS=2]
 set -e
 BUILD=${1:?build dir}; NSTEPS=${2:-5000}; N=${3:-5000}; REPS=${4:-2}
 HERE=$(cd "$(dirname "$0")" && pwd); SHARED=$HERE/../../shared/reference
@@ -18,6 +20,7 @@ export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 OUT=${OUT:-$(mktemp -d /tmp/tx_sim_bench.XXXX)}; mkdir -p "$OUT"; echo "# logs in $OUT; load $(cut -d' ' -f1-3 /proc/loadavg)"
 have_lig=$(command -v liggghts || true); have_lmp=$(command -v lmp || true); have_mpi=$(command -v mpirun || true)
 for r in $(seq 1 $REPS); do
+  [ -n "${TX_BASE:-}" ] && nice -n 5 "$TX_BASE" "$DATA" "$NSTEPS" 1 2 > $OUT/txbase_r$r.txt
   nice -n 5 "$BUILD/bench/tx_sim_bench" "$DATA" "$NSTEPS" 1 2 > $OUT/tx_r$r.txt
   for np in 1 2; do
     [ -z "$have_lig" ] && continue
@@ -37,11 +40,20 @@ for r in $(seq 1 $REPS); do
   /usr/bin/python3 - "$OUT" "$r" "$N" <<'PY'
 import re, sys, os
 out, r, N = sys.argv[1], sys.argv[2], int(sys.argv[3])
-tx = {}
-for line in open(f"{out}/tx_r{r}.txt"):
-    m = re.match(r"threads (\d+) cpu_s ([\d.]+) wall_s ([\d.]+) per_core_by_cpu ([\d.e+]+).*per_core ([\d.e+]+)", line)
-    if m: tx[int(m.group(1))] = dict(cpu=float(m.group(4)), wall=float(m.group(5)))
-    if line.startswith("threads"): print("triaxkit:", line.strip())
+def read_tx(path, tag):
+    rates = {}
+    for line in open(path):
+        m = re.match(r"threads (\d+) cpu_s ([\d.]+) wall_s ([\d.]+) per_core_by_cpu ([\d.e+]+).*per_core ([\d.e+]+)", line)
+        if m: rates[int(m.group(1))] = dict(cpu=float(m.group(4)), wall=float(m.group(5)))
+        if line.startswith("threads"): print(tag, line.strip())
+    return rates
+tx = read_tx(f"{out}/tx_r{r}.txt", "triaxkit:")
+if os.path.exists(f"{out}/txbase_r{r}.txt"):
+    base = read_tx(f"{out}/txbase_r{r}.txt", "triaxkit base:")
+    for np_ in (1, 2):
+        if np_ in base and np_ in tx:
+            print(f"set {r} np {np_}: triaxkit new / base {tx[np_]['wall']/base[np_]['wall']:.2f} (wall) "
+                  f"{tx[np_]['cpu']/base[np_]['cpu']:.2f} (cpu)")
 for np_ in (1, 2):
     t = tx.get(np_)
     best = None

@@ -14,5 +14,8 @@ target_sources(tx_sim PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/driver/generation_control.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/driver/consolidation.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/driver/shear.cpp)
-# sqrt without errno handling in the contact kernel (no other fast-math: results stay IEEE)
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/dem_system.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
+# sqrt without errno handling in the contact kernel, and FP operations taken as non-trapping
+# so that the pair loop's law vectorises (selects, no branches); no other fast-math: the
+# results stay IEEE, bit for bit those of the scalar loop
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/dem_system.cpp PROPERTIES COMPILE_OPTIONS
+                                                                             "-fno-math-errno;-fno-trapping-math")

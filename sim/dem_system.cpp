@@ -411,6 +411,97 @@ std::vector<std::int64_t> DemSystem::spatial_sort() {
 
 // --- forces ---------------------------------------------------------------------------------
 
+namespace {
+constexpr int kBatch = 64;  // list entries per batch of the pair loop
+/// A batch of list entries of the pair loop in structure-of-arrays form. The loop gathers
+/// kBatch entries (stage 1), evaluates the contact law on all of them in one vectorised loop
+/// (stage 2; the pairs apart get zero force and their spring released, by selects: most
+/// entries touch, ~60 % here, and a branch on it is mispredicted a third of the time) and adds
+/// forces, torques and dissipation in list order (stage 3): every sum is formed in the order
+/// of a one-contact-at-a-time loop, so the results are the same bit for bit (the law's
+/// arithmetic is element-wise IEEE either way, and adding the zeros of a pair apart is exact).
+struct PairBatch {
+  // inputs, per entry
+  double d[3][kBatch];   ///< x_i - x_j, image applied (m)
+  double dist2[kBatch];  ///< |d|^2
+  double ri[kBatch], rj[kBatch];
+  double dv[3][kBatch];  ///< v_i - v_j
+  double wi[3][kBatch], wj[3][kBatch];
+  double r_star[kBatch], damping[kBatch];
+  double h[contact::kMaxHistory][kBatch];  ///< history in, updated (or released) history out
+  // outputs
+  double f[3][kBatch];                    ///< force on i (0 apart)
+  double ti[3][kBatch], tj[3][kBatch];    ///< l_i (n x F_t), l_j (n x F_t)
+  double diss_n[kBatch], diss_t[kBatch];  ///< the law's two dissipation terms (apart: the released spring's, 0)
+};
+
+/// Stage 2: the law on entries [0, m) of the batch. Written once, compiled for the baseline
+/// ISA and (x86-64) for AVX2 without FMA, picked at run time: same values, 4 lanes instead of 2.
+template <class Law>
+[[gnu::always_inline]] inline void evaluate_batch_body(const Law& law, PairBatch& b, int m, double dt) {
+  // GCC's auto-vectoriser, not `omp simd`: under `omp simd` GCC 12 keeps the law's local
+  // arrays as per-lane arrays and gives up; -fno-trapping-math (sim/core.cmake) lets it
+  // if-convert the law's selects. A pair apart is evaluated too (its NaNs are dropped).
+#pragma GCC ivdep
+  for (int c = 0; c < m; ++c) {
+    const double ri = b.ri[c], rj = b.rj[c], rs = ri + rj;
+    const bool touching = b.dist2[c] < rs * rs;
+    const double dist = std::sqrt(b.dist2[c]), inv = 1.0 / dist;
+    contact::ContactGeometry g;
+    const double n0 = g.n[0] = b.d[0][c] * inv, n1 = g.n[1] = b.d[1][c] * inv, n2 = g.n[2] = b.d[2][c] * inv;
+    const double delta = g.overlap = rs - dist;
+    const double li = ri - 0.5 * delta, lj = rj - 0.5 * delta;
+    // relative velocity at the contact point: v_i - v_j - (l_i w_i + l_j w_j) x n
+    const double c0 = li * b.wi[0][c] + lj * b.wj[0][c], c1 = li * b.wi[1][c] + lj * b.wj[1][c],
+                 c2 = li * b.wi[2][c] + lj * b.wj[2][c];
+    g.v[0] = b.dv[0][c] - (c1 * n2 - c2 * n1);
+    g.v[1] = b.dv[1][c] - (c2 * n0 - c0 * n2);
+    g.v[2] = b.dv[2][c] - (c0 * n1 - c1 * n0);
+    double h[contact::kMaxHistory], released[contact::kMaxHistory];
+    for (int q = 0; q < contact::kMaxHistory; ++q) released[q] = h[q] = b.h[q][c];
+    double dn = 0, dtan = 0, drel = 0;
+    const contact::ContactForce cf = law.force(g, contact::PairConstants{b.r_star[c], b.damping[c]}, h, dt, dn, dtan);
+    Law::release(released, drel);  // apart: a spring's energy goes with it
+    for (int q = 0; q < contact::kMaxHistory; ++q) b.h[q][c] = touching ? h[q] : released[q];
+    const double fn = touching ? cf.normal : 0.0, ft0 = touching ? cf.t[0] : 0.0, ft1 = touching ? cf.t[1] : 0.0,
+                 ft2 = touching ? cf.t[2] : 0.0;
+    b.f[0][c] = fn * n0 + ft0;
+    b.f[1][c] = fn * n1 + ft1;
+    b.f[2][c] = fn * n2 + ft2;
+    // torques: tau_i = -l_i n x F_t, tau_j = -l_j n x F_t
+    const double m0 = n1 * ft2 - n2 * ft1, m1 = n2 * ft0 - n0 * ft2, m2 = n0 * ft1 - n1 * ft0;
+    b.ti[0][c] = li * m0;
+    b.ti[1][c] = li * m1;
+    b.ti[2][c] = li * m2;
+    b.tj[0][c] = lj * m0;
+    b.tj[1][c] = lj * m1;
+    b.tj[2][c] = lj * m2;
+    b.diss_n[c] = touching ? dn : drel;
+    b.diss_t[c] = touching ? dtan : 0.0;
+  }
+}
+template <class Law>
+void evaluate_batch_base(const Law& law, PairBatch& b, int m, double dt) {
+  evaluate_batch_body(law, b, m, dt);
+}
+#if defined(__GNUC__) && defined(__x86_64__)
+#define TX_BATCH_AVX2 1
+// AVX2 only: FMA (a separate target) would change the rounding
+template <class Law>
+[[gnu::target("avx2")]] void evaluate_batch_avx2(const Law& law, PairBatch& b, int m, double dt) {
+  evaluate_batch_body(law, b, m, dt);
+}
+#endif
+template <class Law>
+void evaluate_batch(const Law& law, PairBatch& b, int m, double dt) {
+#ifdef TX_BATCH_AVX2
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) return evaluate_batch_avx2(law, b, m, dt);
+#endif
+  evaluate_batch_base(law, b, m, dt);
+}
+}  // namespace
+
 template <class Law, bool Periodic, bool Record>
 void DemSystem::pair_forces(const Law& law, double dt) {
   const Eigen::Index n = position.cols();
@@ -440,70 +531,89 @@ void DemSystem::pair_forces(const Law& law, double dt) {
             : std::upper_bound(start_.begin(), start_.end() - 1, static_cast<std::int32_t>(e1)) - start_.begin() - 1;
     double* F = tid == 0 ? force.data() : tforce_[tid].data();
     double* T = tid == 0 ? torque.data() : ttorque_[tid].data();
+    std::fill(F, F + 3 * n, 0.0);
+    std::fill(T, T + 3 * n, 0.0);
     double diss = 0;
-    for (Eigen::Index i = std::max<Eigen::Index>(i0, 0); i < i1; ++i) {
-      const double xi0 = x[3 * i], xi1 = x[3 * i + 1], xi2 = x[3 * i + 2];
-      const double ri = r[i];
-      double fi0 = 0, fi1 = 0, fi2 = 0, ti0 = 0, ti1 = 0, ti2 = 0;
-      for (std::int32_t k = start_[i]; k < start_[i + 1]; ++k) {
+    PairBatch b;
+    // ic: the grain whose force/torque sums fi, ti are open (added to F, T when its entries end)
+    Eigen::Index ic = std::max<Eigen::Index>(i0, 0);
+    double fi0 = 0, fi1 = 0, fi2 = 0, ti0 = 0, ti1 = 0, ti2 = 0;
+    auto close_grain = [&] {
+      F[3 * ic] += fi0;
+      F[3 * ic + 1] += fi1;
+      F[3 * ic + 2] += fi2;
+      T[3 * ic] += ti0;
+      T[3 * ic + 1] += ti1;
+      T[3 * ic + 2] += ti2;
+      fi0 = fi1 = fi2 = ti0 = ti1 = ti2 = 0;
+      ++ic;
+    };
+    const std::int32_t kbeg = ic < i1 ? start_[ic] : 0, kend = ic < i1 ? start_[i1] : 0;
+    Eigen::Index ia = ic;  // stage 1's grain
+    for (std::int32_t kb = kbeg; kb < kend; kb += kBatch) {
+      const std::int32_t ke = std::min<std::int32_t>(kb + kBatch, kend);
+      // stage 1: gather entries [kb, ke)
+      for (std::int32_t k = kb; k < ke; ++k) {
+        while (start_[ia + 1] <= k) ++ia;
+        const Eigen::Index i = ia;
         const std::int32_t j = nb_j_[k];
-        double d0 = xi0 - x[3 * j], d1 = xi1 - x[3 * j + 1], d2 = xi2 - x[3 * j + 2];
+        const int c = k - kb;
+        double d0 = x[3 * i] - x[3 * j], d1 = x[3 * i + 1] - x[3 * j + 1], d2 = x[3 * i + 2] - x[3 * j + 2];
         if constexpr (Periodic) {
           const double* sh = &shift[3 * nb_img_[k]];
           d0 -= sh[0];
           d1 -= sh[1];
           d2 -= sh[2];
         }
-        const double rj = r[j], rs = ri + rj;
-        const double dist2 = d0 * d0 + d1 * d1 + d2 * d2;
-        double* h = &hist_[kHist * k];
-        if (dist2 >= rs * rs) {
-          Law::release(h, diss);  // a spring's energy goes with it
-          if constexpr (Record) touching_[k] = 0;
-          continue;
+        b.d[0][c] = d0;
+        b.d[1][c] = d1;
+        b.d[2][c] = d2;
+        b.dist2[c] = d0 * d0 + d1 * d1 + d2 * d2;
+        b.ri[c] = r[i];
+        b.rj[c] = r[j];
+        for (int q = 0; q < 3; ++q) {
+          b.dv[q][c] = v[3 * i + q] - v[3 * j + q];
+          b.wi[q][c] = w[3 * i + q];
+          b.wj[q][c] = w[3 * j + q];
         }
-        const double dist = std::sqrt(dist2), inv = 1.0 / dist;
-        contact::ContactGeometry g;
-        const double n0 = g.n[0] = d0 * inv, n1 = g.n[1] = d1 * inv, n2 = g.n[2] = d2 * inv;
-        const double delta = g.overlap = rs - dist;
-        const double li = ri - 0.5 * delta, lj = rj - 0.5 * delta;
-        // relative velocity at the contact point: v_i - v_j - (l_i w_i + l_j w_j) x n
-        const double c0 = li * w[3 * i] + lj * w[3 * j], c1 = li * w[3 * i + 1] + lj * w[3 * j + 1],
-                     c2 = li * w[3 * i + 2] + lj * w[3 * j + 2];
-        g.v[0] = v[3 * i] - v[3 * j] - (c1 * n2 - c2 * n1);
-        g.v[1] = v[3 * i + 1] - v[3 * j + 1] - (c2 * n0 - c0 * n2);
-        g.v[2] = v[3 * i + 2] - v[3 * j + 2] - (c0 * n1 - c1 * n0);
-        const contact::ContactForce cf = law.force(g, pair_const_[k], h, dt, diss);
-        const double fn = cf.normal, ft0 = cf.t[0], ft1 = cf.t[1], ft2 = cf.t[2];
-        const double f0 = fn * n0 + ft0, f1 = fn * n1 + ft1, f2 = fn * n2 + ft2;
+        b.r_star[c] = pair_const_[k].r_star;
+        b.damping[c] = pair_const_[k].damping;
+        for (int q = 0; q < kHist; ++q) b.h[q][c] = hist_[kHist * k + q];
+      }
+      // stage 2: the law, vectorised over the entries
+      evaluate_batch(law, b, ke - kb, dt);
+      // stage 3: sums in list order
+      for (std::int32_t k = kb; k < ke; ++k) {
+        while (start_[ic + 1] <= k) close_grain();
+        const int c = k - kb;
+        for (int q = 0; q < kHist; ++q) hist_[kHist * k + q] = b.h[q][c];
+        diss += b.diss_n[c];
+        diss += b.diss_t[c];
+        const std::int32_t j = nb_j_[k];
+        const double f0 = b.f[0][c], f1 = b.f[1][c], f2 = b.f[2][c];
         fi0 += f0;
         fi1 += f1;
         fi2 += f2;
         F[3 * j] -= f0;
         F[3 * j + 1] -= f1;
         F[3 * j + 2] -= f2;
-        // torques: tau_i = -l_i n x F_t, tau_j = -l_j n x F_t
-        const double m0 = n1 * ft2 - n2 * ft1, m1 = n2 * ft0 - n0 * ft2, m2 = n0 * ft1 - n1 * ft0;
-        ti0 -= li * m0;
-        ti1 -= li * m1;
-        ti2 -= li * m2;
-        T[3 * j] -= lj * m0;
-        T[3 * j + 1] -= lj * m1;
-        T[3 * j + 2] -= lj * m2;
+        ti0 -= b.ti[0][c];
+        ti1 -= b.ti[1][c];
+        ti2 -= b.ti[2][c];
+        T[3 * j] -= b.tj[0][c];
+        T[3 * j + 1] -= b.tj[1][c];
+        T[3 * j + 2] -= b.tj[2][c];
         if constexpr (Record) {
-          touching_[k] = 1;
+          const double rs = b.ri[c] + b.rj[c];
+          const bool touching = b.dist2[c] < rs * rs;
+          touching_[k] = touching ? 1 : 0;
           rec_force_[3 * k] = f0;
           rec_force_[3 * k + 1] = f1;
           rec_force_[3 * k + 2] = f2;
         }
       }
-      F[3 * i] += fi0;
-      F[3 * i + 1] += fi1;
-      F[3 * i + 2] += fi2;
-      T[3 * i] += ti0;
-      T[3 * i + 1] += ti1;
-      T[3 * i + 2] += ti2;
     }
+    while (ic < i1) close_grain();
     tdiss_[8 * tid] = diss;
   }
 }
@@ -512,13 +622,7 @@ void DemSystem::compute_forces(double dt, bool record) {
   const Eigen::Index n = position.cols();
   if (rebuild_needed_ || x_ref_.cols() != n) rebuild();
   const int nt = thread_count(n);
-  ensure_buffers(nt);
-  force.setZero();
-  torque.setZero();
-  for (int t = 1; t < nt; ++t) {
-    tforce_[t].setZero();
-    ttorque_[t].setZero();
-  }
+  ensure_buffers(nt);  // (each thread of pair_forces zeroes its own buffers)
   if (record) std::fill(touching_.begin(), touching_.end(), 0);
   // one dispatch on the law per evaluation; its kernel inlines into the loop
   std::visit(
@@ -549,6 +653,12 @@ double DemSystem::reduce_and_platen_forces(const Law& law, double dt, bool recor
   // reduce the per-thread buffers, then the platens (each touches only grain i)
   const Eigen::Index n = position.cols();
   const bool bot = cfg_.bottom_platen && !cfg_.periodic, top = cfg_.top_platen && !cfg_.periodic;
+  if (nt == 1 && !bot && !top) {  // nothing to reduce, no platen (the periodic bench scene)
+    if (record) std::fill(plat_touch_.begin(), plat_touch_.end(), 0);
+    bottom_force = top_force = Eigen::Vector3d::Zero();
+    bottom_stiffness_ = top_stiffness_ = 0;
+    return 0;
+  }
   double fb[3] = {0, 0, 0}, ftp[3] = {0, 0, 0}, pdiss = 0, kb = 0, ktop = 0;
 #pragma omp parallel if (nt > 1)
   {

@@ -111,7 +111,13 @@ struct HertzMindlin {
   /// the energy it dissipated this step (damping, slip, spring bookkeeping) added to `dissipated`.
   ContactForce force(const ContactGeometry& g, const PairConstants& pc, double* h, double dt,
                      double& dissipated) const noexcept {
-    return resolve(g, normal(pc, g.overlap), h, dt, dissipated);
+    return resolve(g, normal(pc, g.overlap), h, dt, dissipated, dissipated);
+  }
+  /// The same with the normal dashpot's and the tangential spring's dissipation added to two
+  /// accumulators (the vectorised grain-pair loop adds them to its sum later, in list order).
+  ContactForce force(const ContactGeometry& g, const PairConstants& pc, double* h, double dt, double& diss_normal,
+                     double& diss_tangential) const noexcept {
+    return resolve(g, normal(pc, g.overlap), h, dt, diss_normal, diss_tangential);
   }
 
   // The other sites (sim/contact/sites.hpp) with the operation orders each had before the
@@ -147,18 +153,24 @@ struct HertzMindlin {
   template <SlipReset kReset = SlipReset::reciprocal>
   ContactForce resolve(const ContactGeometry& g, const Normal& nn, double* h, double dt,
                        double& dissipated) const noexcept {
+    return resolve<kReset>(g, nn, h, dt, dissipated, dissipated);
+  }
+  /// The kernel with the normal and the tangential dissipation booked in two accumulators
+  /// (the same one twice: the order of the one-accumulator form).
+  template <SlipReset kReset = SlipReset::reciprocal>
+  ContactForce resolve(const ContactGeometry& g, const Normal& nn, double* h, double dt, double& diss_normal,
+                       double& diss_tangential) const noexcept {
     ContactForce out;
     const double vn = g.v[0] * g.n[0] + g.v[1] * g.n[1] + g.v[2] * g.n[2];
     const double fne = nn.elastic;
     double fn = fne - nn.damping * vn;
-    if (fn < 0) fn = 0;                  // no attraction (LIGGGHTS limitForce)
-    dissipated += (fne - fn) * vn * dt;  // work of the (clamped) damping force
+    if (fn < 0) fn = 0;                   // no attraction (LIGGGHTS limitForce)
+    diss_normal += (fne - fn) * vn * dt;  // work of the (clamped) damping force
     out.normal = fn;
     out.elastic = fne;
     out.stiffness = nn.stiffness;
-    if (friction > 0)
-      cundall_strack<kReset>(g, vn, 8 * g_star * nn.a, nn.damping * tangential_damping_ratio, friction * fn, h, dt,
-                             dissipated, out.t);
+    frictional_part<kReset>(g, vn, 8 * g_star * nn.a, nn.damping * tangential_damping_ratio, friction, fn, h, dt,
+                            diss_tangential, out.t);
     return out;
   }
   /// The contact opened: history released (the spring's energy booked as dissipated).

@@ -60,6 +60,11 @@ struct LinearSpringDashpot {
 
   ContactForce force(const ContactGeometry& g, const PairConstants& pc, double* h, double dt,
                      double& dissipated) const noexcept {
+    return force(g, pc, h, dt, dissipated, dissipated);
+  }
+  /// The same with the normal and the tangential dissipation in two accumulators (see HertzMindlin).
+  ContactForce force(const ContactGeometry& g, const PairConstants& pc, double* h, double dt, double& diss_normal,
+                     double& diss_tangential) const noexcept {
     ContactForce out;
     const double delta = g.overlap;
     const double vn = g.v[0] * g.n[0] + g.v[1] * g.n[1] + g.v[2] * g.n[2];
@@ -67,14 +72,12 @@ struct LinearSpringDashpot {
     const double fne = normal_stiffness * delta;
     double fn = fne - gn * vn;
     if (fn < 0) fn = 0;  // no attraction
-    dissipated += (fne - fn) * vn * dt;
+    diss_normal += (fne - fn) * vn * dt;
     out.normal = fn;
     out.elastic = fne;
     out.stiffness = normal_stiffness;
-    if (friction > 0) {
-      const double gt = gn * std::sqrt(tangential_stiffness / normal_stiffness);
-      cundall_strack(g, vn, tangential_stiffness, gt, friction * fn, h, dt, dissipated, out.t);
-    }
+    const double gt = gn * std::sqrt(tangential_stiffness / normal_stiffness);
+    frictional_part(g, vn, tangential_stiffness, gt, friction, fn, h, dt, diss_tangential, out.t);
     return out;
   }
   static void release(double* h, double& dissipated) noexcept { cundall_strack_release(h, dissipated); }

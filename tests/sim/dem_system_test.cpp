@@ -1,7 +1,11 @@
 // Dynamics of the grain system: energy of an elastic collision, Coulomb sliding, stability guard.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include "sim/dem_system.hpp"
 #include "sim/driver.hpp"
@@ -182,6 +186,95 @@ TEST(DemSystem, NeighbourListKeepsHistoryAcrossRebuilds) {
     ASSERT_EQ(a.force(1, 0), b.force(1, 0)) << s;
   }
   EXPECT_GT(b.rebuild_count(), 40u);
+}
+
+TEST(DemSystem, PairLoopMatchesTheLawOneContactAtATime) {
+  // The pair loop evaluates the law in vectorised batches of list entries; here its forces,
+  // torques and dissipation over 60 steps of a dense, spinning, sliding cluster (several
+  // batches of 64 list entries, sticking and sliding contacts) are checked against the law called one pair at a
+  // time by brute force over all pairs, with the history kept here. Sums run in a different
+  // order: equal to round-off.
+  const PairLaw law = PairLaw::make(70e9, 0.2, 70e9, 0.2, 0.3, 0.5);
+  DemSystem d;
+  DemSystem::Config c;
+  c.grain_grain = c.grain_platen = law;
+  c.skin = 2e-4;
+  c.bottom_platen = c.top_platen = false;
+  d.set_config(c);
+  const int side = 6, n = side * side * side;
+  const double r0 = 0.5e-3;
+  tx::Matrix3X x(3, n);
+  Eigen::VectorXd rad(n), m(n);
+  std::uint64_t seed = 12345;
+  auto uniform = [&] {  // [0, 1), a fixed sequence
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(seed >> 11) * 0x1.0p-53;
+  };
+  for (int q = 0; q < n; ++q) {
+    rad[q] = r0 * (0.9 + 0.2 * uniform());
+    m[q] = 2650 * 4.0 / 3.0 * M_PI * std::pow(rad[q], 3);
+    // a lattice of spacing 1.98 r0: most neighbours overlap by up to ~10 um
+    x.col(q) = 1.98 * r0 * Eigen::Vector3d(q % side, (q / side) % side, q / (side * side));
+    for (int k = 0; k < 3; ++k) x(k, q) += 2e-5 * (uniform() - 0.5);
+  }
+  d.set_grains(x, rad, m);
+  for (int q = 0; q < n; ++q)
+    for (int k = 0; k < 3; ++k) {
+      d.velocity(k, q) = 0.05 * (uniform() - 0.5);
+      d.angular_velocity(k, q) = 200 * (uniform() - 0.5);
+    }
+  const double dt = 2e-8;
+  std::vector<std::array<double, tx::sim::contact::kMaxHistory>> hist(static_cast<std::size_t>(n * n));
+  double diss_ref = 0;
+  int touching = 0, sliding = 0;
+  for (int s = 0; s < 60; ++s) {
+    // reference forces from this step's state (positions after the previous drift)
+    tx::Matrix3X f_ref = tx::Matrix3X::Zero(3, n), t_ref = tx::Matrix3X::Zero(3, n);
+    double ddiss = 0;
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j) {
+        double* h = hist[static_cast<std::size_t>(i * n + j)].data();
+        const Eigen::Vector3d dij = d.position.col(i) - d.position.col(j);
+        const double dist = dij.norm(), delta = rad[i] + rad[j] - dist;
+        if (delta <= 0) {
+          PairLaw::release(h, ddiss);
+          continue;
+        }
+        tx::sim::contact::ContactGeometry g;
+        const Eigen::Vector3d nrm = dij / dist;
+        const double li = rad[i] - 0.5 * delta, lj = rad[j] - 0.5 * delta;
+        const Eigen::Vector3d vrel = d.velocity.col(i) - d.velocity.col(j) -
+                                     (li * d.angular_velocity.col(i) + lj * d.angular_velocity.col(j)).cross(nrm);
+        for (int k = 0; k < 3; ++k) g.n[k] = nrm[k], g.v[k] = vrel[k];
+        g.overlap = delta;
+        const auto pc = law.pair_constants(rad[i] * rad[j] / (rad[i] + rad[j]), m[i] * m[j] / (m[i] + m[j]));
+        const tx::sim::contact::ContactForce cf = law.force(g, pc, h, dt, ddiss);
+        const Eigen::Vector3d ft(cf.t[0], cf.t[1], cf.t[2]), fc = cf.normal * nrm + ft;
+        ++touching;
+        if (ft.norm() > 0.999 * law.friction * cf.normal) ++sliding;
+        f_ref.col(i) += fc;
+        f_ref.col(j) -= fc;
+        t_ref.col(i) -= li * nrm.cross(ft);
+        t_ref.col(j) -= lj * nrm.cross(ft);
+      }
+    const double diss0 = d.dissipated_energy();
+    d.compute_forces(dt);
+    const double fscale = f_ref.cwiseAbs().maxCoeff(), tscale = t_ref.cwiseAbs().maxCoeff();
+    ASSERT_GT(fscale, 0);
+    for (int q = 0; q < n; ++q)
+      for (int k = 0; k < 3; ++k) {
+        ASSERT_NEAR(d.force(k, q), f_ref(k, q), 1e-12 * fscale) << "step " << s << " grain " << q;
+        ASSERT_NEAR(d.torque(k, q), t_ref(k, q), 1e-12 * tscale) << "step " << s << " grain " << q;
+      }
+    EXPECT_NEAR(d.dissipated_energy() - diss0, ddiss, 1e-12 * (std::abs(diss0) + std::abs(ddiss)) + 1e-30)
+        << "step " << s;
+    diss_ref += ddiss;
+    d.kick(dt);
+    d.kick_drift(dt);
+  }
+  EXPECT_GT(touching, 60 * 2 * 64);  // more than two batches per step
+  EXPECT_GT(sliding, 0);             // the Coulomb cap was exercised
+  EXPECT_GT(diss_ref, 0);
 }
 
 }  // namespace
