@@ -29,6 +29,7 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(corrections)
+add_subdirectory(lab)
 add_subdirectory(sim)
 add_subdirectory(readers)
 add_subdirectory(exporters)

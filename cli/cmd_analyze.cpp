@@ -1,8 +1,10 @@
 // triaxkit analyze: stress decomposition (paper Eqs. 2-6) of every frame of a run or of a
-// foreign dump series, one row per frame, written as CSV and into the HDF5 run.
+// foreign dump series, one row per frame, written as CSV beside the input. The run file itself
+// is never modified unless --store asks to keep the table inside it (/analysis/decomposition).
 //
 // Sample runs:
-//   triaxkit analyze run.h5                          (-> run_analysis.csv and /analysis in run.h5)
+//   triaxkit analyze run.h5                          (-> run_analysis.csv; run.h5 untouched)
+//   triaxkit analyze run.h5 --store                  (-> run_analysis.csv and /analysis in run.h5)
 //   triaxkit analyze atoms.lammpstrj --pairs contacts.local -o pack_analysis.csv
 //   triaxkit analyze atoms.liggghts --pairs pairs.local --walls walls.local --radius 5.5mm --confining-pressure 60kPa
 #include <unistd.h>
@@ -30,8 +32,10 @@ int cmd_analyze(const Args& args) {
   RunSourceOptions so;
   readers::ReaderOptions& ro = so.reader;
   opts.add_options()("input", po::value(&inputs)->multitoken(), "run file (.h5), or dump file(s) / export folder")(
-      "out,o", po::value(&out), "CSV output (default: <input stem>_analysis.csv)")(
-      "no-store", "do not write the table into the HDF5 run (/analysis/decomposition)")(
+      "out,o", po::value(&out),
+      "CSV output (default: <input stem>_analysis.csv beside the input, where plot finds it)")(
+      "store", "also store the table into the HDF5 run (/analysis/decomposition); without it the run is not modified")(
+      "no-store", "the default (kept for old scripts): the table is not stored into the run")(
       "reference", po::value(&reference)->default_value("first_shear"),
       "strain reference: first_shear (first shear frame), first (first frame), meta (H0, D0 of the run)")(
       "transfer-point", po::value(&transfer)->default_value("auto"),
@@ -45,7 +49,8 @@ int cmd_analyze(const Args& args) {
   po::variables_map vm;
   if (!parse_options(
           "analyze", args, opts, pos, vm, "<run.h5 | dumps...> [-o table.csv]",
-          "  triaxkit analyze run.h5\n"
+          "  triaxkit analyze run.h5                 (-> run_analysis.csv; the run file is not modified)\n"
+          "  triaxkit analyze run.h5 --store         (the table also into run.h5:/analysis/decomposition)\n"
           "  triaxkit analyze atoms.lammpstrj --pairs contacts.local -o pack_analysis.csv\n"
           "  triaxkit analyze atoms.liggghts --pairs pairs.local --walls walls.local --radius 5.5mm \\\n"
           "                   --confining-pressure 60kPa -o cell_analysis.csv\n"
@@ -54,10 +59,7 @@ int cmd_analyze(const Args& args) {
           " --volume, --mesh or --volume-from hull; see docs/reanalysis.md)\n"))
     return 0;
   if (inputs.empty()) throw InputError("", "triaxkit analyze: no input given (see --help)");
-  if (out.empty()) {
-    std::filesystem::path p(inputs.front());
-    out = (p.parent_path() / (p.stem().string() + "_analysis.csv")).string();
-  }
+  if (out.empty()) out = analysis_csv_beside(inputs.front()).string();
   // The output is checked before anything is read, and never replaces an input.
   check_output_file(out, "-o");
   check_not_an_input(out, input_files(inputs, so), "-o");
@@ -76,13 +78,17 @@ int cmd_analyze(const Args& args) {
   else if (transfer != "auto")
     throw InputError("--transfer-point", "'" + transfer + "': expected auto or contact");
   ao.geometry.check_self_intersection = vm.count("no-self-intersection-check") == 0;
-  const bool store = !vm.count("no-store") && inputs.size() == 1 && ro.format.empty() && is_run_file(inputs.front());
+  const bool store = vm.count("store") > 0;
+  if (store && vm.count("no-store")) throw InputError("--store", "give --store or --no-store, not both");
+  if (store &&
+      !(inputs.size() == 1 && (ro.format.empty() || ro.format == "triaxkit_run") && is_run_file(inputs.front())))
+    throw InputError("--store", "only a triaxkit HDF5 run can hold the analysis table (the CSV is written either way)");
   if (store && ::access(inputs.front().c_str(), W_OK) != 0)
     throw InputError(inputs.front(), std::string("cannot store the analysis into the run: ") + std::strerror(errno) +
-                                         " (a read-only file); give --no-store to write the CSV only");
+                                         " (a read-only file); leave out --store to write the CSV only");
   auto src = open_source(inputs, so);
   const corrections::AnalysisReport rep = corrections::analyze_run_report(*src, ao);
-  src.reset();  // HDF5 will not reopen the run for writing while it is open for reading
+  src.reset();  // with --store: HDF5 will not reopen the run for writing while it is open for reading
   corrections::write_analysis(rep.table, out, store ? std::filesystem::path(inputs.front()) : std::filesystem::path());
   std::cerr << out << ": " << rep.table.rows() << " frames, " << rep.table.columns().size() << " columns"
             << (store ? " (also stored in " + inputs.front() + ":/analysis/decomposition)" : "") << "\n";

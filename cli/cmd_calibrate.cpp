@@ -31,8 +31,8 @@
 #include "core/error.hpp"
 #include "core/output_path.hpp"
 #include "core/units.hpp"
-#include "corrections/lab_data.hpp"
-#include "corrections/lab_dem.hpp"
+#include "lab/lab_data.hpp"
+#include "lab/lab_dem.hpp"
 #include "sim/scene.hpp"
 
 namespace tx::cli {

@@ -1,4 +1,5 @@
-// triaxkit convert: foreign DEM output -> HDF5 run (streamed, one frame in memory).
+// triaxkit convert: foreign DEM output -> HDF5 run (streamed, one frame in memory), written
+// through the run writer's FrameSink interface (core/frame_sink.hpp).
 //
 // Sample runs:
 //   triaxkit convert dumps/atoms.lammpstrj --pairs dumps/contacts.local -o pack.h5
@@ -11,9 +12,10 @@
 #include "cli/source.hpp"
 #include "cli/xdmf.hpp"
 #include "core/error.hpp"
+#include "core/frame_sink.hpp"
 #include "core/output_path.hpp"
+#include "core/run_io.hpp"
 #include "corrections/geometry.hpp"
-#include "readers/registry.hpp"
 
 namespace tx::cli {
 namespace {
@@ -94,7 +96,10 @@ int cmd_convert(const Args& args) {
   if (geo.sample.any()) src = std::make_unique<GeometryStamp>(std::move(src), geo, inputs.front());
   RunWriterOptions wo;
   wo.overwrite = vm.count("overwrite") > 0;
-  const std::size_t n = readers::convert(*src, out, wo);
+  wo.resumable = false;  // a conversion is redone, not continued
+  RunWriter run(out, wo);
+  FrameSink& sink = run;  // the format's writer is only constructed here: the rest is the sink's calls
+  const std::size_t n = copy_frames(*src, sink);
   if (!vm.count("no-xdmf")) write_xdmf(out);
   std::cerr << out << ": " << n << " frames converted\n";
   std::cout << out << "\n";

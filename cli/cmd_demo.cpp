@@ -21,8 +21,8 @@
 #include "core/output_path.hpp"
 #include "core/run_io.hpp"
 #include "corrections/analysis.hpp"
-#include "corrections/correction_table.hpp"
-#include "corrections/eq7_fit.hpp"
+#include "lab/correction_table.hpp"
+#include "lab/eq7_fit.hpp"
 #include "sim/driver.hpp"
 #include "sim/scene.hpp"
 
@@ -72,11 +72,11 @@ AnalysedRun simulate_and_analyse(const std::filesystem::path& scene_path, const 
   const corrections::AnalysisReport rep = corrections::analyze_run_report(*reader, ao);
   AnalysedRun r;
   r.meta = reader->meta();
-  reader.reset();  // HDF5 will not reopen the run for writing while it is open for reading
+  reader.reset();
   std::filesystem::path csv = out;
   csv.replace_extension("");
   csv += "_analysis.csv";
-  corrections::write_analysis(rep.table, csv, out);
+  corrections::write_analysis(rep.table, csv, {});  // beside the run, which is never rewritten
   for (const auto& n : rep.notes) std::fprintf(stderr, "note: %s\n", n.c_str());
   r.name = r.meta.name.empty() ? out.stem().string() : r.meta.name;
   r.table = rep.table;

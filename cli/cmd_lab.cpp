@@ -21,12 +21,12 @@
 #include "core/error.hpp"
 #include "core/output_path.hpp"
 #include "core/units.hpp"
-#include "corrections/compare.hpp"
-#include "corrections/correction_table.hpp"
-#include "corrections/eq7_fit.hpp"
-#include "corrections/formulas.hpp"
-#include "corrections/lab_dem.hpp"
-#include "corrections/lab_corrections.hpp"
+#include "lab/compare.hpp"
+#include "lab/correction_table.hpp"
+#include "lab/eq7_fit.hpp"
+#include "lab/formulas.hpp"
+#include "lab/lab_dem.hpp"
+#include "lab/lab_corrections.hpp"
 
 namespace tx::cli {
 namespace {

@@ -26,8 +26,8 @@
 #include "core/output_path.hpp"
 #include "core/run_io.hpp"
 #include "corrections/analysis.hpp"
-#include "corrections/compare.hpp"
-#include "corrections/correction_table.hpp"
+#include "lab/compare.hpp"
+#include "lab/correction_table.hpp"
 #include "sim/scene.hpp"
 
 namespace tx::cli {

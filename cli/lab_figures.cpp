@@ -8,7 +8,7 @@
 #include "cli/figure.hpp"
 #include "cli/scene_runs.hpp"
 #include "core/error.hpp"
-#include "corrections/lab_data.hpp"
+#include "lab/lab_data.hpp"
 
 namespace tx::cli {
 namespace {

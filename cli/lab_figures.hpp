@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "cli/plots.hpp"
-#include "corrections/compare.hpp"
-#include "corrections/lab_corrections.hpp"
-#include "corrections/lab_dem.hpp"
+#include "lab/compare.hpp"
+#include "lab/lab_corrections.hpp"
+#include "lab/lab_dem.hpp"
 
 namespace tx::cli {
 

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "cli/options.hpp"
-#include "corrections/lab_data.hpp"
+#include "lab/lab_data.hpp"
 
 namespace tx::cli {
 

@@ -8,8 +8,8 @@
 #include "core/error.hpp"
 #include "core/run_io.hpp"
 #include "corrections/analysis.hpp"
-#include "corrections/eq7_fit.hpp"
-#include "corrections/formulas.hpp"
+#include "lab/eq7_fit.hpp"
+#include "lab/formulas.hpp"
 
 namespace tx::cli {
 namespace {
@@ -156,11 +156,9 @@ AnalysedRun load_analysed_run(const std::filesystem::path& path, const RunSource
     r.meta = reader.meta();
     if (!r.meta.name.empty()) r.name = r.meta.name;
     if (!fresh) {
-      try {
-        r.table = read_analysis_table(path, "decomposition");
+      if (std::optional<Table> t = stored_analysis(path, reader.frame_count())) {  // beside the run, or inside
+        r.table = std::move(*t);
         return r;
-      } catch (const InputError&) {
-        // not analysed yet: analysed below
       }
     }
   }

@@ -7,7 +7,7 @@
 #include "cli/source.hpp"
 #include "core/run.hpp"
 #include "core/table.hpp"
-#include "corrections/eq7_fit.hpp"
+#include "lab/eq7_fit.hpp"
 
 namespace tx::cli {
 

@@ -10,6 +10,7 @@
 #include "core/units.hpp"
 #include "readers/mesh_file.hpp"
 #include "readers/registry.hpp"
+#include "readers/triaxkit_run_reader.hpp"
 #include "readers/unit_system.hpp"
 
 namespace tx::cli {
@@ -126,12 +127,7 @@ std::vector<std::filesystem::path> input_files(const std::vector<std::string>& p
   return v;
 }
 
-bool is_run_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  char sig[8] = {};
-  in.read(sig, 8);
-  return in.gcount() == 8 && std::string(sig, 8) == "\x89HDF\r\n\x1a\n";
-}
+bool is_run_file(const std::filesystem::path& path) { return readers::is_hdf5_file(path); }
 
 bool is_analysis_csv(const std::filesystem::path& path) {
   std::ifstream in(path);
@@ -139,10 +135,33 @@ bool is_analysis_csv(const std::filesystem::path& path) {
   return std::getline(in, line) && line.rfind("step [1],", 0) == 0;
 }
 
+std::filesystem::path analysis_csv_beside(const std::filesystem::path& input) {
+  return input.parent_path() / (input.stem().string() + "_analysis.csv");
+}
+
+std::optional<Table> stored_analysis(const std::filesystem::path& run, std::size_t frame_count) {
+  const std::filesystem::path csv = analysis_csv_beside(run);
+  std::error_code ec_csv, ec_run;
+  const auto t_csv = std::filesystem::last_write_time(csv, ec_csv),
+             t_run = std::filesystem::last_write_time(run, ec_run);
+  // An older CSV is the analysis of an earlier run of the same name: not this run's table.
+  if (!ec_csv && !ec_run && t_csv >= t_run && is_analysis_csv(csv)) {
+    try {
+      Table t = Table::read_csv(csv);
+      if (t.rows() == frame_count) return t;
+    } catch (const InputError&) {
+      // not a table analyze wrote: the run's own table, or a fresh analysis
+    }
+  }
+  try {
+    return read_analysis_table(run, "decomposition");
+  } catch (const InputError&) {
+    return std::nullopt;  // not analysed yet
+  }
+}
+
 std::unique_ptr<FrameSource> open_source(const std::vector<std::string>& paths, const readers::ReaderOptions& ro) {
   if (paths.empty()) throw InputError("", "no input given");
-  if (paths.size() == 1 && ro.format.empty() && is_run_file(paths.front()))
-    return std::make_unique<RunReader>(paths.front());
   std::vector<std::filesystem::path> p(paths.begin(), paths.end());
   return readers::open(p, ro);
 }

@@ -1,16 +1,18 @@
 #pragma once
-/// \file Opening "a run" from the command line: a triaxkit HDF5 run, or foreign output
-/// (LIGGGHTS/LAMMPS dumps, YADE exports, generic CSV) through the reader registry, with what
+/// \file Opening "a run" from the command line through the reader registry (a triaxkit HDF5
+/// run, LIGGGHTS/LAMMPS dumps, YADE exports, generic CSV: readers/registry.hpp), with what
 /// the user says about its sample (issue 15): geometry (--radius, --diameter, --volume,
 /// --height, --mesh, --volume-from hull, --platens) and the confining pressure. Every command
 /// that opens a run (analyze, convert, plot, fit, compare) takes these options from here.
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "cli/options.hpp"
 #include "core/frame_source.hpp"
+#include "core/table.hpp"
 #include "corrections/analysis.hpp"
 #include "readers/reader_options.hpp"
 
@@ -41,7 +43,15 @@ std::vector<std::filesystem::path> input_files(const std::vector<std::string>& p
 bool is_run_file(const std::filesystem::path& path);
 /// True if `path` is an analysis table written by `triaxkit analyze` (CSV, first column step [1]).
 bool is_analysis_csv(const std::filesystem::path& path);
-/// An HDF5 run (if `paths` is one .h5 run file and no --format is given) or a reader.
+/// Where `triaxkit analyze` writes the table of `input` by default: `<stem>_analysis.csv`
+/// beside it.
+std::filesystem::path analysis_csv_beside(const std::filesystem::path& input);
+/// The analysis table of the run file `run` (with `frame_count` complete frames) as analyze left
+/// it: the CSV beside the run if it is not older than the run and has one row per frame, else
+/// the table stored inside the run (analyze --store, and runs analysed before the table moved
+/// beside the run), else nothing (the run is to be analysed).
+std::optional<Table> stored_analysis(const std::filesystem::path& run, std::size_t frame_count);
+/// The registry's reader of `paths` (--format, or the sniffed format of the first path).
 std::unique_ptr<FrameSource> open_source(const std::vector<std::string>& paths, const readers::ReaderOptions& ro);
 /// The same, with --confining-pressure applied to the run's metadata (a note on stderr when it
 /// replaces the source's own p).

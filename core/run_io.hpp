@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "core/frame_sink.hpp"
 #include "core/frame_source.hpp"
 #include "core/run.hpp"
 #include "core/table.hpp"
@@ -23,23 +24,35 @@ struct RunWriterOptions {
   bool resumable = true;
 };
 
-class RunWriter {
+/// The HDF5 run writer, a FrameSink (core/frame_sink.hpp): `convert` writes through the sink
+/// calls, the simulator through the constructor with the metadata and append/finish.
+class RunWriter : public FrameSink {
  public:
-  /// Starts a new run at `path`; writes to `path + ".partial"` until finish().
-  /// Throws InputError if `path` exists and !opts.overwrite.
+  /// A writer of a new run at `path` whose file is created by begin(meta).
+  /// Throws InputError if `path` exists and !opts.overwrite, or a `.partial` is in the way.
+  explicit RunWriter(const std::filesystem::path& path, RunWriterOptions opts = {});
+  /// Starts a new run at `path` (the constructor above, then begin(meta)); writes to
+  /// `path + ".partial"` until finish().
   RunWriter(const std::filesystem::path& path, const RunMeta& meta, RunWriterOptions opts = {});
   /// Resumes `path + ".partial"` (left by an interrupted writer): drops an incomplete last
   /// frame and appends after the last complete one.
   static std::unique_ptr<RunWriter> resume(const std::filesystem::path& path, RunWriterOptions opts = {});
-  ~RunWriter();  ///< without finish(): closes and leaves the .partial file (its frames readable)
+  ~RunWriter() override;  ///< without finish(): closes and leaves the .partial file (its frames readable)
   RunWriter(const RunWriter&) = delete;
   RunWriter& operator=(const RunWriter&) = delete;
 
+  /// Creates `path + ".partial"` with the run's metadata (once).
+  void begin(const RunMeta& meta) override;
   /// Appends one frame (validated first) and flushes the file.
   void append(const Frame& frame);
+  void write(const Frame& frame) override { append(frame); }
   std::size_t frame_count() const;
+  std::size_t frames_written() const override { return frame_count(); }
   /// Closes the file and renames `.partial` to the final path.
   void finish();
+  void commit() override { finish(); }
+  /// Closes and removes the `.partial` (a conversion that failed is redone, not resumed).
+  void discard() noexcept override;
   const std::filesystem::path& partial_path() const;
 
  private:
@@ -67,7 +80,8 @@ class RunReader : public FrameSource {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Writes (replacing) the analysis table `/analysis/<name>` into an existing run file.
+/// Writes (replacing) the analysis table `/analysis/<name>` into an existing run file (only
+/// when the user asks: `triaxkit analyze --store`; the table goes beside the run by default).
 void write_analysis_table(const std::filesystem::path& run_path, const std::string& name, const Table& table);
 /// Reads `/analysis/<name>` back.
 Table read_analysis_table(const std::filesystem::path& run_path, const std::string& name);

@@ -7,6 +7,7 @@
 #include "readers/generic_csv_reader.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using namespace tx;
   using namespace tx::readers;
   std::vector<std::string_view> parts = tx::fuzz::split_parts(data, size, 2);
   try {

@@ -8,6 +8,7 @@
 #include "readers/lammps_dump_reader.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  using namespace tx;
   using namespace tx::readers;
   std::vector<std::string_view> parts = tx::fuzz::split_parts(data, size, 3);
   auto reader = [&](std::size_t k) -> std::unique_ptr<DumpReader> {

@@ -1,6 +1,5 @@
-# tx::readers: LAMMPS / LIGGGHTS dumps, YADE exports, generic CSV -> tx::FrameSource.
+# tx::readers: LAMMPS / LIGGGHTS dumps, YADE exports, generic CSV, triaxkit HDF5 runs -> tx::FrameSource.
 add_library(tx_readers
-  line_reader.cpp
   csv_table.cpp
   unit_system.cpp
   dump_frame.cpp
@@ -9,6 +8,7 @@ add_library(tx_readers
   yade_csv_reader.cpp
   generic_csv_reader.cpp
   mesh_file.cpp
+  triaxkit_run_reader.cpp
   registry.cpp)
 add_library(tx::readers ALIAS tx_readers)
 target_include_directories(tx_readers PUBLIC ${PROJECT_SOURCE_DIR})

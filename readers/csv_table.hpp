@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-#include "readers/line_reader.hpp"
+#include "core/line_reader.hpp"
 
 namespace tx::readers {
 

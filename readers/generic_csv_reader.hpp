@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core/frame_source.hpp"
-#include "readers/line_reader.hpp"
+#include "core/line_reader.hpp"
 #include "readers/reader_options.hpp"
 
 namespace tx::readers {

@@ -9,7 +9,7 @@
 
 #include "core/error.hpp"
 #include "readers/axis.hpp"
-#include "readers/line_reader.hpp"
+#include "core/line_reader.hpp"
 #include "readers/unit_system.hpp"
 
 namespace tx::readers {

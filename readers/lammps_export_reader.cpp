@@ -11,7 +11,7 @@
 #include "core/error.hpp"
 #include "readers/dump_frame.hpp"
 #include "readers/lammps_dump_reader.hpp"
-#include "readers/line_reader.hpp"
+#include "core/line_reader.hpp"
 
 namespace tx::readers {
 

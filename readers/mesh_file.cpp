@@ -7,7 +7,7 @@
 
 #include "core/error.hpp"
 #include "readers/axis.hpp"
-#include "readers/line_reader.hpp"
+#include "core/line_reader.hpp"
 
 namespace tx::readers {
 namespace {

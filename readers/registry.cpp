@@ -11,7 +11,8 @@
 #include "readers/generic_csv_reader.hpp"
 #include "readers/lammps_dump_reader.hpp"
 #include "readers/lammps_export_reader.hpp"
-#include "readers/line_reader.hpp"
+#include "core/line_reader.hpp"
+#include "readers/triaxkit_run_reader.hpp"
 #include "readers/yade_csv_reader.hpp"
 
 namespace tx::readers {
@@ -124,6 +125,9 @@ const std::vector<Entry>& registry() {
       {{"generic_csv", "generic CSV tables grains.csv (+ contacts.csv), docs/generic-csv.md"},
        sniff_generic,
        open_generic},
+      {{"triaxkit_run", "a triaxkit HDF5 run (simulate / convert output, docs/run-format.md)"},
+       is_hdf5_file,
+       open_triaxkit_run},
   };
   return r;
 }
@@ -178,20 +182,8 @@ std::unique_ptr<FrameSource> open(const std::vector<fs::path>& paths, const Read
 std::size_t convert(FrameSource& src, const fs::path& out, const RunWriterOptions& wopts) {
   RunWriterOptions o = wopts;
   o.resumable = false;  // a conversion is redone, not continued
-  auto w = std::make_unique<RunWriter>(out, src.meta(), o);
-  try {
-    while (std::optional<Frame> f = src.next()) w->append(*f);
-  } catch (...) {
-    // A failed conversion leaves nothing behind that would block the next one.
-    const fs::path partial = w->partial_path();
-    w.reset();
-    std::error_code ec;
-    fs::remove(partial, ec);
-    throw;
-  }
-  const std::size_t n = w->frame_count();
-  w->finish();
-  return n;
+  RunWriter sink(out, o);
+  return copy_frames(src, sink);  // a failed conversion leaves nothing behind (no .partial)
 }
 
 }  // namespace tx::readers

@@ -1,6 +1,7 @@
 #pragma once
 /// \file The reader registry: `open(paths, {format=...})` or sniffing of the first file's
-/// header, and `convert` of any frame source into the HDF5 run format.
+/// header (the triaxkit HDF5 run is one of the formats: triaxkit_run), and `convert` of any
+/// frame source into the HDF5 run format (through its FrameSink, core/frame_sink.hpp).
 ///
 /// Sample use:
 /// ```

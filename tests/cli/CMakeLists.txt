@@ -1,5 +1,5 @@
-tx_add_test_exe(tx_cli_tests cli_test.cpp)
-target_link_libraries(tx_cli_tests PRIVATE tx_cli tx::corrections HDF5::HDF5 GTest::gmock)
+tx_add_test_exe(tx_cli_tests cli_test.cpp analyze_test.cpp)
+target_link_libraries(tx_cli_tests PRIVATE tx_cli tx::corrections tx::lab HDF5::HDF5 GTest::gmock)
 target_compile_definitions(tx_cli_tests PRIVATE TX_CLI_BINARY="$<TARGET_FILE:triaxkit>")
 add_dependencies(tx_cli_tests triaxkit)
 gtest_discover_tests(tx_cli_tests PROPERTIES LABELS unit)

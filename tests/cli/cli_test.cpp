@@ -22,8 +22,8 @@
 #include "core/run_io.hpp"
 #include "core/table.hpp"
 #include "corrections/analysis.hpp"
-#include "corrections/formulas.hpp"
-#include "corrections/lab_dem.hpp"
+#include "lab/formulas.hpp"
+#include "lab/lab_dem.hpp"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
@@ -100,7 +100,7 @@ TEST(Cli, InspectListsPresentAndAbsentGroups) {
 TEST(Cli, AnalyzeWritesTheLibraryTableWithAbsentFieldsEmpty) {
   const fs::path d = temp_dir("analyze");
   fs::copy_file(kSampleRun, d / "run.h5");
-  const Result r = run_cli("analyze " + (d / "run.h5").string() + " -o " + (d / "a.csv").string(), d);
+  const Result r = run_cli("analyze " + (d / "run.h5").string() + " --store -o " + (d / "a.csv").string(), d);
   ASSERT_EQ(r.code, 0) << r.err;
   const Table cli = Table::read_csv(d / "a.csv");
   RunReader reader(kSampleRun);
@@ -124,7 +124,7 @@ TEST(Cli, AnalyzeWritesTheLibraryTableWithAbsentFieldsEmpty) {
   EXPECT_TRUE(std::isnan(cli.find("sigma_g5_ax")->values[0]));
   const std::string text = read_file(d / "a.csv");
   EXPECT_THAT(text.substr(0, text.find('\n')), HasSubstr("q_int [Pa]"));
-  // Also stored in the run.
+  // Also stored in the run (asked for with --store).
   const Table stored = read_analysis_table(d / "run.h5", "decomposition");
   EXPECT_EQ(stored.find("q_int")->values[3], cli.find("q_int")->values[3]);
   EXPECT_THAT(r.err, HasSubstr("eq4 closure residual"));

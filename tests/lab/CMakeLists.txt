@@ -7,10 +7,10 @@ tx_add_test_exe(tx_lab_tests
   compare_test.cpp
   lab_dem_test.cpp
   correction_table_test.cpp)
-target_link_libraries(tx_lab_tests PRIVATE tx::corrections GTest::gmock)
+target_link_libraries(tx_lab_tests PRIVATE tx::lab GTest::gmock)
 gtest_discover_tests(tx_lab_tests PROPERTIES LABELS unit)
 
 # Not a test: prints the numbers of sample_data/lab/lab_results.md.
 add_executable(tx_lab_findings lab_findings.cpp)
-target_link_libraries(tx_lab_findings PRIVATE tx::corrections tx_warnings)
+target_link_libraries(tx_lab_findings PRIVATE tx::lab tx_warnings)
 target_compile_definitions(tx_lab_findings PRIVATE TX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

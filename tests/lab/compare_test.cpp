@@ -1,4 +1,4 @@
-#include "corrections/compare.hpp"
+#include "lab/compare.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -8,7 +8,7 @@
 #include <numbers>
 
 #include "core/error.hpp"
-#include "corrections/lab_data.hpp"
+#include "lab/lab_data.hpp"
 
 namespace tc = tx::corrections;
 namespace fs = std::filesystem;

@@ -1,5 +1,5 @@
 #include <unistd.h>
-#include "corrections/correction_table.hpp"
+#include "lab/correction_table.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

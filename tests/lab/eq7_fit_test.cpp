@@ -1,4 +1,4 @@
-#include "corrections/eq7_fit.hpp"
+#include "lab/eq7_fit.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // Each literature formula against a value computed by hand (the arithmetic is in the comment).
 // Sand set-up of the seed paper unless stated: E_m = 1.4 MPa, t_m = 0.3 mm, D_c = 38 mm.
-#include "corrections/formulas.hpp"
+#include "lab/formulas.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -9,7 +9,7 @@
 #include <numbers>
 
 #include "core/error.hpp"
-#include "corrections/eq7_fit.hpp"
+#include "lab/eq7_fit.hpp"
 
 namespace tc = tx::corrections;
 using ::testing::HasSubstr;

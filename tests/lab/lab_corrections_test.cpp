@@ -1,4 +1,4 @@
-#include "corrections/lab_corrections.hpp"
+#include "lab/lab_corrections.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -7,7 +7,7 @@
 #include <numbers>
 
 #include "core/error.hpp"
-#include "corrections/formulas.hpp"
+#include "lab/formulas.hpp"
 
 namespace tc = tx::corrections;
 using ::testing::HasSubstr;

@@ -1,4 +1,4 @@
-#include "corrections/lab_data.hpp"
+#include "lab/lab_data.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -12,11 +12,11 @@
 #include <numbers>
 #include <string>
 
-#include "corrections/compare.hpp"
-#include "corrections/correction_table.hpp"
-#include "corrections/eq7_fit.hpp"
-#include "corrections/lab_corrections.hpp"
-#include "corrections/lab_data.hpp"
+#include "lab/compare.hpp"
+#include "lab/correction_table.hpp"
+#include "lab/eq7_fit.hpp"
+#include "lab/lab_corrections.hpp"
+#include "lab/lab_data.hpp"
 
 namespace tc = tx::corrections;
 

@@ -1,7 +1,8 @@
 // The layering of the libraries and of the simulator's models, checked on the sources: every
 // quoted #include of a file must be in the allowed list of the file's layer. Models (contact
 // laws, lateral boundaries) see only core and the simulator's seams, never the driver; the
-// libraries beside each other (readers, corrections, sim) do not see each other; cli is on top.
+// libraries beside each other (readers, corrections, lab, sim) do not see each other; cli is on
+// top. Text reading (the line reader and tokenizer) is in core, shared by readers and lab.
 // A new folder or file outside the table fails the test: add it to kLayers with what it may use.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -32,6 +33,8 @@ const std::vector<Layer> kLayers = {
     {"core", {"core/"}, {"core/"}},
     {"readers", {"readers/"}, {"core/", "readers/"}},
     {"corrections", {"corrections/"}, {"core/", "corrections/"}},
+    // the lab corrections: formulas, Eq. 7 fit, lab data readers, lab-vs-DEM comparison
+    {"lab", {"lab/"}, {"core/", "lab/"}},
     // the simulator's models: contact laws, the rigid cylinder, the two membranes
     {"sim contact laws", {"sim/contact/"}, {"core/", "sim/contact/", "sim/errors.hpp"}},
     {"sim rigid cylinder", {"sim/rigid_cylinder."}, with({"core/", "sim/contact/", "sim/rigid_cylinder.hpp"}, kSeams)},
@@ -46,7 +49,7 @@ const std::vector<Layer> kLayers = {
      {"core/", "sim/"}},
     // writers of other codes' inputs (LAMMPS): read a scene and a run's state, never the driver's stages
     {"exporters", {"exporters/"}, {"core/", "sim/", "exporters/"}},
-    {"cli", {"cli/"}, {"core/", "readers/", "corrections/", "sim/", "exporters/", "cli/"}},
+    {"cli", {"cli/"}, {"core/", "readers/", "corrections/", "lab/", "sim/", "exporters/", "cli/"}},
 };
 
 /// The layer of a source path (longest member prefix), or nullptr.
@@ -79,7 +82,7 @@ std::vector<Include> project_includes() {
   const fs::path root(TX_SOURCE_DIR);
   const std::regex inc(R"re(^\s*#\s*include\s*"([^"]+)")re");
   std::vector<Include> out;
-  for (const char* dir : {"core", "readers", "corrections", "sim", "exporters", "cli"}) {
+  for (const char* dir : {"core", "readers", "corrections", "lab", "sim", "exporters", "cli"}) {
     for (const auto& e : fs::recursive_directory_iterator(root / dir)) {
       const std::string ext = e.path().extension().string();
       if (ext != ".cpp" && ext != ".hpp") continue;
@@ -128,6 +131,14 @@ TEST(Layers, NoModelSeesTheDriver) {
   // and the libraries beside each other
   EXPECT_THAT(check_include("readers/lammps_dump.cpp", "sim/driver.hpp"), ::testing::HasSubstr("(readers) includes"));
   EXPECT_THAT(check_include("core/run.cpp", "readers/reader.hpp"), ::testing::HasSubstr("(core) includes"));
+  // the lab corrections beside the decomposition and the readers (issue 17): core below, cli above
+  EXPECT_THAT(check_include("lab/lab_dem.cpp", "corrections/analysis.hpp"), ::testing::HasSubstr("(lab) includes"));
+  EXPECT_THAT(check_include("lab/lab_data.cpp", "readers/csv_table.hpp"), ::testing::HasSubstr("(lab) includes"));
+  EXPECT_THAT(check_include("corrections/analysis.cpp", "lab/formulas.hpp"),
+              ::testing::HasSubstr("(corrections) includes"));
+  EXPECT_EQ(check_include("lab/lab_data.cpp", "core/line_reader.hpp"), "");
+  EXPECT_EQ(check_include("readers/csv_table.cpp", "core/line_reader.hpp"), "");
+  EXPECT_EQ(check_include("cli/cmd_lab.cpp", "lab/lab_dem.hpp"), "");
   EXPECT_EQ(check_include("sim/driver/shear.cpp", "sim/driver/simulation.hpp"), "");
   EXPECT_THAT(check_include("tools/x.cpp", "core/run.hpp"), ::testing::HasSubstr("not in any layer"));
 }

@@ -1,4 +1,4 @@
-#include "readers/line_reader.hpp"
+#include "core/line_reader.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -6,6 +6,7 @@
 #include "core/error.hpp"
 #include "readers_test_util.hpp"
 
+using namespace tx;
 using namespace tx::readers;
 using ::testing::HasSubstr;
 

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "core/run.hpp"
-#include "readers/line_reader.hpp"
+#include "core/line_reader.hpp"
 
 namespace tx::readers::test {
 

@@ -19,6 +19,7 @@ TEST(ReaderRegistry, SniffsEveryRegisteredFormatFromItsFixture) {
       {"liggghts_dump", test::sample("liggghts/atoms.liggghts.gz")},
       {"yade_csv", test::sample("yade/membrane_linear_N1000")},
       {"generic_csv", test::sample("generic")},
+      {"triaxkit_run", test::sample("../sample_run.h5")},
   };
   std::vector<FormatInfo> known = known_formats();
   ASSERT_EQ(known.size(), fixture.size());
@@ -49,6 +50,35 @@ TEST(ReaderRegistry, UnknownFormatsListTheKnownOnes) {
     EXPECT_THAT(e.what(), HasSubstr("unknown format 'pfc_ball' (known formats: lammps_export, lammps_dump"));
   }
   EXPECT_THROW(open({test::sample("lammps/no_such_file")}), InputError);
+}
+
+TEST(ReaderRegistry, TheTriaxkitRunIsAFormatLikeTheOthers) {
+  // issue 17: sniffed, or named with format=, it opens as core's RunReader would (same frames).
+  const std::filesystem::path run = test::sample("../sample_run.h5");
+  RunReader direct(run);
+  for (const std::string fmt : {"", "triaxkit_run"}) {
+    ReaderOptions o;
+    o.format = fmt;
+    std::unique_ptr<FrameSource> s = open({run}, o);
+    EXPECT_EQ(s->meta().name, direct.meta().name) << fmt;
+    std::size_t k = 0;
+    while (std::optional<Frame> f = s->next()) {
+      const Frame g = direct.frame(k++);
+      EXPECT_EQ(f->step, g.step);
+      EXPECT_EQ(f->grains.position, g.grains.position);
+    }
+    EXPECT_EQ(k, direct.frame_count()) << fmt;
+  }
+  try {
+    open({run, run});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("a triaxkit run is read on its own"));
+  }
+  // Another format named for a run file is that format's reader (and its error).
+  ReaderOptions lammps;
+  lammps.format = "lammps_dump";
+  EXPECT_THROW(open({run}, lammps)->next(), InputError);
 }
 
 TEST(ReaderRegistry, OpenWithExplicitFormatAndProvenance) {

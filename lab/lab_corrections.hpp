@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "core/table.hpp"
-#include "corrections/eq7_fit.hpp"
+#include "lab/eq7_fit.hpp"
 
 namespace tx::corrections {
 

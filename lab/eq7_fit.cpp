@@ -1,4 +1,4 @@
-#include "corrections/eq7_fit.hpp"
+#include "lab/eq7_fit.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>

@@ -1,11 +1,11 @@
-#include "corrections/lab_corrections.hpp"
+#include "lab/lab_corrections.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "core/error.hpp"
-#include "corrections/formulas.hpp"
+#include "lab/formulas.hpp"
 
 namespace tx::corrections {
 

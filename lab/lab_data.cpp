@@ -1,8 +1,7 @@
-#include "corrections/lab_data.hpp"
+#include "lab/lab_data.hpp"
 
 #include <algorithm>
 #include <cctype>
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <limits>
@@ -10,6 +9,7 @@
 #include <set>
 
 #include "core/error.hpp"
+#include "core/line_reader.hpp"
 #include "core/units.hpp"
 
 namespace tx::corrections {
@@ -18,82 +18,41 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return std::string(s);
-}
-
-std::string lower(std::string s) {
+std::string lower(std::string_view v) {
+  std::string s(v);
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
 }
 
-/// Splits one CSV line; fields may be double-quoted ("" is a literal quote).
-std::vector<std::string> split_fields(const std::string& line, char delim) {
-  std::vector<std::string> out;
-  std::string field;
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        field += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        field += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == delim) {
-      out.push_back(trim(field));
-      field.clear();
-    } else {
-      field += c;
-    }
-  }
-  out.push_back(trim(field));
-  return out;
-}
-
 /// Strips a trailing "(unit)" or "[unit]" from a column name.
-std::string strip_unit(const std::string& name) {
-  std::string s = trim(name);
+std::string strip_unit(std::string_view name) {
+  std::string s(trim(name));
   if (!s.empty() && (s.back() == ')' || s.back() == ']')) {
     const char open = s.back() == ')' ? '(' : '[';
     const std::size_t pos = s.rfind(open);
-    if (pos != std::string::npos && pos > 0) s = trim(s.substr(0, pos));
+    if (pos != std::string::npos && pos > 0) s = std::string(trim(std::string_view(s).substr(0, pos)));
   }
   return s;
 }
 
-/// Parses a number; returns false when the text is not one (whole field, finite).
-bool parse_number(std::string text, bool decimal_comma, double& value) {
-  text = trim(text);
-  if (decimal_comma) std::replace(text.begin(), text.end(), ',', '.');
-  if (!text.empty() && text.front() == '+') text.erase(0, 1);
-  if (text.empty()) return false;
-  const char* end = text.data() + text.size();
-  auto [ptr, ec] = std::from_chars(text.data(), end, value);
-  return ec == std::errc() && ptr == end && std::isfinite(value);
+/// Parses a number (whole field, finite; "1,5" with `decimal_comma`); false when it is not one.
+bool parse_number(std::string_view text, bool decimal_comma, double& value) {
+  std::string t(trim(text));
+  if (decimal_comma) std::replace(t.begin(), t.end(), ',', '.');
+  return try_parse_double(t, value);
 }
 
-bool read_line(std::istream& in, std::string& line) {
-  if (!std::getline(in, line)) return false;
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  return true;
+/// The lines of a lab file (plain or gzip: core's line reader, as for DEM output).
+LineReader open_lines(const std::filesystem::path& path) {
+  if (std::filesystem::is_directory(path)) throw InputError(path.string(), "is a directory, expected a file");
+  if (!std::ifstream(path, std::ios::binary)) throw InputError(path.string(), "cannot open the file");
+  return LineReader(path);
 }
 
-std::ifstream open_or_throw(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path.string(), "cannot open the file");
-  return in;
-}
-
-bool blank(const std::string& line) {
-  return std::all_of(line.begin(), line.end(), [](char c) { return std::isspace(static_cast<unsigned char>(c)); });
+/// Blank, or a comment ('#' first).
+bool skipped(std::string_view line) {
+  const std::string_view t = trim(line);
+  return t.empty() || t.front() == '#';
 }
 
 // A resolved column of a CSV mapping.
@@ -149,63 +108,67 @@ Resolved resolve(const ColumnRef& ref, Dim dim, const std::vector<std::string>* 
   return r;
 }
 
-}  // namespace
-
-LabTest read_lab_csv(const std::filesystem::path& path, const LabCsvMapping& map) {
-  const std::string file = path.string();
-  if (!(map.height > 0)) throw InputError(file + ": mapping", "height: must be > 0 (H_c, m)");
-  if (!(map.diameter > 0)) throw InputError(file + ": mapping", "diameter: must be > 0 (D_c, m)");
-  if (map.decimal_comma && map.delimiter == ',')
-    throw InputError(file + ": mapping", "decimal_comma needs a delimiter other than ','");
-  std::ifstream in = open_or_throw(path);
-
-  std::string line;
-  long lineno = 0;
-  std::vector<std::string> header;
-  bool have_header = false;
+/// The mapped columns of a lab CSV, resolved against its header (or by index without one).
+struct MappedColumns {
   std::vector<Resolved> cols;  // axial, load, [volume], [cell], [pore]
   int i_volume = -1, i_cell = -1, i_pore = -1;
-  auto setup = [&](const std::vector<std::string>* h) {
-    cols.push_back(resolve(map.axial, map.axial_kind == AxialKind::displacement ? Dim::length : Dim::dimensionless, h,
+};
+
+MappedColumns resolve_mapping(const LabCsvMapping& map, const std::vector<std::string>* h, const std::string& file,
+                              long lineno) {
+  MappedColumns m;
+  m.cols.push_back(resolve(map.axial, map.axial_kind == AxialKind::displacement ? Dim::length : Dim::dimensionless, h,
                            file, "axial", lineno));
-    cols.push_back(resolve(map.load, map.load_kind == LoadKind::deviator_force ? Dim::force : Dim::pressure, h, file,
+  m.cols.push_back(resolve(map.load, map.load_kind == LoadKind::deviator_force ? Dim::force : Dim::pressure, h, file,
                            "load", lineno));
-    if (map.volume) {
-      i_volume = static_cast<int>(cols.size());
-      cols.push_back(resolve(*map.volume,
+  if (map.volume) {
+    m.i_volume = static_cast<int>(m.cols.size());
+    m.cols.push_back(resolve(*map.volume,
                              map.volume_kind == VolumeKind::volume_change ? Dim::volume : Dim::dimensionless, h, file,
                              "volume", lineno));
-    }
-    if (map.cell_pressure) {
-      i_cell = static_cast<int>(cols.size());
-      cols.push_back(resolve(*map.cell_pressure, Dim::pressure, h, file, "cell_pressure", lineno));
-    }
-    if (map.pore_pressure) {
-      i_pore = static_cast<int>(cols.size());
-      cols.push_back(resolve(*map.pore_pressure, Dim::pressure, h, file, "pore_pressure", lineno));
-    }
-  };
-  if (!map.has_header) setup(nullptr);
+  }
+  if (map.cell_pressure) {
+    m.i_cell = static_cast<int>(m.cols.size());
+    m.cols.push_back(resolve(*map.cell_pressure, Dim::pressure, h, file, "cell_pressure", lineno));
+  }
+  if (map.pore_pressure) {
+    m.i_pore = static_cast<int>(m.cols.size());
+    m.cols.push_back(resolve(*map.pore_pressure, Dim::pressure, h, file, "pore_pressure", lineno));
+  }
+  return m;
+}
 
-  std::vector<std::vector<double>> raw;  // one vector per mapped column
+/// The mapped values of every data row in SI (one vector per mapped column) and their lines.
+struct RawRows {
+  MappedColumns mapped;
+  std::vector<std::vector<double>> values;
   std::vector<long> lines;
+};
+
+RawRows read_mapped_rows(const std::filesystem::path& path, const LabCsvMapping& map) {
+  const std::string file = path.string();
+  LineReader in = open_lines(path);
+  RawRows rows;
+  std::vector<std::string> header, fields;
+  bool have_header = false;
+  if (!map.has_header) rows.mapped = resolve_mapping(map, nullptr, file, 0);
+  const std::vector<Resolved>& cols = rows.mapped.cols;
   std::size_t need_fields = 0;
-  while (read_line(in, line)) {
-    ++lineno;
-    if (blank(line) || trim(line).front() == '#') continue;
-    std::vector<std::string> fields = split_fields(line, map.delimiter);
+  std::string_view line;
+  while (in.next(line)) {
+    if (skipped(line)) continue;
+    split_quoted(line, map.delimiter, fields);
     if (map.has_header && !have_header) {
       header = fields;
       have_header = true;
-      setup(&header);
+      rows.mapped = resolve_mapping(map, &header, file, in.line_number());
       continue;
     }
-    if (raw.empty()) {
-      raw.resize(cols.size());
-      need_fields = 0;
+    if (rows.values.empty()) {
+      rows.values.resize(cols.size());
       for (const Resolved& c : cols) need_fields = std::max(need_fields, c.index + 1);
     }
-    const std::string loc = file + ":" + std::to_string(lineno);
+    const std::string loc = in.location();
     if (have_header && fields.size() != header.size())
       throw InputError(loc, "expected " + std::to_string(header.size()) + " fields (as the header), got " +
                                 std::to_string(fields.size()));
@@ -217,20 +180,28 @@ LabTest read_lab_csv(const std::filesystem::path& path, const LabCsvMapping& map
       const std::string& text = fields[cols[k].index];
       if (!parse_number(text, map.decimal_comma, v))
         throw InputError(loc, "column '" + cols[k].label + "': expected a number, got '" + text + "'");
-      raw[k].push_back(v * cols[k].factor);
+      rows.values[k].push_back(v * cols[k].factor);
     }
-    lines.push_back(lineno);
+    rows.lines.push_back(in.line_number());
   }
   if (map.has_header && !have_header) throw InputError(file, "empty file: no header line");
-  if (lines.size() < 2) throw InputError(file, "needs at least 2 data rows, got " + std::to_string(lines.size()));
+  if (rows.lines.size() < 2)
+    throw InputError(file, "needs at least 2 data rows, got " + std::to_string(rows.lines.size()));
+  return rows;
+}
 
+/// The shear stage of the mapped rows, referenced to the first row (the consolidated state).
+LabTest lab_test_of(const RawRows& rows, const std::filesystem::path& path, const LabCsvMapping& map) {
+  const std::string file = path.string();
+  const std::vector<std::vector<double>>& raw = rows.values;
+  const MappedColumns& mc = rows.mapped;
   LabTest t;
   t.name = path.stem().string();
   t.source = file;
   t.height_c = map.height;
   t.diameter_c = map.diameter;
-  t.line = lines;
-  const std::size_t n = lines.size();
+  t.line = rows.lines;
+  const std::size_t n = rows.lines.size();
   const double area_c = std::numbers::pi * map.diameter * map.diameter / 4;
   const double volume_c = area_c * map.height;
   const bool rel = map.relative_to_first_row;
@@ -239,20 +210,20 @@ LabTest read_lab_csv(const std::filesystem::path& path, const LabCsvMapping& map
   t.q.resize(n);
   t.area.resize(n);
   t.cell_pressure.resize(n);
-  if (i_pore >= 0) t.pore_pressure.emplace(n);
+  if (mc.i_pore >= 0) t.pore_pressure.emplace(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const std::string loc = file + ":" + std::to_string(lines[i]);
+    const std::string loc = file + ":" + std::to_string(rows.lines[i]);
     const double a = raw[0][i], a0 = rel ? raw[0][0] : 0.0;
     // Strains referenced to an earlier state are re-referenced to the first row exactly.
     t.eps_a[i] = map.axial_kind == AxialKind::displacement ? (a - a0) / map.height : (a - a0) / (1 - a0);
-    if (i_volume >= 0) {
-      const double v = raw[static_cast<std::size_t>(i_volume)][i];
-      const double v0 = rel ? raw[static_cast<std::size_t>(i_volume)][0] : 0.0;
+    if (mc.i_volume >= 0) {
+      const double v = raw[static_cast<std::size_t>(mc.i_volume)][i];
+      const double v0 = rel ? raw[static_cast<std::size_t>(mc.i_volume)][0] : 0.0;
       const double sign = map.volume_sign == VolumeSign::contraction_positive ? 1.0 : -1.0;
       t.eps_v[i] =
           map.volume_kind == VolumeKind::volume_change ? sign * (v - v0) / volume_c : sign * (v - v0) / (1 - sign * v0);
     }
-    if (!(t.eps_a[i] < 1)) throw InputError(loc, "column '" + cols[0].label + "': axial strain >= 1");
+    if (!(t.eps_a[i] < 1)) throw InputError(loc, "column '" + mc.cols[0].label + "': axial strain >= 1");
     if (!(t.eps_v[i] < 1)) throw InputError(loc, "volume: volumetric strain >= 1");
     if (map.load_kind == LoadKind::deviator_force) {
       t.area[i] = area_c * (1 - t.eps_v[i]) / (1 - t.eps_a[i]);  // = V/H
@@ -261,10 +232,21 @@ LabTest read_lab_csv(const std::filesystem::path& path, const LabCsvMapping& map
       t.area[i] = kNaN;
       t.q[i] = raw[1][i];
     }
-    t.cell_pressure[i] = i_cell >= 0 ? raw[static_cast<std::size_t>(i_cell)][i] : map.cell_pressure_value;
-    if (t.pore_pressure) (*t.pore_pressure)[i] = raw[static_cast<std::size_t>(i_pore)][i];
+    t.cell_pressure[i] = mc.i_cell >= 0 ? raw[static_cast<std::size_t>(mc.i_cell)][i] : map.cell_pressure_value;
+    if (t.pore_pressure) (*t.pore_pressure)[i] = raw[static_cast<std::size_t>(mc.i_pore)][i];
   }
   return t;
+}
+
+}  // namespace
+
+LabTest read_lab_csv(const std::filesystem::path& path, const LabCsvMapping& map) {
+  const std::string file = path.string();
+  if (!(map.height > 0)) throw InputError(file + ": mapping", "height: must be > 0 (H_c, m)");
+  if (!(map.diameter > 0)) throw InputError(file + ": mapping", "diameter: must be > 0 (D_c, m)");
+  if (map.decimal_comma && map.delimiter == ',')
+    throw InputError(file + ": mapping", "decimal_comma needs a delimiter other than ','");
+  return lab_test_of(read_mapped_rows(path, map), path, map);
 }
 
 std::size_t GdsTable::column(const std::string& name, const std::string& file) const {
@@ -281,17 +263,17 @@ std::size_t GdsTable::column(const std::string& name, const std::string& file) c
 
 GdsTable read_gds_table(const std::filesystem::path& path) {
   const std::string file = path.string();
-  std::ifstream in = open_or_throw(path);
+  LineReader in = open_lines(path);
   GdsTable t;
-  std::string line;
-  long lineno = 0;
+  std::string_view line;
+  std::vector<std::string> fields;
   bool in_header = true;
   bool have_columns = false;
-  while (read_line(in, line)) {
-    ++lineno;
-    if (blank(line)) continue;
-    std::vector<std::string> fields = split_fields(line, ',');
-    const std::string loc = file + ":" + std::to_string(lineno);
+  while (in.next(line)) {
+    if (trim(line).empty()) continue;
+    split_quoted(line, ',', fields);
+    const std::string loc = in.location();
+    const long lineno = in.line_number();
     if (in_header) {
       const std::string first = lower(fields[0]);
       if (first == "start of repeated data") {

@@ -1,4 +1,4 @@
-#include "corrections/lab_dem.hpp"
+#include "lab/lab_dem.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,8 +6,8 @@
 #include <numbers>
 
 #include "core/error.hpp"
-#include "corrections/eq7_fit.hpp"
-#include "corrections/lab_data.hpp"
+#include "lab/eq7_fit.hpp"
+#include "lab/lab_data.hpp"
 
 namespace tx::corrections {
 

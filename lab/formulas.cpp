@@ -1,4 +1,4 @@
-#include "corrections/formulas.hpp"
+#include "lab/formulas.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "corrections/correction_table.hpp"
+#include "lab/correction_table.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -6,9 +6,9 @@
 #include <numbers>
 
 #include "core/error.hpp"
-#include "corrections/compare.hpp"
-#include "corrections/eq7_fit.hpp"
-#include "corrections/formulas.hpp"
+#include "lab/compare.hpp"
+#include "lab/eq7_fit.hpp"
+#include "lab/formulas.hpp"
 
 namespace tx::corrections {
 

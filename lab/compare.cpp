@@ -1,4 +1,4 @@
-#include "corrections/compare.hpp"
+#include "lab/compare.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include "core/error.hpp"
-#include "corrections/lab_data.hpp"
+#include "lab/lab_data.hpp"
 
 namespace tx::corrections {
 

@@ -1,7 +1,9 @@
 #pragma once
 /// \file Buffered line-by-line reading of plain or gzip-compressed text (gzip detected by its
-/// magic bytes, not the file name), with 1-based line numbers for `file:line:` errors, and
-/// the number parsing every text reader shares (std::from_chars; non-finite values rejected).
+/// magic bytes, not the file name), with 1-based line numbers for `file:line:` errors, the
+/// field splitting and the number parsing every text reader shares (std::from_chars;
+/// non-finite values rejected). In core so that both the readers of DEM output (readers/) and
+/// the lab data readers (lab/) use this one tokenizer.
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -9,7 +11,7 @@
 #include <string_view>
 #include <vector>
 
-namespace tx::readers {
+namespace tx {
 
 /// A source of bytes (a file, a gzip stream, a memory buffer).
 class ByteSource {
@@ -61,6 +63,11 @@ class LineReader {
 void split_blanks(std::string_view line, std::vector<std::string_view>& out);
 /// Splits on `sep` (CSV without quoting) into `out`; fields are trimmed of blanks.
 void split_char(std::string_view line, char sep, std::vector<std::string_view>& out);
+/// Splits on `sep` where a field may be double-quoted (a quoted field keeps its separators; ""
+/// inside quotes is a literal quote), into `out` (cleared first); fields are trimmed of blanks.
+/// For the CSV of lab software (GDSLAB quotes every field; localised decimals "1,5").
+void split_quoted(std::string_view line, char sep, std::vector<std::string>& out);
+/// `s` without leading and trailing blanks (space, tab).
 std::string_view trim(std::string_view s);
 
 /// Parses a finite double. Throws InputError(location, "column '<column>': expected a number,
@@ -77,4 +84,4 @@ std::string format_number(double v);
 /// Sorts paths in natural order (numbers inside names compared by value: dump.200 < dump.1000).
 void natural_sort(std::vector<std::filesystem::path>& paths);
 
-}  // namespace tx::readers
+}  // namespace tx

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "corrections/lab_corrections.hpp"
+#include "lab/lab_corrections.hpp"
 
 namespace tx::corrections {
 

@@ -1,4 +1,4 @@
-#include "readers/line_reader.hpp"
+#include "core/line_reader.hpp"
 
 #include <algorithm>
 #include <boost/iostreams/device/file.hpp>
@@ -13,7 +13,7 @@
 
 #include "core/error.hpp"
 
-namespace tx::readers {
+namespace tx {
 namespace {
 
 class FileBytes : public ByteSource {
@@ -186,6 +186,33 @@ void split_char(std::string_view line, char sep, std::vector<std::string_view>& 
   }
 }
 
+void split_quoted(std::string_view line, char sep, std::vector<std::string>& out) {
+  out.clear();
+  std::string field;
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        field += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        field += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == sep) {
+      out.emplace_back(trim(field));
+      field.clear();
+    } else {
+      field += c;
+    }
+  }
+  out.emplace_back(trim(field));
+}
+
 bool try_parse_double(std::string_view t, double& v) {
   if (!t.empty() && t.front() == '+') t.remove_prefix(1);
   if (t.empty()) return false;
@@ -273,4 +300,4 @@ void natural_sort(std::vector<std::filesystem::path>& paths) {
   });
 }
 
-}  // namespace tx::readers
+}  // namespace tx

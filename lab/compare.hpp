@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "core/table.hpp"
-#include "corrections/lab_corrections.hpp"
+#include "lab/lab_corrections.hpp"
 
 namespace tx::corrections {
 

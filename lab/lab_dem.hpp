@@ -13,8 +13,8 @@
 
 #include "core/run.hpp"
 #include "core/table.hpp"
-#include "corrections/compare.hpp"
-#include "corrections/lab_corrections.hpp"
+#include "lab/compare.hpp"
+#include "lab/lab_corrections.hpp"
 
 namespace tx::corrections {
 
