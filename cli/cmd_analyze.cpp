@@ -25,6 +25,44 @@
 
 namespace tx::cli {
 
+namespace {
+
+// Closure residuals: the first measure of a run's error.
+// eqN_static: static equilibrium (resultants taken as zero); eqN: with the measured
+// resultants, which closes to round-off when the bookkeeping of the forces is right.
+// A run with a shear stage is summarised over its shear frames: generation and the
+// consolidation ramp are not in equilibrium and would swamp the figure.
+void print_closure_residuals(const Table& table) {
+  const Column* stage = table.find("stage");
+  std::vector<bool> use(table.rows(), true);
+  std::string over = "frames";
+  if (stage &&
+      std::count(stage->values.begin(), stage->values.end(), static_cast<double>(static_cast<int>(Stage::shear)))) {
+    for (std::size_t k = 0; k < use.size(); ++k)
+      use[k] = stage->values[k] == static_cast<double>(static_cast<int>(Stage::shear));
+    over = "shear frames";
+  }
+  for (const char* eq : {"eq4_static", "eq5_static", "eq6_static", "eq4", "eq5", "eq6"}) {
+    const Column* c = table.find(std::string(eq) + "_res_frac");
+    if (!c) continue;
+    double worst = NAN, sum = 0;
+    int n = 0;
+    for (std::size_t k = 0; k < c->values.size(); ++k)
+      if (const double v = c->values[k]; use[k] && !std::isnan(v)) {
+        worst = std::isnan(worst) ? std::abs(v) : std::max(worst, std::abs(v));
+        sum += std::abs(v);
+        ++n;
+      }
+    if (n)
+      std::fprintf(stderr, "%s closure residual: mean %.3g %%, max %.3g %% of p over %d %s\n", eq, 100 * sum / n,
+                   100 * worst, n, over.c_str());
+    else
+      std::fprintf(stderr, "%s closure residual: not computable (a term is absent in every frame)\n", eq);
+  }
+}
+
+}  // namespace
+
 int cmd_analyze(const Args& args) {
   po::options_description opts("analyze options");
   std::vector<std::string> inputs;
@@ -94,37 +132,7 @@ int cmd_analyze(const Args& args) {
             << (store ? " (also stored in " + inputs.front() + ":/analysis/decomposition)" : "") << "\n";
   for (const std::string& l : source_summary(rep)) std::cerr << l << "\n";
   for (const auto& n : rep.notes) std::cerr << "note: " << n << "\n";
-  // Closure residuals: the first measure of a run's error.
-  // eqN_static: static equilibrium (resultants taken as zero); eqN: with the measured
-  // resultants, which closes to round-off when the bookkeeping of the forces is right.
-  // A run with a shear stage is summarised over its shear frames: generation and the
-  // consolidation ramp are not in equilibrium and would swamp the figure.
-  const Column* stage = rep.table.find("stage");
-  std::vector<bool> use(rep.table.rows(), true);
-  std::string over = "frames";
-  if (stage &&
-      std::count(stage->values.begin(), stage->values.end(), static_cast<double>(static_cast<int>(Stage::shear)))) {
-    for (std::size_t k = 0; k < use.size(); ++k)
-      use[k] = stage->values[k] == static_cast<double>(static_cast<int>(Stage::shear));
-    over = "shear frames";
-  }
-  for (const char* eq : {"eq4_static", "eq5_static", "eq6_static", "eq4", "eq5", "eq6"}) {
-    const Column* c = rep.table.find(std::string(eq) + "_res_frac");
-    if (!c) continue;
-    double worst = NAN, sum = 0;
-    int n = 0;
-    for (std::size_t k = 0; k < c->values.size(); ++k)
-      if (const double v = c->values[k]; use[k] && !std::isnan(v)) {
-        worst = std::isnan(worst) ? std::abs(v) : std::max(worst, std::abs(v));
-        sum += std::abs(v);
-        ++n;
-      }
-    if (n)
-      std::fprintf(stderr, "%s closure residual: mean %.3g %%, max %.3g %% of p over %d %s\n", eq, 100 * sum / n,
-                   100 * worst, n, over.c_str());
-    else
-      std::fprintf(stderr, "%s closure residual: not computable (a term is absent in every frame)\n", eq);
-  }
+  print_closure_residuals(rep.table);
   std::cout << out << "\n";
   return 0;
 }
