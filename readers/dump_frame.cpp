@@ -51,14 +51,13 @@ namespace {
 bool starts_with(std::string_view s, std::string_view p) { return s.substr(0, p.size()) == p; }
 }  // namespace
 
-bool DumpReader::next(DumpFrame& f) {
-  std::string_view line;
-  // Find the first line of the next frame, moving on to the next file at the end of one.
+/// Finds the first line of the next frame, moving on to the next file at the end of one.
+bool DumpReader::find_frame_start(std::string_view& line) {
   for (;;) {
     if (!in_ && !open_next_file()) return false;
     if (next_line(line)) {
       if (trim(line).empty()) continue;  // blank lines between frames or at the end
-      break;
+      return true;
     }
     if (files_.empty()) {  // single in-memory input
       bytes_done_ += in_->bytes();
@@ -67,22 +66,20 @@ bool DumpReader::next(DumpFrame& f) {
     }
     if (!open_next_file()) return false;
   }
-  f.file = in_->name();
-  f.time.reset();
-  f.tilt.reset();
-  f.columns.clear();
-  f.values.clear();
-  f.rows = 0;
-  f.header_line = in_->line_number();
+}
+
+std::string_view DumpReader::need_line(const char* what) {
+  std::string_view l;
+  if (!next_line(l))
+    throw InputError(in_->location(), std::string("unexpected end of file: expected ") + what + " (file cut?)");
+  return trim(l);
+}
+
+/// The ITEM: lines from `line` up to the column line; sets f.rows and returns the line of the row count.
+long DumpReader::read_header(DumpFrame& f, std::string_view line) {
   bool have_step = false, have_count = false, have_box = false;
   std::int64_t count = 0;
   long count_line = 0;
-  auto need_line = [&](const char* what) -> std::string_view {
-    std::string_view l;
-    if (!next_line(l))
-      throw InputError(in_->location(), std::string("unexpected end of file: expected ") + what + " (file cut?)");
-    return trim(l);
-  };
   for (;;) {
     std::string_view t = trim(line);
     if (!starts_with(t, "ITEM:")) {
@@ -109,23 +106,7 @@ bool DumpReader::next(DumpFrame& f) {
       if (count < 0) throw InputError(in_->location(), "column 'NUMBER OF " + std::string(what) + "': negative count");
       have_count = true;
     } else if (starts_with(item, "BOX BOUNDS")) {
-      f.box_flags = std::string(trim(item.substr(10)));
-      bool triclinic = starts_with(f.box_flags, "xy");
-      std::array<double, 3> tilt{};
-      for (int k = 0; k < 3; ++k) {
-        std::string_view l = need_line("a box bounds line");
-        split_blanks(l, fields_);
-        std::size_t want = triclinic ? 3 : 2;
-        if (fields_.size() != want)
-          throw InputError(in_->location(), "BOX BOUNDS: expected " + std::to_string(want) + " numbers, got " +
-                                                std::to_string(fields_.size()));
-        static const char* kLo[] = {"xlo", "ylo", "zlo"};
-        static const char* kHi[] = {"xhi", "yhi", "zhi"};
-        f.box[2 * k] = parse_double(fields_[0], kLo[k], in_->location());
-        f.box[2 * k + 1] = parse_double(fields_[1], kHi[k], in_->location());
-        if (triclinic) tilt[k] = parse_double(fields_[2], "tilt", in_->location());
-      }
-      if (triclinic) f.tilt = tilt;
+      read_box_bounds(f, item);
       have_box = true;
     } else if (starts_with(item, "ATOMS") || starts_with(item, "ENTRIES")) {
       f.local = starts_with(item, "ENTRIES");
@@ -135,7 +116,8 @@ bool DumpReader::next(DumpFrame& f) {
       if (!have_count) throw InputError(in_->location(), "frame header has no 'ITEM: NUMBER OF ATOMS/ENTRIES'");
       if (!have_box) throw InputError(in_->location(), "frame header has no 'ITEM: BOX BOUNDS'");
       if (f.columns.empty()) throw InputError(in_->location(), "the column line names no columns");
-      break;
+      f.rows = static_cast<std::size_t>(count);
+      return count_line;
     } else {
       throw InputError(in_->location(), "unknown item 'ITEM: " + std::string(item.substr(0, 40)) + "'");
     }
@@ -145,9 +127,52 @@ bool DumpReader::next(DumpFrame& f) {
                                             std::to_string(f.step) + " (file cut?)");
     line = l;
   }
-  f.units = units_;
+}
+
+void DumpReader::read_box_bounds(DumpFrame& f, std::string_view item) {
+  f.box_flags = std::string(trim(item.substr(10)));
+  bool triclinic = starts_with(f.box_flags, "xy");
+  std::array<double, 3> tilt{};
+  for (int k = 0; k < 3; ++k) {
+    std::string_view l = need_line("a box bounds line");
+    split_blanks(l, fields_);
+    std::size_t want = triclinic ? 3 : 2;
+    if (fields_.size() != want)
+      throw InputError(in_->location(), "BOX BOUNDS: expected " + std::to_string(want) + " numbers, got " +
+                                            std::to_string(fields_.size()));
+    static const char* kLo[] = {"xlo", "ylo", "zlo"};
+    static const char* kHi[] = {"xhi", "yhi", "zhi"};
+    f.box[2 * k] = parse_double(fields_[0], kLo[k], in_->location());
+    f.box[2 * k + 1] = parse_double(fields_[1], kHi[k], in_->location());
+    if (triclinic) tilt[k] = parse_double(fields_[2], "tilt", in_->location());
+  }
+  if (triclinic) f.tilt = tilt;
+}
+
+namespace {
+/// Fast path of a row: tokenises and parses in one pass, appending `nc` values; false (values
+/// then partly appended) for anything unusual: a wrong count, a leading '+', a bad or non-finite number.
+bool parse_row_fast(std::string_view l, std::size_t nc, std::vector<double>& values) {
+  const char* q = l.data();
+  const char* e = q + l.size();
+  std::size_t c = 0;
+  for (;;) {
+    while (q < e && (*q == ' ' || *q == '\t')) ++q;
+    if (q == e) break;
+    if (c == nc || *q == '+') return false;
+    double v;
+    std::from_chars_result fr = std::from_chars(q, e, v);
+    if (fr.ec != std::errc() || (fr.ptr < e && *fr.ptr != ' ' && *fr.ptr != '\t') || !std::isfinite(v)) return false;
+    values.push_back(v);
+    ++c;
+    q = fr.ptr;
+  }
+  return c == nc;
+}
+}  // namespace
+
+void DumpReader::read_rows(DumpFrame& f) {
   const std::size_t nc = f.columns.size();
-  f.rows = static_cast<std::size_t>(count);
   // Reserve from the declared count only up to a bound: a header that lies must not allocate.
   f.values.reserve(std::min<std::size_t>(f.rows, 4096) * nc);
   f.first_row_line = in_->line_number() + 1;
@@ -158,33 +183,9 @@ bool DumpReader::next(DumpFrame& f) {
       throw InputError(in_->location(), "unexpected end of file: the frame of step " + std::to_string(f.step) +
                                             " declares " + std::to_string(f.rows) + " " + kind + ", got " +
                                             std::to_string(r) + " (file cut?)");
-    // Fast path: tokenise and parse in one pass. Anything unusual (wrong count, a bad or
-    // non-finite number) re-runs the row through the checking path below, which throws.
-    {
-      const char* q = l.data();
-      const char* e = q + l.size();
-      std::size_t c = 0;
-      bool ok = true;
-      for (;;) {
-        while (q < e && (*q == ' ' || *q == '\t')) ++q;
-        if (q == e) break;
-        if (c == nc || *q == '+') {
-          ok = false;
-          break;
-        }
-        double v;
-        std::from_chars_result fr = std::from_chars(q, e, v);
-        if (fr.ec != std::errc() || (fr.ptr < e && *fr.ptr != ' ' && *fr.ptr != '\t') || !std::isfinite(v)) {
-          ok = false;
-          break;
-        }
-        f.values.push_back(v);
-        ++c;
-        q = fr.ptr;
-      }
-      if (ok && c == nc) continue;
-      f.values.resize(r * nc);
-    }
+    // Anything the fast path does not take re-runs the row through the checking path below, which throws.
+    if (parse_row_fast(l, nc, f.values)) continue;
+    f.values.resize(r * nc);
     split_blanks(l, fields_);
     if (fields_.size() != nc) {
       if (!fields_.empty() && starts_with(fields_[0], "ITEM:"))
@@ -201,9 +202,13 @@ bool DumpReader::next(DumpFrame& f) {
       f.values.push_back(v);
     }
   }
-  // A header that declares fewer rows than follow is the cause of what goes wrong next (a
-  // contact dump naming atoms this frame lacks): name it here. The next line is kept for the
-  // next frame.
+}
+
+/// A header that declares fewer rows than follow is the cause of what goes wrong next (a
+/// contact dump naming atoms this frame lacks): name it here. The next line is kept for the
+/// next frame.
+void DumpReader::check_no_extra_rows(const DumpFrame& f, long count_line) {
+  const char* kind = f.local ? "entries" : "atoms";
   std::string_view l;
   while (in_ && in_->next(l)) {
     if (trim(l).empty()) continue;
@@ -217,6 +222,22 @@ bool DumpReader::next(DumpFrame& f) {
     has_pending_ = true;
     break;
   }
+}
+
+bool DumpReader::next(DumpFrame& f) {
+  std::string_view line;
+  if (!find_frame_start(line)) return false;
+  f.file = in_->name();
+  f.time.reset();
+  f.tilt.reset();
+  f.columns.clear();
+  f.values.clear();
+  f.rows = 0;
+  f.header_line = in_->line_number();
+  const long count_line = read_header(f, line);
+  f.units = units_;
+  read_rows(f);
+  check_no_extra_rows(f, count_line);
   return true;
 }
 

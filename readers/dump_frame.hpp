@@ -62,6 +62,13 @@ class DumpReader {
  private:
   bool open_next_file();
   bool next_line(std::string_view& line);
+  // the steps of next(): the frame's first line, its header, its rows, the line after them
+  bool find_frame_start(std::string_view& line);
+  std::string_view need_line(const char* what);
+  long read_header(DumpFrame& f, std::string_view line);
+  void read_box_bounds(DumpFrame& f, std::string_view item);
+  void read_rows(DumpFrame& f);
+  void check_no_extra_rows(const DumpFrame& f, long count_line);
   std::vector<std::filesystem::path> files_;
   std::size_t next_file_ = 0;
   std::unique_ptr<LineReader> in_;

@@ -116,8 +116,16 @@ struct GenericCsvSource::Impl {
                                                    " after the last grain frame");
       return std::nullopt;
     }
-    CsvTable& t = *grains;
     Frame f;
+    std::unordered_map<std::int64_t, std::int64_t> index;  // grain id -> column
+    read_grains(f, index);
+    if (contacts) read_contacts(f, index);
+    return f;
+  }
+
+  /// The grain rows of the next step.
+  void read_grains(Frame& f, std::unordered_map<std::int64_t, std::int64_t>& index) {
+    CsvTable& t = *grains;
     f.step = t.integer(c_step);
     if (started && f.step <= last_step)
       throw InputError(t.location(), "column 'step': " + std::to_string(f.step) + " after " +
@@ -127,7 +135,6 @@ struct GenericCsvSource::Impl {
     f.time = c_time >= 0 ? t.number(c_time) * f_time : f.step * opts.timestep;
     std::vector<double> pos, vel, ang, rf, rad, mass;
     IndexVector ids;
-    std::unordered_map<std::int64_t, std::int64_t> index;
     while (g_row && t.integer(c_step) == f.step) {
       std::int64_t id = t.integer(c_id);
       if (!index.emplace(id, static_cast<std::int64_t>(ids.size())).second)
@@ -161,79 +168,87 @@ struct GenericCsvSource::Impl {
     g.mass = Eigen::Map<Eigen::VectorXd>(mass.data(), c_m >= 0 ? n : 0);
     g.id = ids;
     if (res.present()) f.grain_resultant = Eigen::Map<Eigen::Matrix3Xd>(rf.data(), 3, n);
+  }
 
-    if (contacts) {
-      CsvTable& c = *contacts;
-      struct Acc {
-        std::vector<double> f, p, b;
-        IndexVector body, other;
-      };
-      std::map<ForceGroup, Acc> acc;
-      // The file's groups are present in every frame that has grains (possibly empty).
-      acc[ForceGroup::grain_grain];
-      while (c_row) {
-        std::int64_t s = c.integer(k_step);
-        if (s < f.step)
-          throw InputError(c.location(), "column 'step': contacts of step " + std::to_string(s) +
-                                             " have no grain frame (or rows not sorted)");
-        if (s > f.step) break;
-        std::string_view gt = c.text(k_group);
-        ForceGroup grp;
-        double gv;
-        if (try_parse_double(gt, gv)) {
-          if (gv != 1 && gv != 2 && gv != 3)
-            throw InputError(c.location(), "column 'group': expected 1, 2 or 3, got '" + std::string(gt) + "'");
-          grp = static_cast<ForceGroup>(static_cast<int>(gv));
-        } else {
-          try {
-            grp = group_from_name(gt);
-          } catch (const InputError& e) {
-            throw InputError(c.location(), "column 'group': " + e.message());
-          }
-          if (static_cast<int>(grp) > 3)
-            throw InputError(c.location(), "column 'group': only groups 1-3 in the generic layout");
-        }
-        Acc& a = acc[grp];
-        std::int64_t bid = c.integer(k_body), oid = c.integer(k_other);
-        auto it = index.find(bid);
-        if (it == index.end())
-          throw InputError(c.location(),
-                           "column 'body': grain " + std::to_string(bid) + " not in step " + std::to_string(f.step));
-        std::int64_t bi = it->second, oi = oid;
-        if (grp == ForceGroup::grain_grain) {
-          auto jt = index.find(oid);
-          if (jt == index.end())
-            throw InputError(c.location(),
-                             "column 'other': grain " + std::to_string(oid) + " not in step " + std::to_string(f.step));
-          if (oid == bid)
-            throw InputError(c.location(), "column 'other': contact of grain " + std::to_string(bid) + " with itself");
-          oi = jt->second;
-        } else if (grp == ForceGroup::platen_grain && oid != 0 && oid != 1) {
-          throw InputError(c.location(),
-                           "column 'other': platen must be 0 (bottom) or 1 (top), got " + std::to_string(oid));
-        }
-        a.body.push_back(bi);
-        a.other.push_back(oi);
-        for (int k = 0; k < 3; ++k) {
-          a.f.push_back(c.number(kf.c[k]) * kf.f);
-          a.p.push_back(c.number(kp.c[k]) * kp.f);
-          if (grp == ForceGroup::grain_grain)
-            a.b.push_back(kb.present() ? c.number(kb.c[k]) * kb.f : g.position(k, oi) - g.position(k, bi));
-        }
-        c_row = c.next();
+  /// The force group of the current contact row: 1-3 or a group's name.
+  ForceGroup contact_group() const {
+    const CsvTable& c = *contacts;
+    std::string_view gt = c.text(k_group);
+    ForceGroup grp;
+    double gv;
+    if (try_parse_double(gt, gv)) {
+      if (gv != 1 && gv != 2 && gv != 3)
+        throw InputError(c.location(), "column 'group': expected 1, 2 or 3, got '" + std::string(gt) + "'");
+      grp = static_cast<ForceGroup>(static_cast<int>(gv));
+    } else {
+      try {
+        grp = group_from_name(gt);
+      } catch (const InputError& e) {
+        throw InputError(c.location(), "column 'group': " + e.message());
       }
-      for (auto& [grp, a] : acc) {
-        ForceSet s;
-        const Eigen::Index m = static_cast<Eigen::Index>(a.body.size());
-        s.force = Eigen::Map<Eigen::Matrix3Xd>(a.f.data(), 3, m);
-        s.point = Eigen::Map<Eigen::Matrix3Xd>(a.p.data(), 3, m);
-        s.branch = Eigen::Map<Eigen::Matrix3Xd>(a.b.data(), 3, grp == ForceGroup::grain_grain ? m : 0);
-        s.body = a.body;
-        s.other = a.other;
-        f.groups[grp] = std::move(s);
-      }
+      if (static_cast<int>(grp) > 3)
+        throw InputError(c.location(), "column 'group': only groups 1-3 in the generic layout");
     }
-    return f;
+    return grp;
+  }
+
+  /// The contact rows of step f.step, into groups 1-3.
+  void read_contacts(Frame& f, const std::unordered_map<std::int64_t, std::int64_t>& index) {
+    CsvTable& c = *contacts;
+    const GrainState& g = f.grains;
+    struct Acc {
+      std::vector<double> f, p, b;
+      IndexVector body, other;
+    };
+    std::map<ForceGroup, Acc> acc;
+    // The file's groups are present in every frame that has grains (possibly empty).
+    acc[ForceGroup::grain_grain];
+    while (c_row) {
+      std::int64_t s = c.integer(k_step);
+      if (s < f.step)
+        throw InputError(c.location(), "column 'step': contacts of step " + std::to_string(s) +
+                                           " have no grain frame (or rows not sorted)");
+      if (s > f.step) break;
+      const ForceGroup grp = contact_group();
+      Acc& a = acc[grp];
+      std::int64_t bid = c.integer(k_body), oid = c.integer(k_other);
+      auto it = index.find(bid);
+      if (it == index.end())
+        throw InputError(c.location(),
+                         "column 'body': grain " + std::to_string(bid) + " not in step " + std::to_string(f.step));
+      std::int64_t bi = it->second, oi = oid;
+      if (grp == ForceGroup::grain_grain) {
+        auto jt = index.find(oid);
+        if (jt == index.end())
+          throw InputError(c.location(),
+                           "column 'other': grain " + std::to_string(oid) + " not in step " + std::to_string(f.step));
+        if (oid == bid)
+          throw InputError(c.location(), "column 'other': contact of grain " + std::to_string(bid) + " with itself");
+        oi = jt->second;
+      } else if (grp == ForceGroup::platen_grain && oid != 0 && oid != 1) {
+        throw InputError(c.location(),
+                         "column 'other': platen must be 0 (bottom) or 1 (top), got " + std::to_string(oid));
+      }
+      a.body.push_back(bi);
+      a.other.push_back(oi);
+      for (int k = 0; k < 3; ++k) {
+        a.f.push_back(c.number(kf.c[k]) * kf.f);
+        a.p.push_back(c.number(kp.c[k]) * kp.f);
+        if (grp == ForceGroup::grain_grain)
+          a.b.push_back(kb.present() ? c.number(kb.c[k]) * kb.f : g.position(k, oi) - g.position(k, bi));
+      }
+      c_row = c.next();
+    }
+    for (auto& [grp, a] : acc) {
+      ForceSet s;
+      const Eigen::Index m = static_cast<Eigen::Index>(a.body.size());
+      s.force = Eigen::Map<Eigen::Matrix3Xd>(a.f.data(), 3, m);
+      s.point = Eigen::Map<Eigen::Matrix3Xd>(a.p.data(), 3, m);
+      s.branch = Eigen::Map<Eigen::Matrix3Xd>(a.b.data(), 3, grp == ForceGroup::grain_grain ? m : 0);
+      s.body = a.body;
+      s.other = a.other;
+      f.groups[grp] = std::move(s);
+    }
   }
 };
 
