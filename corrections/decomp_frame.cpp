@@ -51,48 +51,46 @@ Invariants invariants_from(double sigma_ax, double sigma_rad) {
 
 Invariants invariants_from(const Eigen::Matrix3d& s) { return invariants_from(s(2, 2), 0.5 * (s(0, 0) + s(1, 1))); }
 
-FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, const FrameGeometry& geometry,
-                                   const DecompositionOptions& options) {
-  FrameDecomposition d;
-  const double V = geometry.volume;
-  if (!(V > 0)) throw InternalError("decompose_frame: geometry volume must be > 0");
-  d.volume = V;
-  d.confining_pressure = meta.confining_pressure;
-  const double p = meta.confining_pressure;
-  const std::string where = "frame step " + std::to_string(frame.step);
-  auto& notes = d.notes;
+namespace {
 
-  // Raw sums (N m, tension positive); absent stays absent.
-  std::map<ForceGroup, BoundarySum> grain_side;
+using G = ForceGroup;
+
+/// The raw sums of a frame (N m, tension positive); an absent group stays absent.
+struct RawSums {
+  std::map<ForceGroup, BoundarySum> grain_side;  // groups (1) and (2)
   std::map<ForceGroup, Eigen::Matrix3d> raw_b, raw_i;
+  std::optional<Eigen::Matrix3d> Rp, Rm;  // grain and membrane resultant terms
+};
+
+RawSums raw_sums(const Frame& frame, const RunMeta& meta, const std::string& where, std::vector<std::string>& notes) {
+  RawSums r;
   for (ForceGroup g : {ForceGroup::platen_grain, ForceGroup::membrane_grain}) {
     if (const ForceSet* fs = frame.group(g)) {
       for (std::int64_t b : fs->body)
         if (b < 0 || static_cast<std::size_t>(b) >= frame.grains.size())
           throw InputError(where, group_label(g) + ": body " + std::to_string(b) + " is not a grain index (" +
                                       std::to_string(frame.grains.size()) + " grains)");
-      grain_side[g] = boundary_sum(*fs, frame.grains.position);
-      raw_b[g] = grain_side[g].at_points;
+      r.grain_side[g] = boundary_sum(*fs, frame.grains.position);
+      r.raw_b[g] = r.grain_side[g].at_points;
     }
   }
   for (ForceGroup g : {ForceGroup::oring, ForceGroup::fluid_membrane})
-    if (const ForceSet* fs = frame.group(g)) raw_b[g] = boundary_sum(fs->force, fs->point);
+    if (const ForceSet* fs = frame.group(g)) r.raw_b[g] = boundary_sum(fs->force, fs->point);
   for (ForceGroup g : {ForceGroup::grain_grain, ForceGroup::membrane_internal})
     if (const ForceSet* fs = frame.group(g)) {
       if (fs->branch.cols() != fs->force.cols())
         throw InputError(where, group_label(g) + ": branch vectors missing (" + std::to_string(fs->branch.cols()) +
                                     " for " + std::to_string(fs->force.cols()) + " forces)");
-      raw_i[g] = internal_sum(*fs);
+      r.raw_i[g] = internal_sum(*fs);
     }
 
-  std::optional<Eigen::Matrix3d> Rp, Rm;
   if (frame.grain_resultant) {
     if (static_cast<std::size_t>(frame.grain_resultant->cols()) != frame.grains.size())
       throw InputError(where, "grain_resultant: " + std::to_string(frame.grain_resultant->cols()) + " columns for " +
                                   std::to_string(frame.grains.size()) + " grains");
     if (meta.gravity && frame.grains.mass.size() != static_cast<Eigen::Index>(frame.grains.size()))
       throw InputError(where, "grains.mass: needed for the weight term of Eq. 3 (the run has gravity)");
-    Rp = resultant_sum(*frame.grain_resultant, frame.grains.position, frame.grains.mass, meta.gravity);
+    r.Rp = resultant_sum(*frame.grain_resultant, frame.grains.position, frame.grains.mass, meta.gravity);
   } else {
     notes.push_back(
         "grain resultants absent: Eq. 3 resultant term left out of sigma_internal; Eqs. 4-5 right side not computed");
@@ -106,10 +104,15 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
       notes.push_back("membrane node masses absent: membrane weight left out of the membrane resultant term");
       g.reset();
     }
-    Rm = resultant_sum(*frame.membrane_resultant, frame.membrane->node_position, frame.membrane->node_mass, g);
+    r.Rm = resultant_sum(*frame.membrane_resultant, frame.membrane->node_position, frame.membrane->node_mass, g);
   } else if (frame.membrane) {
     notes.push_back("membrane resultants absent: Eq. 5 right side, Eq. 6 right side not computed");
   }
+  return r;
+}
+
+/// A note per absent group naming what it leaves out.
+void note_absent_groups(const Frame& frame, std::vector<std::string>& notes) {
   for (ForceGroup g : kAllGroups)
     if (!frame.has(g)) {
       switch (g) {
@@ -127,64 +130,66 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
         case ForceGroup::membrane_internal: notes.push_back(group_label(g) + " absent: Eqs. 5-6 not computed"); break;
       }
     }
+}
 
-  // Stresses (compression positive).
-  for (const auto& [g, raw] : raw_b) d.boundary[g] = to_stress(raw, V);
-  for (const auto& [g, s] : grain_side) {
-    d.boundary_centres[g] = to_stress(s.at_centres, V);
-    d.boundary_r_term[g] = to_stress(s.r_term, V);
-  }
-  for (const auto& [g, raw] : raw_i) d.internal[g] = to_stress(raw, V);
-  if (Rp) d.grain_resultant = to_stress(*Rp, V);
-  if (Rm) d.membrane_resultant = to_stress(*Rm, V);
-
-  auto has = [&](ForceGroup g) { return frame.has(g); };
-  using G = ForceGroup;
-  // Transfer term L_2 (see the header): contact point, the bonded sphere's centre, or the
-  // contact point projected onto the plane of the facet's nodes.
+/// Transfer term L_2 (see the header): contact point, the bonded sphere's centre, or the
+/// contact point projected onto the plane of the facet's nodes.
+Eigen::Matrix3d transfer_term(const Frame& frame, const RawSums& r, const DecompositionOptions& options,
+                              const std::string& where, FrameDecomposition& d) {
   Eigen::Matrix3d L2 = Eigen::Matrix3d::Zero();
-  if (const ForceSet* g2 = frame.group(G::membrane_grain)) {
-    L2 = grain_side.at(G::membrane_grain).r_term;
-    d.transfer_reference = "contact_point";
-    const bool automatic = options.transfer_reference == TransferReference::automatic && frame.membrane;
-    if (automatic && frame.membrane->kind == MembraneKind::bonded) {
-      const Eigen::Index nn = frame.membrane->node_position.cols();
-      if (!std::all_of(g2->other.begin(), g2->other.end(), [&](std::int64_t o) { return o >= 0 && o < nn; }))
-        throw InputError(where, group_label(G::membrane_grain) +
-                                    ": other must be the membrane sphere index for a bonded membrane (a faceted "
-                                    "membrane's facet index: set the membrane kind to faceted)");
-      L2.setZero();
-      for (std::size_t k = 0; k < g2->size(); ++k) {
-        const auto c = static_cast<Eigen::Index>(k);
-        const Eigen::Vector3d l =
-            frame.membrane->node_position.col(g2->other[k]) - frame.grains.position.col(g2->body[k]);
-        L2.noalias() += g2->force.col(c) * l.transpose();
-      }
-      d.transfer_reference = "membrane_sphere_centre";
-    } else if (automatic && frame.membrane->kind == MembraneKind::faceted && frame.membrane->facets.cols() > 0) {
-      // The facet hands the reaction to its nodes in the plane through them (YADE's PFacet
-      // contact points sit ~ a node radius off it; triaxkit's lie in it already).
-      const MembraneState& m = *frame.membrane;
-      const Eigen::Index nf = m.facets.cols();
-      if (!std::all_of(g2->other.begin(), g2->other.end(), [&](std::int64_t o) { return o >= 0 && o < nf; }))
-        throw InputError(where, group_label(G::membrane_grain) + ": other must be the facet index (0.." +
-                                    std::to_string(nf - 1) + ") for a faceted membrane");
-      L2.setZero();
-      for (std::size_t k = 0; k < g2->size(); ++k) {
-        const auto c = static_cast<Eigen::Index>(k);
-        const auto t = static_cast<Eigen::Index>(g2->other[k]);
-        const Eigen::Vector3d a = m.node_position.col(m.facets(0, t)), b = m.node_position.col(m.facets(1, t)),
-                              cc = m.node_position.col(m.facets(2, t));
-        const Eigen::Vector3d n = (b - a).cross(cc - a).normalized();
-        const Eigen::Vector3d x = g2->point.col(c);
-        const Eigen::Vector3d l = x - n.dot(x - a) * n - frame.grains.position.col(g2->body[k]);
-        L2.noalias() += g2->force.col(c) * l.transpose();
-      }
-      d.transfer_reference = "facet_plane";
+  const ForceSet* g2 = frame.group(G::membrane_grain);
+  if (!g2) return L2;
+  L2 = r.grain_side.at(G::membrane_grain).r_term;
+  d.transfer_reference = "contact_point";
+  const bool automatic = options.transfer_reference == TransferReference::automatic && frame.membrane;
+  if (automatic && frame.membrane->kind == MembraneKind::bonded) {
+    const Eigen::Index nn = frame.membrane->node_position.cols();
+    if (!std::all_of(g2->other.begin(), g2->other.end(), [&](std::int64_t o) { return o >= 0 && o < nn; }))
+      throw InputError(where, group_label(G::membrane_grain) +
+                                  ": other must be the membrane sphere index for a bonded membrane (a faceted "
+                                  "membrane's facet index: set the membrane kind to faceted)");
+    L2.setZero();
+    for (std::size_t k = 0; k < g2->size(); ++k) {
+      const auto c = static_cast<Eigen::Index>(k);
+      const Eigen::Vector3d l =
+          frame.membrane->node_position.col(g2->other[k]) - frame.grains.position.col(g2->body[k]);
+      L2.noalias() += g2->force.col(c) * l.transpose();
     }
+    d.transfer_reference = "membrane_sphere_centre";
+  } else if (automatic && frame.membrane->kind == MembraneKind::faceted && frame.membrane->facets.cols() > 0) {
+    // The facet hands the reaction to its nodes in the plane through them (YADE's PFacet
+    // contact points sit ~ a node radius off it; triaxkit's lie in it already).
+    const MembraneState& m = *frame.membrane;
+    const Eigen::Index nf = m.facets.cols();
+    if (!std::all_of(g2->other.begin(), g2->other.end(), [&](std::int64_t o) { return o >= 0 && o < nf; }))
+      throw InputError(where, group_label(G::membrane_grain) + ": other must be the facet index (0.." +
+                                  std::to_string(nf - 1) + ") for a faceted membrane");
+    L2.setZero();
+    for (std::size_t k = 0; k < g2->size(); ++k) {
+      const auto c = static_cast<Eigen::Index>(k);
+      const auto t = static_cast<Eigen::Index>(g2->other[k]);
+      const Eigen::Vector3d a = m.node_position.col(m.facets(0, t)), b = m.node_position.col(m.facets(1, t)),
+                            cc = m.node_position.col(m.facets(2, t));
+      const Eigen::Vector3d n = (b - a).cross(cc - a).normalized();
+      const Eigen::Vector3d x = g2->point.col(c);
+      const Eigen::Vector3d l = x - n.dot(x - a) * n - frame.grains.position.col(g2->body[k]);
+      L2.noalias() += g2->force.col(c) * l.transpose();
+    }
+    d.transfer_reference = "facet_plane";
   }
+  return L2;
+}
+
+/// Eqs. 4-6 and their static forms.
+void closures(const Frame& frame, const RawSums& r, const Eigen::Matrix3d& L2, const DecompositionOptions& options,
+              double V, double p, FrameDecomposition& d) {
+  auto has = [&](ForceGroup g) { return frame.has(g); };
+  const auto& raw_b = r.raw_b;
+  const auto& raw_i = r.raw_i;
+  const auto& Rp = r.Rp;
+  const auto& Rm = r.Rm;
   auto X = [&](G g) -> Eigen::Matrix3d {
-    return options.boundary_at_contact_points ? grain_side.at(g).at_points : grain_side.at(g).at_centres;
+    return options.boundary_at_contact_points ? r.grain_side.at(g).at_points : r.grain_side.at(g).at_centres;
   };
   // Eq. 4
   {
@@ -213,7 +218,7 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
   }
   // Eq. 6: left = sigma_mem = sigma^(5) - sigma^(2, centres); right = its breakdown.
   if (has(G::membrane_grain) && has(G::fluid_membrane)) {
-    const Eigen::Matrix3d mem = (grain_side.at(G::membrane_grain).at_centres - raw_b.at(G::fluid_membrane)) / V;
+    const Eigen::Matrix3d mem = (r.grain_side.at(G::membrane_grain).at_centres - raw_b.at(G::fluid_membrane)) / V;
     d.membrane_stress = mem;
   }
   if (has(G::oring)) d.mem_oring = Eigen::Matrix3d(raw_b.at(G::oring) / V);
@@ -229,38 +234,41 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
     if (membrane_groups) right_static = Eigen::Matrix3d(*d.mem_oring + *d.mem_internal + *d.mem_transfer);
     d.eq6_static = make_closure(d.membrane_stress, right_static, p);
   }
+}
 
-  // Item 5: applied lateral pressure vs the closed form (physics notes).
+/// Item 5 (applied lateral pressure vs the closed form) and item 7 (the internal stresses).
+void applied_and_internal(const Frame& frame, const RawSums& r, const FrameGeometry& geometry, double V, double p,
+                          FrameDecomposition& d) {
   // The identity holds on the surface the fluid acts on (volume V_p; = V unless the membrane's
   // nodes have a radius): sum f (x) x = -p V_p delta over it, its caps carry p A_end H in zz.
   if (std::isfinite(geometry.a_end) && p > 0) {
     const double Vp = std::isfinite(geometry.pressure_volume) ? geometry.pressure_volume : V;
     d.applied_zz_closed_form = p * (Vp - geometry.height * geometry.a_end) / V;
   }
-  if (has(G::fluid_membrane) && p > 0) {
+  if (frame.has(G::fluid_membrane) && p > 0) {
     const Eigen::Matrix3d& s5 = d.boundary.at(G::fluid_membrane);
     d.applied_rad_over_p = 0.5 * (s5(0, 0) + s5(1, 1)) / p;
   }
 
   // Item 7: internal (Eq. 3) and "as measured".
-  if (has(G::grain_grain)) {
-    Eigen::Matrix3d raw = raw_i.at(G::grain_grain);
-    if (Rp) raw += *Rp;
+  if (frame.has(G::grain_grain)) {
+    Eigen::Matrix3d raw = r.raw_i.at(G::grain_grain);
+    if (r.Rp) raw += *r.Rp;
     d.sigma_internal = to_stress(raw, V);
     d.internal_inv = invariants_from(*d.sigma_internal);
   }
   // Particle-centred Love-Weber stress of the grains over all their contacts (grain-grain
   // branch vectors plus the contact-point minus centre arms of the boundary contacts).
-  if (has(G::grain_grain)) {
-    Eigen::Matrix3d raw = raw_i.at(G::grain_grain);
-    for (const auto& [g, s] : grain_side) raw += s.r_term;
+  if (frame.has(G::grain_grain)) {
+    Eigen::Matrix3d raw = r.raw_i.at(G::grain_grain);
+    for (const auto& [g, s] : r.grain_side) raw += s.r_term;
     d.sigma_lw = to_stress(raw, V);
   }
-  if (!(p > 0))
-    notes.push_back(
-        "confining pressure unknown (the source does not carry it and none was given): sigma_rad_meas, "
-        "q_meas, p_meas, q_over_p_meas, phi_meas, delta_q, delta_p, app_zz_closed, app_rad_over_p and the "
-        "closure fractions eqN_res_frac are left empty; give --confining-pressure");
+}
+
+/// The invariants as measured: the axial stress from the platen forces, sigma_rad the cell pressure.
+void measured_invariants(const Frame& frame, const FrameGeometry& geometry, double V, double p, FrameDecomposition& d) {
+  auto& notes = d.notes;
   double f_top = NAN, f_bot = NAN;
   if (const ForceSet* g1 = frame.group(G::platen_grain)) {
     const bool by_platen =
@@ -294,6 +302,42 @@ FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, cons
   } else {
     notes.push_back("no platen forces: invariants as measured not computed");
   }
+}
+
+}  // namespace
+
+FrameDecomposition decompose_frame(const Frame& frame, const RunMeta& meta, const FrameGeometry& geometry,
+                                   const DecompositionOptions& options) {
+  FrameDecomposition d;
+  const double V = geometry.volume;
+  if (!(V > 0)) throw InternalError("decompose_frame: geometry volume must be > 0");
+  d.volume = V;
+  d.confining_pressure = meta.confining_pressure;
+  const double p = meta.confining_pressure;
+  const std::string where = "frame step " + std::to_string(frame.step);
+
+  const RawSums r = raw_sums(frame, meta, where, d.notes);
+  note_absent_groups(frame, d.notes);
+
+  // Stresses (compression positive).
+  for (const auto& [g, raw] : r.raw_b) d.boundary[g] = to_stress(raw, V);
+  for (const auto& [g, s] : r.grain_side) {
+    d.boundary_centres[g] = to_stress(s.at_centres, V);
+    d.boundary_r_term[g] = to_stress(s.r_term, V);
+  }
+  for (const auto& [g, raw] : r.raw_i) d.internal[g] = to_stress(raw, V);
+  if (r.Rp) d.grain_resultant = to_stress(*r.Rp, V);
+  if (r.Rm) d.membrane_resultant = to_stress(*r.Rm, V);
+
+  const Eigen::Matrix3d L2 = transfer_term(frame, r, options, where, d);
+  closures(frame, r, L2, options, V, p, d);
+  applied_and_internal(frame, r, geometry, V, p, d);
+  if (!(p > 0))
+    d.notes.push_back(
+        "confining pressure unknown (the source does not carry it and none was given): sigma_rad_meas, "
+        "q_meas, p_meas, q_over_p_meas, phi_meas, delta_q, delta_p, app_zz_closed, app_rad_over_p and the "
+        "closure fractions eqN_res_frac are left empty; give --confining-pressure");
+  measured_invariants(frame, geometry, V, p, d);
   return d;
 }
 

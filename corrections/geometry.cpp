@@ -278,96 +278,98 @@ std::string missing_volume_message() {
          "platens) or --volume-from hull (convex hull of the grain centres, a lower bound)";
 }
 
-FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const GeometryOptions& options,
-                             const std::string& location) {
-  FrameGeometry g;
-  const SampleGeometry& user = options.sample;
-  if ((user.convex_hull ? 1 : 0) + (user.volume ? 1 : 0) + (user.radius ? 1 : 0) + (user.mesh ? 1 : 0) > 1)
-    throw InputError(location,
-                     "sample volume: give only one of --radius/--diameter, --volume, --mesh, --volume-from hull");
+namespace {
 
-  // 1. The membrane's surface: its volume, end areas and mid radius.
+/// The membrane's closed surface and the volume it encloses (by what method, from what source).
+struct MembraneSurface {
   std::optional<ClosedSurface> closed;
-  TriangleIndex lateral;
-  double membrane_volume = NAN;
-  std::string membrane_method, membrane_source;
-  if (frame.membrane) {
-    const MembraneState& m = *frame.membrane;
-    if (m.facets.cols() > 0) {
-      lateral = m.facets;
-      membrane_method = "membrane_facets";
-      membrane_source = "membrane facets through the node positions closed by the end rows";
-      // Facets whose three nodes are all attached lie beyond the platen faces (a faceted
-      // membrane's end layers wrap the platen sides): not part of the sample's surface.
-      if (m.node_ring.size() == m.node_count()) {
-        std::vector<Eigen::Index> keep;
-        for (Eigen::Index t = 0; t < m.facets.cols(); ++t) {
-          bool free_node = false;
-          for (int a = 0; a < 3; ++a)
-            free_node = free_node || m.node_ring[static_cast<std::size_t>(m.facets(a, t))] < 0;
-          if (free_node) keep.push_back(t);
-        }
-        if (!keep.empty() && static_cast<Eigen::Index>(keep.size()) < m.facets.cols()) {
-          lateral.resize(3, static_cast<Eigen::Index>(keep.size()));
-          for (std::size_t k = 0; k < keep.size(); ++k)
-            lateral.col(static_cast<Eigen::Index>(k)) = m.facets.col(keep[k]);
-          membrane_method = "membrane_facets_free_height";
-          membrane_source += " (the facets beyond the platen faces left out)";
-        }
-      }
-    } else if (m.kind == MembraneKind::bonded && m.bonds.cols() > 0) {
-      lateral = lattice_triangles_from_bonds(m);
-      membrane_method = "bonded_lattice";
-      membrane_source = "surface through the bonded-sphere centres (3-cycles of the bonds) closed by the end rows";
-      if (lateral.cols() == 0)
-        throw InputError(location,
-                         "membrane bonds: the bonded lattice has no triangles (square arrangement?): "
-                         "the frame must give membrane facets for the volume");
-    }
-    if (lateral.cols() > 0) {
-      closed = close_lateral_surface(m.node_position, lateral, location + ": " + membrane_method);
-      membrane_volume = volume_cgal(closed->vertices, closed->triangles, location + ": " + membrane_method,
-                                    options.check_self_intersection,
-                                    options.self_intersection_is_error ? nullptr : &g.self_intersects);
-      g.pressure_volume = membrane_volume;
-      g.lateral_area = 0;
-      double radius_area = 0;  // sum_t r_t A_t (nodes with a radius)
-      const bool radii = m.node_radius.size() == static_cast<Eigen::Index>(m.node_count());
-      for (Eigen::Index t = 0; t < lateral.cols(); ++t) {
-        const Eigen::Vector3d a = m.node_position.col(lateral(0, t)), b = m.node_position.col(lateral(1, t)),
-                              c = m.node_position.col(lateral(2, t));
-        const double area = 0.5 * (b - a).cross(c - a).norm();
-        g.lateral_area += area;
-        if (radii)
-          radius_area +=
-              area * (m.node_radius(lateral(0, t)) + m.node_radius(lateral(1, t)) + m.node_radius(lateral(2, t))) / 3.0;
-      }
-      if (membrane_method == "bonded_lattice" && options.subtract_node_radius && m.node_radius.size() > 0) {
-        membrane_volume -= m.node_radius.mean() * g.lateral_area;
-        membrane_method += "_minus_node_radius";
-        membrane_source += " minus node radius x lateral area";
-      } else if (m.kind == MembraneKind::faceted && m.facets.cols() > 0 && radii && radius_area > 0) {
-        // Facets through the centres of nodes with a radius (YADE GridNode/PFacet): the grains
-        // touch the surface offset inwards by the node radius.
-        membrane_volume -= radius_area;
-        membrane_method = "membrane_inner_surface";
-        membrane_source =
-            "membrane inner surface: facets through the node centres closed by the end rows minus "
-            "node radius x facet area (the grains' side of a membrane of nodes with a radius)";
-      }
-      g.a_end_bottom = closed->a_end_bottom;
-      g.a_end_top = closed->a_end_top;
-      g.a_end = 0.5 * (closed->a_end_bottom + closed->a_end_top);
-    }
-  }
+  double volume = NAN;
+  std::string method, source;
+};
 
-  // 2. Height.
-  std::optional<std::pair<double, double>> mesh_planes;
-  Matrix3X mesh_triangles;
-  if (user.mesh) {
-    mesh_triangles = user.mesh(frame.step);
-    mesh_planes = mesh_platen_planes(mesh_triangles);
+/// The membrane's surface: its volume, end areas and lateral area (into g).
+MembraneSurface membrane_surface(const Frame& frame, const GeometryOptions& options, const std::string& location,
+                                 FrameGeometry& g) {
+  MembraneSurface s;
+  std::optional<ClosedSurface>& closed = s.closed;
+  TriangleIndex lateral;
+  double& membrane_volume = s.volume;
+  std::string& membrane_method = s.method;
+  std::string& membrane_source = s.source;
+  if (!frame.membrane) return s;
+  const MembraneState& m = *frame.membrane;
+  if (m.facets.cols() > 0) {
+    lateral = m.facets;
+    membrane_method = "membrane_facets";
+    membrane_source = "membrane facets through the node positions closed by the end rows";
+    // Facets whose three nodes are all attached lie beyond the platen faces (a faceted
+    // membrane's end layers wrap the platen sides): not part of the sample's surface.
+    if (m.node_ring.size() == m.node_count()) {
+      std::vector<Eigen::Index> keep;
+      for (Eigen::Index t = 0; t < m.facets.cols(); ++t) {
+        bool free_node = false;
+        for (int a = 0; a < 3; ++a) free_node = free_node || m.node_ring[static_cast<std::size_t>(m.facets(a, t))] < 0;
+        if (free_node) keep.push_back(t);
+      }
+      if (!keep.empty() && static_cast<Eigen::Index>(keep.size()) < m.facets.cols()) {
+        lateral.resize(3, static_cast<Eigen::Index>(keep.size()));
+        for (std::size_t k = 0; k < keep.size(); ++k) lateral.col(static_cast<Eigen::Index>(k)) = m.facets.col(keep[k]);
+        membrane_method = "membrane_facets_free_height";
+        membrane_source += " (the facets beyond the platen faces left out)";
+      }
+    }
+  } else if (m.kind == MembraneKind::bonded && m.bonds.cols() > 0) {
+    lateral = lattice_triangles_from_bonds(m);
+    membrane_method = "bonded_lattice";
+    membrane_source = "surface through the bonded-sphere centres (3-cycles of the bonds) closed by the end rows";
+    if (lateral.cols() == 0)
+      throw InputError(location,
+                       "membrane bonds: the bonded lattice has no triangles (square arrangement?): "
+                       "the frame must give membrane facets for the volume");
   }
+  if (lateral.cols() > 0) {
+    closed = close_lateral_surface(m.node_position, lateral, location + ": " + membrane_method);
+    membrane_volume =
+        volume_cgal(closed->vertices, closed->triangles, location + ": " + membrane_method,
+                    options.check_self_intersection, options.self_intersection_is_error ? nullptr : &g.self_intersects);
+    g.pressure_volume = membrane_volume;
+    g.lateral_area = 0;
+    double radius_area = 0;  // sum_t r_t A_t (nodes with a radius)
+    const bool radii = m.node_radius.size() == static_cast<Eigen::Index>(m.node_count());
+    for (Eigen::Index t = 0; t < lateral.cols(); ++t) {
+      const Eigen::Vector3d a = m.node_position.col(lateral(0, t)), b = m.node_position.col(lateral(1, t)),
+                            c = m.node_position.col(lateral(2, t));
+      const double area = 0.5 * (b - a).cross(c - a).norm();
+      g.lateral_area += area;
+      if (radii)
+        radius_area +=
+            area * (m.node_radius(lateral(0, t)) + m.node_radius(lateral(1, t)) + m.node_radius(lateral(2, t))) / 3.0;
+    }
+    if (membrane_method == "bonded_lattice" && options.subtract_node_radius && m.node_radius.size() > 0) {
+      membrane_volume -= m.node_radius.mean() * g.lateral_area;
+      membrane_method += "_minus_node_radius";
+      membrane_source += " minus node radius x lateral area";
+    } else if (m.kind == MembraneKind::faceted && m.facets.cols() > 0 && radii && radius_area > 0) {
+      // Facets through the centres of nodes with a radius (YADE GridNode/PFacet): the grains
+      // touch the surface offset inwards by the node radius.
+      membrane_volume -= radius_area;
+      membrane_method = "membrane_inner_surface";
+      membrane_source =
+          "membrane inner surface: facets through the node centres closed by the end rows minus "
+          "node radius x facet area (the grains' side of a membrane of nodes with a radius)";
+    }
+    g.a_end_bottom = closed->a_end_bottom;
+    g.a_end_top = closed->a_end_top;
+    g.a_end = 0.5 * (closed->a_end_bottom + closed->a_end_top);
+  }
+  return s;
+}
+
+/// The sample height (into g): the user's, else the platens', a frame scalar, the membrane's end rows or the mesh.
+void sample_height(const Frame& frame, const RunMeta& meta, const SampleGeometry& user,
+                   const std::optional<ClosedSurface>& closed,
+                   const std::optional<std::pair<double, double>>& mesh_planes, const std::string& location,
+                   FrameGeometry& g) {
   if (frame.platens) {
     g.bottom_z = frame.platens->bottom_z;
     g.top_z = frame.platens->top_z;
@@ -375,7 +377,6 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
     g.bottom_z = mesh_planes->first;
     g.top_z = mesh_planes->second;
   }
-  const bool planes_known = frame.platens || mesh_planes;  // for closing a --mesh
   if (user.height) {
     g.height = *user.height;
     g.height_method = "user_height";
@@ -406,14 +407,25 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
   }
   if (g.height_method != "user_height") g.height = g.top_z - g.bottom_z;
   if (!(g.height > 0)) throw InputError(location, "sample height " + std::to_string(g.height) + " m: must be > 0");
+}
 
-  // 3. Volume: the user's, else the run's / source's own; never guessed.
-  double source_volume = NAN;
-  std::string source_method, source_text;
+/// The run's / source's own volume (the method empty when it has none).
+struct SourceVolume {
+  double volume = NAN;
+  std::string method, text;
+};
+
+SourceVolume source_volume_of(const Frame& frame, const RunMeta& meta, const MembraneSurface& membrane,
+                              const FrameGeometry& g) {
+  SourceVolume s;
+  double& source_volume = s.volume;
+  std::string& source_method = s.method;
+  std::string& source_text = s.text;
+  const std::optional<ClosedSurface>& closed = membrane.closed;
   if (closed) {
-    source_volume = membrane_volume;
-    source_method = membrane_method;
-    source_text = membrane_source;
+    source_volume = membrane.volume;
+    source_method = membrane.method;
+    source_text = membrane.source;
   } else if (auto it = frame.scalars.find("sample_volume"); it != frame.scalars.end()) {
     source_volume = it->second;
     source_method = "frame_scalar";
@@ -428,6 +440,13 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
     source_method = "rigid_cylinder";
     source_text = "rigid cylinder of the run: pi R^2 H with R = " + short_number(radius * 1e3) + " mm";
   }
+  return s;
+}
+
+/// The sample volume (into g): the user's choice, else the source's; never guessed.
+void sample_volume(const Frame& frame, const SampleGeometry& user, const SourceVolume& source,
+                   const std::optional<ClosedSurface>& closed, const Matrix3X& mesh_triangles, bool planes_known,
+                   const std::string& location, FrameGeometry& g) {
   if (user.convex_hull) {
     if (frame.grains.size() < 4) throw InputError(location, "--volume-from hull: fewer than 4 grains");
     std::vector<Point> pts;
@@ -463,15 +482,44 @@ FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const Geom
       g.a_end = 0.5 * (ms.a_end_bottom + ms.a_end_top);
       g.radius_mid = ms.radius_mid;
     }
-  } else if (!source_method.empty()) {
-    g.volume = source_volume;
-    g.volume_method = source_method;
-    g.volume_source = source_text;
+  } else if (!source.method.empty()) {
+    g.volume = source.volume;
+    g.volume_method = source.method;
+    g.volume_source = source.text;
   } else {
     throw InputError(location, missing_volume_message());
   }
-  g.source_volume = source_volume;
-  g.source_volume_method = source_method;
+}
+
+}  // namespace
+
+FrameGeometry frame_geometry(const Frame& frame, const RunMeta& meta, const GeometryOptions& options,
+                             const std::string& location) {
+  FrameGeometry g;
+  const SampleGeometry& user = options.sample;
+  if ((user.convex_hull ? 1 : 0) + (user.volume ? 1 : 0) + (user.radius ? 1 : 0) + (user.mesh ? 1 : 0) > 1)
+    throw InputError(location,
+                     "sample volume: give only one of --radius/--diameter, --volume, --mesh, --volume-from hull");
+
+  // 1. The membrane's surface: its volume, end areas and mid radius.
+  const MembraneSurface membrane = membrane_surface(frame, options, location, g);
+  const std::optional<ClosedSurface>& closed = membrane.closed;
+
+  // 2. Height.
+  std::optional<std::pair<double, double>> mesh_planes;
+  Matrix3X mesh_triangles;
+  if (user.mesh) {
+    mesh_triangles = user.mesh(frame.step);
+    mesh_planes = mesh_platen_planes(mesh_triangles);
+  }
+  const bool planes_known = frame.platens || mesh_planes;  // for closing a --mesh
+  sample_height(frame, meta, user, closed, mesh_planes, location, g);
+
+  // 3. Volume: the user's, else the run's / source's own; never guessed.
+  const SourceVolume source = source_volume_of(frame, meta, membrane, g);
+  sample_volume(frame, user, source, closed, mesh_triangles, planes_known, location, g);
+  g.source_volume = source.volume;
+  g.source_volume_method = source.method;
   if (!(g.volume > 0))
     throw InputError(location,
                      "sample volume " + std::to_string(g.volume) + " m3 (" + g.volume_method + "): must be > 0");
