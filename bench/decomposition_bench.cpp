@@ -152,40 +152,8 @@ std::pair<double, double> time_ms(int repeat, F&& fn) {
   return {t[t.size() / 2], c[c.size() / 2]};
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  int frames = 100, repeat = 30, grains = 25000, contacts = 75000;
-  fs::path dir = fs::temp_directory_path() / "tx_bench_decomposition";
-  for (int a = 1; a + 1 < argc; a += 2) {
-    const std::string k = argv[a];
-    if (k == "--frames")
-      frames = std::atoi(argv[a + 1]);
-    else if (k == "--repeat")
-      repeat = std::atoi(argv[a + 1]);
-    else if (k == "--grains")
-      grains = std::atoi(argv[a + 1]);
-    else if (k == "--contacts")
-      contacts = std::atoi(argv[a + 1]);
-    else if (k == "--dir")
-      dir = argv[a + 1];
-    else {
-      std::fprintf(stderr, "unknown option %s\n", k.c_str());
-      return 2;
-    }
-  }
-  RunMeta meta;
-  meta.name = "bench";
-  meta.confining_pressure = 60e3;
-  meta.initial_height = 0.076;
-  meta.initial_diameter = 0.038;
-  meta.lateral_boundary = "faceted_membrane";
-  const Frame f = synthetic_frame(grains, contacts, 1);
-  std::printf("frame: %d grains, %d contacts, %zu membrane->grain, %ld facets, %zu membrane internal\n", grains,
-              contacts, f.groups.at(ForceGroup::membrane_grain).size(), static_cast<long>(f.membrane->facets.cols()),
-              f.groups.at(ForceGroup::membrane_internal).size());
-
-  // Steps 2-3: per-frame timings (median and min of `repeat`).
+/// Steps 2-3: per-frame timings (median and min of `repeat`); returns a sum that keeps the work.
+double time_frames(const Frame& f, const RunMeta& meta, int repeat) {
   corrections::GeometryOptions with_si, no_si;
   no_si.check_self_intersection = false;
   corrections::FrameGeometry geo = corrections::frame_geometry(f, meta, with_si, "bench");
@@ -207,29 +175,33 @@ int main(int argc, char** argv) {
   std::printf("full decomposition, SI check:    %7.3f ms wall, %7.3f ms CPU (medians)\n", t_med, t_min);
   std::printf("full decomposition, no SI check: %7.3f ms wall, %7.3f ms CPU (medians)  (target < 5 ms)\n", u_med,
               u_min);
-  {
-    // analyze_run on an in-memory source (no I/O), default options (SI check 1 frame in 10)
-    struct Repeat : FrameSource {
-      const RunMeta& m;
-      const Frame& fr;
-      int left;
-      Repeat(const RunMeta& mm, const Frame& ff, int n) : m(mm), fr(ff), left(n) {}
-      const RunMeta& meta() const override { return m; }
-      std::optional<Frame> next() override {
-        if (left-- <= 0) return std::nullopt;
-        return fr;
-      }
-    } src(meta, f, frames);
-    const auto a0 = Clock::now();
-    const double c0 = cpu_ms();
-    const Table t0 = corrections::analyze_run(src, corrections::AnalysisOptions{});
-    const double cpu0 = (cpu_ms() - c0) / static_cast<double>(t0.rows());
-    const double s0 = std::chrono::duration<double>(Clock::now() - a0).count();
-    std::printf("analyze_run, %d in-memory frames (frame copy included): %.1f ms/frame wall, %.1f ms/frame CPU\n",
-                frames, 1e3 * s0 / static_cast<double>(t0.rows()), cpu0);
-  }
+  return sink;
+}
 
-  // Step 4: a run of `frames` frames, then read + analyse it.
+/// analyze_run on an in-memory source (no I/O), default options (SI check 1 frame in 10).
+void time_in_memory_analysis(const Frame& f, const RunMeta& meta, int frames) {
+  struct Repeat : FrameSource {
+    const RunMeta& m;
+    const Frame& fr;
+    int left;
+    Repeat(const RunMeta& mm, const Frame& ff, int n) : m(mm), fr(ff), left(n) {}
+    const RunMeta& meta() const override { return m; }
+    std::optional<Frame> next() override {
+      if (left-- <= 0) return std::nullopt;
+      return fr;
+    }
+  } src(meta, f, frames);
+  const auto a0 = Clock::now();
+  const double c0 = cpu_ms();
+  const Table t0 = corrections::analyze_run(src, corrections::AnalysisOptions{});
+  const double cpu0 = (cpu_ms() - c0) / static_cast<double>(t0.rows());
+  const double s0 = std::chrono::duration<double>(Clock::now() - a0).count();
+  std::printf("analyze_run, %d in-memory frames (frame copy included): %.1f ms/frame wall, %.1f ms/frame CPU\n", frames,
+              1e3 * s0 / static_cast<double>(t0.rows()), cpu0);
+}
+
+/// Step 4: a run of `frames` frames, then read + analyse it.
+void time_run_file(const Frame& f, const RunMeta& meta, int frames, const fs::path& dir) {
   fs::create_directories(dir);
   const fs::path run = dir / "bench_run.h5";
   fs::remove(run);
@@ -268,5 +240,46 @@ int main(int argc, char** argv) {
   std::printf("  read alone: %.2f s wall (%.1f frames/s), %.2f s CPU (%.1f frames/s)\n", s_read,
               static_cast<double>(n) / s_read, cs_read, static_cast<double>(n) / cs_read);
   fs::remove_all(dir);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 100, repeat = 30, grains = 25000, contacts = 75000;
+  fs::path dir = fs::temp_directory_path() / "tx_bench_decomposition";
+  for (int a = 1; a + 1 < argc; a += 2) {
+    const std::string k = argv[a];
+    if (k == "--frames")
+      frames = std::atoi(argv[a + 1]);
+    else if (k == "--repeat")
+      repeat = std::atoi(argv[a + 1]);
+    else if (k == "--grains")
+      grains = std::atoi(argv[a + 1]);
+    else if (k == "--contacts")
+      contacts = std::atoi(argv[a + 1]);
+    else if (k == "--dir")
+      dir = argv[a + 1];
+    else {
+      std::fprintf(stderr, "unknown option %s\n", k.c_str());
+      return 2;
+    }
+  }
+  RunMeta meta;
+  meta.name = "bench";
+  meta.confining_pressure = 60e3;
+  meta.initial_height = 0.076;
+  meta.initial_diameter = 0.038;
+  meta.lateral_boundary = "faceted_membrane";
+  const Frame f = synthetic_frame(grains, contacts, 1);
+  std::printf("frame: %d grains, %d contacts, %zu membrane->grain, %ld facets, %zu membrane internal\n", grains,
+              contacts, f.groups.at(ForceGroup::membrane_grain).size(), static_cast<long>(f.membrane->facets.cols()),
+              f.groups.at(ForceGroup::membrane_internal).size());
+
+  // Steps 2-3: per-frame timings (median and min of `repeat`).
+  const double sink = time_frames(f, meta, repeat);
+  time_in_memory_analysis(f, meta, frames);
+
+  // Step 4: a run of `frames` frames, then read + analyse it.
+  time_run_file(f, meta, frames, dir);
   return sink > 0 ? 0 : 1;
 }

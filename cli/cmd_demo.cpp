@@ -97,6 +97,48 @@ double max_abs(const Table& t, const std::string& name) {
   return m;
 }
 
+/// The Eq. 7 fit of the main run and, for a membrane run, its correction table (into dir).
+void eq7_and_correction_table(const AnalysedRun& main_run, const std::filesystem::path& dir,
+                              std::ostringstream& summary) {
+  try {
+    const corrections::Eq7Data d = eq7_data(main_run);
+    const corrections::Eq7Fit f = corrections::fit_eq7(d, corrections::StrainRange{0.0, 1.0});
+    char buf[400];
+    std::snprintf(buf, sizeof buf,
+                  "\nEq. 7 fit (%s, shear frames): k = %.3f +- %.3f (R^2 %.4f, %zu frames); closed form "
+                  "p(1 - H A_end/V): rms residual %.3g Pa, least-squares k of the closed form %.3f.\n",
+                  main_run.name.c_str(), f.k, f.k_stderr, f.r2, f.n, f.closed_form.rms, f.k_closed_form);
+    summary << buf;
+  } catch (const std::exception& e) {
+    summary << "\nEq. 7 fit not possible: " << e.what() << "\n";
+  }
+  if (main_run.meta.membrane) {
+    corrections::CorrectionTableSpec spec;
+    spec.youngs_modulus = main_run.meta.membrane->youngs_modulus;
+    spec.thickness = main_run.meta.membrane->thickness;
+    spec.poisson_ratio = main_run.meta.membrane->poisson_ratio;
+    spec.diameter = main_run.meta.initial_diameter;
+    spec.height = main_run.meta.initial_height;
+    spec.cell_pressures = {main_run.meta.confining_pressure};
+    std::vector<double> ea, ev;
+    const auto& a = main_run.table.find("eps_a")->values;
+    const auto& v = main_run.table.find("eps_v")->values;
+    for (std::size_t i : shear_path_rows(main_run.table))
+      if (!std::isnan(v[i])) {
+        ea.push_back(a[i]);
+        ev.push_back(v[i]);
+      }
+    for (double s : {0.0, 0.01, 0.02, 0.05, 0.075, 0.1, 0.15, 0.2})
+      if (!ea.empty() && s >= ea.front() && s <= ea.back()) spec.eps_a_steps.push_back(s);
+    if (ea.size() >= 2 && !spec.eps_a_steps.empty()) {
+      const Table t = corrections::correction_table(spec, ea, ev);
+      t.write_csv(dir / "corrections.csv");
+      corrections::write_markdown(t, dir / "corrections.md");
+      summary << "\nCorrection table along the DEM strain path: `corrections.csv`, `corrections.md`.\n";
+    }
+  }
+}
+
 }  // namespace
 
 int cmd_demo(const Args& args) {
@@ -155,43 +197,7 @@ int cmd_demo(const Args& args) {
     summary << buf;
   }
   const AnalysedRun& main_run = runs.front();
-  try {
-    const corrections::Eq7Data d = eq7_data(main_run);
-    const corrections::Eq7Fit f = corrections::fit_eq7(d, corrections::StrainRange{0.0, 1.0});
-    char buf[400];
-    std::snprintf(buf, sizeof buf,
-                  "\nEq. 7 fit (%s, shear frames): k = %.3f +- %.3f (R^2 %.4f, %zu frames); closed form "
-                  "p(1 - H A_end/V): rms residual %.3g Pa, least-squares k of the closed form %.3f.\n",
-                  main_run.name.c_str(), f.k, f.k_stderr, f.r2, f.n, f.closed_form.rms, f.k_closed_form);
-    summary << buf;
-  } catch (const std::exception& e) {
-    summary << "\nEq. 7 fit not possible: " << e.what() << "\n";
-  }
-  if (main_run.meta.membrane) {
-    corrections::CorrectionTableSpec spec;
-    spec.youngs_modulus = main_run.meta.membrane->youngs_modulus;
-    spec.thickness = main_run.meta.membrane->thickness;
-    spec.poisson_ratio = main_run.meta.membrane->poisson_ratio;
-    spec.diameter = main_run.meta.initial_diameter;
-    spec.height = main_run.meta.initial_height;
-    spec.cell_pressures = {main_run.meta.confining_pressure};
-    std::vector<double> ea, ev;
-    const auto& a = main_run.table.find("eps_a")->values;
-    const auto& v = main_run.table.find("eps_v")->values;
-    for (std::size_t i : shear_path_rows(main_run.table))
-      if (!std::isnan(v[i])) {
-        ea.push_back(a[i]);
-        ev.push_back(v[i]);
-      }
-    for (double s : {0.0, 0.01, 0.02, 0.05, 0.075, 0.1, 0.15, 0.2})
-      if (!ea.empty() && s >= ea.front() && s <= ea.back()) spec.eps_a_steps.push_back(s);
-    if (ea.size() >= 2 && !spec.eps_a_steps.empty()) {
-      const Table t = corrections::correction_table(spec, ea, ev);
-      t.write_csv(dir / "corrections.csv");
-      corrections::write_markdown(t, dir / "corrections.md");
-      summary << "\nCorrection table along the DEM strain path: `corrections.csv`, `corrections.md`.\n";
-    }
-  }
+  eq7_and_correction_table(main_run, dir, summary);
   summary << "\nFigures (`figures/`, PNG + SVG, data as CSV and gnuplot script beside each):\n\n";
   for (const auto& p : figs.figures) summary << "- `" << std::filesystem::relative(p, dir).string() << "`\n";
   for (const auto& s : figs.skipped) summary << "- skipped " << s << "\n";

@@ -312,6 +312,122 @@ double end_of(const corrections::TestCurves& c) {
 
 constexpr double kDeg = 180 / M_PI;
 
+corrections::MembraneModel membrane_model(const std::string& model) {
+  if (model == "thin_shell") return corrections::MembraneModel::thin_shell;
+  if (model == "astm") return corrections::MembraneModel::astm;
+  if (model == "hoop") return corrections::MembraneModel::hoop_tension;
+  if (model == "none") return corrections::MembraneModel::none;
+  throw InputError("--model", "'" + model + "': expected thin_shell, astm, hoop or none");
+}
+
+/// The corrected path of `correct`, without the columns of terms that were not applied.
+Table corrected_path_table(const corrections::StressPath& sp, const corrections::CorrectedPath& cp) {
+  Table o;
+  o.add("eps_a", "1").values = sp.eps_a;
+  o.add("eps_v", "1").values = sp.eps_v;
+  o.add("sigma_ax_meas", "Pa").values = sp.sigma_ax;
+  o.add("sigma_rad_meas", "Pa").values = sp.sigma_rad;
+  o.add("d_sigma_ax_membrane", "Pa").values = cp.d_sigma_ax_membrane;
+  o.add("d_sigma_rad_membrane", "Pa").values = cp.d_sigma_rad_membrane;
+  o.add("d_sigma_ax_curvature", "Pa").values = cp.d_sigma_ax_curvature;
+  o.add("sigma_ax_true", "Pa").values = cp.sigma_ax;
+  o.add("sigma_rad_true", "Pa").values = cp.sigma_rad;
+  o.add("q_meas", "Pa").values = cp.measured.q;
+  o.add("p_meas", "Pa").values = cp.measured.p;
+  o.add("q_true", "Pa").values = cp.corrected.q;
+  o.add("p_true", "Pa").values = cp.corrected.p;
+  o.add("delta_q", "Pa").values = cp.delta_q;
+  o.add("delta_p", "Pa").values = cp.delta_p;
+  Vec dphi(cp.delta_phi.size());
+  for (std::size_t i = 0; i < dphi.size(); ++i) dphi[i] = cp.delta_phi[i] * kDeg;
+  o.add("delta_phi", "deg").values = dphi;
+  // Drop the columns of terms that were not applied (empty vectors).
+  auto& cols = o.columns();
+  for (auto it = cols.begin(); it != cols.end();) it = it->values.empty() ? cols.erase(it) : it + 1;
+  return o;
+}
+
+void print_correction_summary(const corrections::LabTest& t, const corrections::CorrectionSummary& s) {
+  std::printf("%s: %zu readings, D_c = %.1f mm, H_c = %.1f mm\n", t.name.c_str(), t.size(), t.diameter_c * 1e3,
+              t.height_c * 1e3);
+  std::printf("peak:           q %.2f -> %.2f kPa (Delta q %.3f kPa), phi %.2f -> %.2f deg\n", s.measured.peak.q / 1e3,
+              s.corrected.peak.q / 1e3, s.delta_q_peak / 1e3, s.measured.peak.phi * kDeg, s.corrected.peak.phi * kDeg);
+  std::printf("critical state: q %.2f -> %.2f kPa (Delta q %.3f kPa), phi %.2f -> %.2f deg\n",
+              s.measured.critical.q / 1e3, s.corrected.critical.q / 1e3, s.delta_q_cs / 1e3,
+              s.measured.critical.phi * kDeg, s.corrected.critical.phi * kDeg);
+}
+
+/// What the runs and the lab tests say about each other before they are compared.
+struct Consistency {
+  std::vector<corrections::ConsistencyWarning> warnings;
+  double eps_max = INFINITY;  // the strain range they all share
+  bool differ = false;        // their cell pressures differ
+};
+
+Consistency consistency_of(const std::vector<corrections::LabTest>& tests, const std::vector<AnalysedRun>& analysed,
+                           const std::vector<DemCurveSet>& dem, const MembraneValues& mv) {
+  Consistency k;
+  std::vector<corrections::ConsistencyWarning>& warnings = k.warnings;
+  double& eps_max = k.eps_max;
+  bool& differ = k.differ;
+  std::vector<double> cells;
+  for (const auto& t : tests) {
+    const corrections::TestDescription l = corrections::describe_lab(t, mv.e, mv.t);
+    eps_max = std::min(eps_max, l.eps_a_max);
+    cells.push_back(l.cell_pressure);
+    for (std::size_t j = 0; j < analysed.size(); ++j) {
+      const corrections::TestDescription d =
+          corrections::describe_run(analysed[j].name, analysed[j].meta, dem[j].lab_like);
+      for (auto& w : corrections::check_consistency(l, d)) warnings.push_back(std::move(w));
+    }
+  }
+  for (std::size_t j = 0; j < dem.size(); ++j) {
+    eps_max = std::min(eps_max, end_of(dem[j].lab_like));
+    cells.push_back(dem[j].lab_like.sigma_3c);
+  }
+  for (std::size_t a = 0; a < cells.size(); ++a)
+    for (std::size_t b = 0; b < a; ++b) differ = differ || corrections::cell_pressures_differ(cells[a], cells[b]);
+  return k;
+}
+
+/// The RMSE table: lab as measured against the chosen DEM stress, in the common strain range
+/// (one line printed per row).
+std::vector<corrections::TestComparison> rmse_rows(const std::vector<corrections::LabTest>& tests,
+                                                   const std::vector<AnalysedRun>& analysed,
+                                                   const std::vector<DemCurveSet>& dem, const std::string& dem_stress,
+                                                   bool norm, double eps_max, const corrections::StateOptions& states) {
+  std::vector<corrections::TestComparison> rows;
+  for (const auto& t : tests) {
+    const corrections::TestCurves ref = corrections::cut_curves(corrections::curves_from_lab(t), eps_max);
+    for (std::size_t j = 0; j < analysed.size(); ++j) {
+      corrections::TestCurves other;
+      if (dem_stress == "lab")
+        other = dem[j].lab_like;
+      else if (dem_stress == "int" && !dem[j].internal.eps_a.empty())
+        other = dem[j].internal;
+      else
+        other = shear_curves(analysed[j],
+                             corrections::stress_path_from_table(analysed[j].table, dem_stress, analysed[j].name));
+      rows.push_back(corrections::compare_tests(ref, corrections::cut_curves(other, eps_max), states));
+      const auto& c = rows.back();
+      char qtext[96];
+      if (norm && c.qn.n)
+        std::snprintf(qtext, sizeof qtext, "q/sigma_3c RMSE %.3f (max %.3f at eps_a %.2f %%)", c.qn.rmse, c.qn.max_abs,
+                      100 * c.qn.x_at_max);
+      else
+        std::snprintf(qtext, sizeof qtext, "q RMSE %.2f kPa (max %.2f at eps_a %.2f %%)", c.q.rmse / 1e3,
+                      c.q.max_abs / 1e3, 100 * c.q.x_at_max);
+      std::printf(
+          "%s vs %s (DEM %s): %s, q/p RMSE %.3f, eps_v RMSE %.3f %%, phi RMSE %.2f deg over %zu points; peak phi "
+          "%.2f vs %.2f deg, critical state phi %.2f vs %.2f deg (eps_a <= %.3g %%)\n",
+          c.other.c_str(), c.reference.c_str(), dem_stress.c_str(), qtext, c.q_over_p.rmse, 100 * c.eps_v.rmse,
+          c.phi.rmse * kDeg, c.q.n, c.other_states.peak.phi * kDeg, c.reference_states.peak.phi * kDeg,
+          c.other_states.critical.phi * kDeg, c.reference_states.critical.phi * kDeg, 100 * eps_max);
+    }
+  }
+  return rows;
+}
+
 }  // namespace
 
 int cmd_correct(const Args& args) {
@@ -338,16 +454,7 @@ int cmd_correct(const Args& args) {
   check_outputs({out}, {lab.files.begin(), lab.files.end()}, true);
   const std::vector<corrections::LabTest> tests = read_labs(lab);
   corrections::CorrectionOptions co;
-  if (model == "thin_shell")
-    co.membrane = corrections::MembraneModel::thin_shell;
-  else if (model == "astm")
-    co.membrane = corrections::MembraneModel::astm;
-  else if (model == "hoop")
-    co.membrane = corrections::MembraneModel::hoop_tension;
-  else if (model == "none")
-    co.membrane = corrections::MembraneModel::none;
-  else
-    throw InputError("--model", "'" + model + "': expected thin_shell, astm, hoop or none");
+  co.membrane = membrane_model(model);
   co.curvature = curvature_term(curvature);
   const MembraneValues mv = membrane_values(mem);
   if (co.membrane != corrections::MembraneModel::none) {
@@ -363,40 +470,12 @@ int cmd_correct(const Args& args) {
     co.diameter_c = t.diameter_c;
     const corrections::StressPath sp = corrections::stress_path(t);
     const corrections::CorrectedPath cp = corrections::correct_stress_path(sp, t.cell_pressure, co);
-    Table o;
-    o.add("eps_a", "1").values = sp.eps_a;
-    o.add("eps_v", "1").values = sp.eps_v;
-    o.add("sigma_ax_meas", "Pa").values = sp.sigma_ax;
-    o.add("sigma_rad_meas", "Pa").values = sp.sigma_rad;
-    o.add("d_sigma_ax_membrane", "Pa").values = cp.d_sigma_ax_membrane;
-    o.add("d_sigma_rad_membrane", "Pa").values = cp.d_sigma_rad_membrane;
-    o.add("d_sigma_ax_curvature", "Pa").values = cp.d_sigma_ax_curvature;
-    o.add("sigma_ax_true", "Pa").values = cp.sigma_ax;
-    o.add("sigma_rad_true", "Pa").values = cp.sigma_rad;
-    o.add("q_meas", "Pa").values = cp.measured.q;
-    o.add("p_meas", "Pa").values = cp.measured.p;
-    o.add("q_true", "Pa").values = cp.corrected.q;
-    o.add("p_true", "Pa").values = cp.corrected.p;
-    o.add("delta_q", "Pa").values = cp.delta_q;
-    o.add("delta_p", "Pa").values = cp.delta_p;
-    Vec dphi(cp.delta_phi.size());
-    for (std::size_t i = 0; i < dphi.size(); ++i) dphi[i] = cp.delta_phi[i] * kDeg;
-    o.add("delta_phi", "deg").values = dphi;
-    // Drop the columns of terms that were not applied (empty vectors).
-    auto& cols = o.columns();
-    for (auto it = cols.begin(); it != cols.end();) it = it->values.empty() ? cols.erase(it) : it + 1;
+    Table o = corrected_path_table(sp, cp);
     if (!path.parent_path().empty()) std::filesystem::create_directories(path.parent_path());
     o.write_csv(path);
     const corrections::CorrectionSummary s =
         corrections::summarise(sp.eps_a, cp, corrections::StateOptions{fig.cs_window});
-    std::printf("%s: %zu readings, D_c = %.1f mm, H_c = %.1f mm\n", t.name.c_str(), t.size(), t.diameter_c * 1e3,
-                t.height_c * 1e3);
-    std::printf("peak:           q %.2f -> %.2f kPa (Delta q %.3f kPa), phi %.2f -> %.2f deg\n",
-                s.measured.peak.q / 1e3, s.corrected.peak.q / 1e3, s.delta_q_peak / 1e3, s.measured.peak.phi * kDeg,
-                s.corrected.peak.phi * kDeg);
-    std::printf("critical state: q %.2f -> %.2f kPa (Delta q %.3f kPa), phi %.2f -> %.2f deg\n",
-                s.measured.critical.q / 1e3, s.corrected.critical.q / 1e3, s.delta_q_cs / 1e3,
-                s.measured.critical.phi * kDeg, s.corrected.critical.phi * kDeg);
+    print_correction_summary(t, s);
     std::cout << path.string() << "\n";
     if (co.curvature == corrections::CurvatureTerm::none) note_geometric_term(t);
     if (!fig.none) {
@@ -483,33 +562,16 @@ int cmd_compare(const Args& args) {
   std::vector<DemCurveSet> dem;
   for (const auto& a : analysed) dem.push_back(dem_curve_set(a, &notes));
   // Consistency before comparing.
-  std::vector<corrections::ConsistencyWarning> warnings;
-  double eps_max = INFINITY;
-  bool differ = false;
-  std::vector<double> cells;
-  for (const auto& t : tests) {
-    const corrections::TestDescription l = corrections::describe_lab(t, mv.e, mv.t);
-    eps_max = std::min(eps_max, l.eps_a_max);
-    cells.push_back(l.cell_pressure);
-    for (std::size_t j = 0; j < analysed.size(); ++j) {
-      const corrections::TestDescription d =
-          corrections::describe_run(analysed[j].name, analysed[j].meta, dem[j].lab_like);
-      for (auto& w : corrections::check_consistency(l, d)) warnings.push_back(std::move(w));
-    }
-  }
-  for (std::size_t j = 0; j < dem.size(); ++j) {
-    eps_max = std::min(eps_max, end_of(dem[j].lab_like));
-    cells.push_back(dem[j].lab_like.sigma_3c);
-  }
-  for (std::size_t a = 0; a < cells.size(); ++a)
-    for (std::size_t b = 0; b < a; ++b) differ = differ || corrections::cell_pressures_differ(cells[a], cells[b]);
+  const Consistency k = consistency_of(tests, analysed, dem, mv);
+  const std::vector<corrections::ConsistencyWarning>& warnings = k.warnings;
+  const double eps_max = k.eps_max;
   if (strict && !warnings.empty())
     throw InputError("--strict", std::to_string(warnings.size()) + " consistency warning" +
                                      (warnings.size() > 1 ? "s" : "") + ", the first: " + warnings.front().message);
   for (const auto& l : sample_lines) std::cerr << l << "\n";
   for (const auto& w : warnings) std::cerr << "warning: " << w.message << "\n";
   for (const auto& n : notes) std::cerr << "note: " << n << "\n";
-  const bool norm = normalise == "on" || (normalise == "auto" && differ);
+  const bool norm = normalise == "on" || (normalise == "auto" && k.differ);
   if (norm)
     std::cerr << "note: q is compared as q / sigma_3c"
               << (normalise == "on" ? " (--normalise on)"
@@ -519,35 +581,8 @@ int cmd_compare(const Args& args) {
     for (const auto& t : tests) note_geometric_term(t);
   // The RMSE table: lab as measured against the chosen DEM stress, in the common strain range.
   const corrections::StateOptions states{fig.cs_window};
-  std::vector<corrections::TestComparison> rows;
-  for (const auto& t : tests) {
-    const corrections::TestCurves ref = corrections::cut_curves(corrections::curves_from_lab(t), eps_max);
-    for (std::size_t j = 0; j < analysed.size(); ++j) {
-      corrections::TestCurves other;
-      if (dem_stress == "lab")
-        other = dem[j].lab_like;
-      else if (dem_stress == "int" && !dem[j].internal.eps_a.empty())
-        other = dem[j].internal;
-      else
-        other = shear_curves(analysed[j],
-                             corrections::stress_path_from_table(analysed[j].table, dem_stress, analysed[j].name));
-      rows.push_back(corrections::compare_tests(ref, corrections::cut_curves(other, eps_max), states));
-      const auto& c = rows.back();
-      char qtext[96];
-      if (norm && c.qn.n)
-        std::snprintf(qtext, sizeof qtext, "q/sigma_3c RMSE %.3f (max %.3f at eps_a %.2f %%)", c.qn.rmse, c.qn.max_abs,
-                      100 * c.qn.x_at_max);
-      else
-        std::snprintf(qtext, sizeof qtext, "q RMSE %.2f kPa (max %.2f at eps_a %.2f %%)", c.q.rmse / 1e3,
-                      c.q.max_abs / 1e3, 100 * c.q.x_at_max);
-      std::printf(
-          "%s vs %s (DEM %s): %s, q/p RMSE %.3f, eps_v RMSE %.3f %%, phi RMSE %.2f deg over %zu points; peak phi "
-          "%.2f vs %.2f deg, critical state phi %.2f vs %.2f deg (eps_a <= %.3g %%)\n",
-          c.other.c_str(), c.reference.c_str(), dem_stress.c_str(), qtext, c.q_over_p.rmse, 100 * c.eps_v.rmse,
-          c.phi.rmse * kDeg, c.q.n, c.other_states.peak.phi * kDeg, c.reference_states.peak.phi * kDeg,
-          c.other_states.critical.phi * kDeg, c.reference_states.critical.phi * kDeg, 100 * eps_max);
-    }
-  }
+  const std::vector<corrections::TestComparison> rows =
+      rmse_rows(tests, analysed, dem, dem_stress, norm, eps_max, states);
   if (const auto parent = std::filesystem::path(out).parent_path(); !parent.empty())
     std::filesystem::create_directories(parent);
   corrections::comparison_table(rows).write_csv(out);

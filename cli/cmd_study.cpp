@@ -128,45 +128,43 @@ void evaluate(StudyRun& r, const std::filesystem::path& dir, std::size_t index) 
   }
 }
 
-}  // namespace
+bool is_seed(const StudyRun& r) { return r.key == "seed"; }
 
-int cmd_study(const Args& args) {
-  po::options_description opts("study options");
+/// The command line of `triaxkit study`.
+struct StudyArgs {
   std::string scene, out = "study";
   std::vector<std::string> vary, sets;
   int jobs = 1, seeds = 1;
   bool resume = false;
-  opts.add_options()("scene", po::value(&scene), "scene file")("out,o", po::value(&out)->default_value(out),
-                                                               "output folder")(
-      "vary", po::value(&vary)->composing(),
+};
+
+/// Parses the options; false when only the help was asked for.
+bool parse_study_args(const Args& args, StudyArgs& a) {
+  po::options_description opts("study options");
+  opts.add_options()("scene", po::value(&a.scene), "scene file")("out,o", po::value(&a.out)->default_value(a.out),
+                                                                 "output folder")(
+      "vary", po::value(&a.vary)->composing(),
       "key=v1,v2,...: settings of one scene key (repeatable); the first value is the reference (finest)")(
-      "set", po::value(&sets)->composing(), "override a scene key for every run")(
-      "jobs,j", po::value(&jobs)->default_value(1),
+      "set", po::value(&a.sets)->composing(), "override a scene key for every run")(
+      "jobs,j", po::value(&a.jobs)->default_value(1),
       "runs at a time; above 1 each run is a single-threaded child process (times are then single-core times)")(
-      "seeds", po::value(&seeds)->default_value(1),
+      "seeds", po::value(&a.seeds)->default_value(1),
       "N > 1: also run the scene's own settings with N-1 other seeds (same as --vary seed=s,s+1,...); their "
       "deviations from the scene's seed are the sample scatter, and deviations below it count as zero in the "
       "combined error of the Pareto front")(
-      "resume", po::bool_switch(&resume),
+      "resume", po::bool_switch(&a.resume),
       "keep the runs an earlier (interrupted) study of the same scene and settings left complete in the folder, "
       "continue the interrupted ones (from scratch if the driver refuses the restart); run only the others");
   po::positional_options_description pos;
   pos.add("scene", 1);
   po::variables_map vm;
-  if (!parse_options("study", args, opts, pos, vm, "<scene.toml> --vary key=v1,v2,... [--vary ...] [-o folder]",
-                     "  triaxkit study sample_data/scenes/default_sand.toml -o study \\\n"
-                     "    --vary numerics.timestep_safety=0.1,0.2,0.3,0.4\n"))
-    return 0;
-  if (scene.empty() || vary.empty()) throw InputError("", "triaxkit study: give a scene and at least one --vary");
-  if (seeds < 1) throw InputError("--seeds", std::to_string(seeds) + ": must be at least 1");
-  if (seeds > 1) {
-    const auto base_seed = sim::load_scene(scene, sets).seed;
-    std::string v = "seed=";
-    for (int k = 0; k < seeds; ++k) v += (k ? "," : "") + std::to_string(base_seed + static_cast<std::uint64_t>(k));
-    vary.push_back(v);
-  }
-  const std::filesystem::path dir = out;
-  check_output_dir(dir, "-o");
+  return parse_options("study", args, opts, pos, vm, "<scene.toml> --vary key=v1,v2,... [--vary ...] [-o folder]",
+                       "  triaxkit study sample_data/scenes/default_sand.toml -o study \\\n"
+                       "    --vary numerics.timestep_safety=0.1,0.2,0.3,0.4\n");
+}
+
+/// One run per value of every --vary, the first value of each key its reference.
+std::vector<StudyRun> planned_runs(const std::vector<std::string>& vary) {
   std::vector<StudyRun> runs;
   for (const auto& v : vary) {
     const auto eq = v.find('=');
@@ -183,9 +181,14 @@ int cmd_study(const Args& args) {
       runs.push_back(r);
     }
   }
-  (void)sim::load_scene(scene, sets);  // bad scene or key: fail before the first run
-  // One-at-a-time variation repeats the base scene once per key (its own value in each
-  // list): run each distinct scene once.
+  return runs;
+}
+
+/// The resolved scene of every run; a bad --vary value fails here, before the first run.
+std::vector<std::map<std::string, std::string>> canonical_scenes(const StudyArgs& a,
+                                                                 const std::vector<StudyRun>& runs) {
+  const std::string& scene = a.scene;
+  const std::vector<std::string>& sets = a.sets;
   std::vector<std::map<std::string, std::string>> canon;
   for (const auto& r : runs) {
     std::vector<std::string> s = sets;
@@ -197,10 +200,13 @@ int cmd_study(const Args& args) {
       throw InputError("--vary " + r.key + "=" + r.value, e.message());  // the user wrote --vary
     }
   }
-  std::filesystem::create_directories(dir);  // after every check: a refused study leaves no folder
-  for (std::size_t i = 0; i < runs.size(); ++i)
-    for (std::size_t j = 0; j < i && runs[i].same_as < 0; ++j)
-      if (canon[j] == canon[i] && runs[j].same_as < 0) runs[i].same_as = static_cast<int>(j);
+  return canon;
+}
+
+/// Runs every distinct scene (a repeat takes the results of the earlier run of the same scene).
+void run_all(const StudyArgs& a, std::vector<StudyRun>& runs, const std::filesystem::path& dir) {
+  const std::string& scene = a.scene;
+  const std::vector<std::string>& sets = a.sets;
   const auto t_study = std::chrono::steady_clock::now();
   auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_study).count(); };
   auto report = [&](std::size_t i, const char* note = "") {
@@ -214,7 +220,7 @@ int cmd_study(const Args& args) {
     runs[i].sets = {runs[i].key + "=" + runs[i].value};
     if (runs[i].same_as < 0) distinct.push_back(&runs[i]);
   }
-  run_scenes(scene, sets, distinct, dir, jobs, resume, [&](SceneRun& done) {
+  run_scenes(scene, sets, distinct, dir, a.jobs, a.resume, [&](SceneRun& done) {
     const std::size_t i = done.index;
     evaluate(runs[i], dir, i);
     report(i, runs[i].reused ? " (kept from the earlier study)" : "");
@@ -228,8 +234,16 @@ int cmd_study(const Args& args) {
       runs[i].reference = keep.reference;
       runs[i].same_as = j;
     }
-  // Deviations from each key's reference run.
-  auto is_seed = [](const StudyRun& r) { return r.key == "seed"; };
+}
+
+/// The sample scatter: the largest deviation of another seed of the scene's settings from its seed.
+struct SampleScatter {
+  double q = 0, eps_v = 0, mem = 0;
+  int replicas = 0;
+};
+
+/// Deviations from each key's reference run, the sample scatter and the combined error of each run.
+SampleScatter score_runs(std::vector<StudyRun>& runs) {
   for (auto& r : runs) {
     const StudyRun* ref = nullptr;
     for (const auto& c : runs)
@@ -244,8 +258,9 @@ int cmd_study(const Args& args) {
   // Sample scatter: how far other seeds of the same settings lie from the scene's seed. A
   // packing is chaotic, so any change of the arithmetic gives another realisation, and a
   // deviation of that size says nothing about the setting.
-  double q_floor = 0, eps_v_floor = 0, mem_floor = 0;
-  int replicas = 0;
+  SampleScatter sc;
+  double &q_floor = sc.q, &eps_v_floor = sc.eps_v, &mem_floor = sc.mem;
+  int& replicas = sc.replicas;
   for (const auto& r : runs)
     if (is_seed(r) && !r.reference && r.status == "ok") {
       ++replicas;
@@ -268,8 +283,12 @@ int cmd_study(const Args& args) {
                      r.eq4, r.eq5, r.eq6, r.energy_error})
       if (!std::isnan(e)) r.combined = std::max(r.combined, e);
   }
-  // Cost on the front: the wall time, but for the scene's own settings the median over its
-  // seeds (one run's time swings by +-15 % with the machine's load; the seeds measure it).
+  return sc;
+}
+
+/// Cost on the front: the wall time, but for the scene's own settings the median over its
+/// seeds (one run's time swings by +-15 % with the machine's load; the seeds measure it).
+std::vector<double> front_costs(const std::vector<StudyRun>& runs, int replicas) {
   std::vector<double> cost(runs.size());
   for (std::size_t i = 0; i < runs.size(); ++i) cost[i] = runs[i].wall_seconds;
   int base = -1;  // the run of the scene's own settings
@@ -285,8 +304,12 @@ int cmd_study(const Args& args) {
     for (std::size_t i = 0; i < runs.size(); ++i)
       if (static_cast<int>(i) == base || runs[i].same_as == base) cost[i] = median;
   }
-  // One front per varied key: each key's runs differ from the scene in that key alone, and
-  // their deviations are measured against that key's reference.
+  return cost;
+}
+
+/// One front per varied key: each key's runs differ from the scene in that key alone, and
+/// their deviations are measured against that key's reference.
+std::vector<bool> pareto_front(const std::vector<StudyRun>& runs, const std::vector<double>& cost) {
   std::vector<bool> pareto(runs.size(), false);
   for (std::size_t i = 0; i < runs.size(); ++i) {
     if (std::isnan(runs[i].combined)) continue;
@@ -296,6 +319,15 @@ int cmd_study(const Args& args) {
                   runs[j].combined <= runs[i].combined && (cost[j] < cost[i] || runs[j].combined < runs[i].combined);
     pareto[i] = !dominated;
   }
+  return pareto;
+}
+
+/// study.csv and study.md; returns the markdown.
+std::string write_study_table(const std::vector<StudyRun>& runs, const std::vector<double>& cost,
+                              const std::vector<bool>& pareto, const SampleScatter& sc,
+                              const std::filesystem::path& dir) {
+  const double q_floor = sc.q, eps_v_floor = sc.eps_v, mem_floor = sc.mem;
+  const int replicas = sc.replicas;
   Table t;
   Column &idx = t.add("run", "1"), &wall = t.add("wall_time", "s"), &dt = t.add("timestep", "s"),
          &e4 = t.add("eq4_residual_mean", "1"), &e5 = t.add("eq5_residual_mean", "1"),
@@ -361,6 +393,12 @@ int cmd_study(const Args& args) {
     std::ofstream o(dir / "study.md");
     o << markdown.str();
   }
+  return markdown.str();
+}
+
+/// The combined error of each run against its front time, with each key's Pareto front.
+void study_figure(const std::vector<StudyRun>& runs, const std::vector<double>& cost, const std::vector<bool>& pareto,
+                  const std::string& scene, const std::filesystem::path& dir) {
   Figure fig{"study_error_vs_time",
              "Error against run time - " + std::filesystem::path(scene).stem().string(),
              "wall-clock run time [s] (scene settings: median over seeds)",
@@ -389,7 +427,39 @@ int cmd_study(const Args& args) {
     fig.series.push_back(front);
   }
   if (!fig.series.empty()) render(fig, dir);
-  std::cout << markdown.str() << "\n" << (dir / "study.csv").string() << "\n";
+}
+
+}  // namespace
+
+int cmd_study(const Args& args) {
+  StudyArgs a;
+  if (!parse_study_args(args, a)) return 0;
+  if (a.scene.empty() || a.vary.empty()) throw InputError("", "triaxkit study: give a scene and at least one --vary");
+  if (a.seeds < 1) throw InputError("--seeds", std::to_string(a.seeds) + ": must be at least 1");
+  if (a.seeds > 1) {
+    const auto base_seed = sim::load_scene(a.scene, a.sets).seed;
+    std::string v = "seed=";
+    for (int k = 0; k < a.seeds; ++k) v += (k ? "," : "") + std::to_string(base_seed + static_cast<std::uint64_t>(k));
+    a.vary.push_back(v);
+  }
+  const std::filesystem::path dir = a.out;
+  check_output_dir(dir, "-o");
+  std::vector<StudyRun> runs = planned_runs(a.vary);
+  (void)sim::load_scene(a.scene, a.sets);  // bad scene or key: fail before the first run
+  // One-at-a-time variation repeats the base scene once per key (its own value in each
+  // list): run each distinct scene once.
+  const std::vector<std::map<std::string, std::string>> canon = canonical_scenes(a, runs);
+  std::filesystem::create_directories(dir);  // after every check: a refused study leaves no folder
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    for (std::size_t j = 0; j < i && runs[i].same_as < 0; ++j)
+      if (canon[j] == canon[i] && runs[j].same_as < 0) runs[i].same_as = static_cast<int>(j);
+  run_all(a, runs, dir);
+  const SampleScatter sc = score_runs(runs);
+  const std::vector<double> cost = front_costs(runs, sc.replicas);
+  const std::vector<bool> pareto = pareto_front(runs, cost);
+  const std::string markdown = write_study_table(runs, cost, pareto, sc, dir);
+  study_figure(runs, cost, pareto, a.scene, dir);
+  std::cout << markdown << "\n" << (dir / "study.csv").string() << "\n";
   return 0;
 }
 

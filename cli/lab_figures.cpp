@@ -224,6 +224,46 @@ DemCurveSet dem_curve_set(const AnalysedRun& run, std::vector<std::string>* note
   return d;
 }
 
+namespace {
+
+/// Second panel: DEM - lab for every pair (like with like), or corrected - measured.
+void add_difference_panel(Figure& f, const std::vector<LabCurveSet>& labs, const std::vector<DemCurveSet>& runs,
+                          const Plotted& q, bool strain) {
+  std::size_t pair = 0;
+  for (std::size_t i = 0; i < labs.size(); ++i) {
+    const LabCurveSet& l = labs[i];
+    if (runs.empty()) {
+      if (strain) continue;
+      for (std::size_t k = 0; k < l.corrected.size(); ++k)
+        f.series.push_back(difference(l.measured, l.corrected[k].second, q,
+                                      l.measured.name + ": " + l.corrected[k].first + " - measured",
+                                      colour(kLabColours, i), kCorrectedStyles[k % 3]));
+      continue;
+    }
+    for (std::size_t j = 0; j < runs.size(); ++j, ++pair) {
+      const DemCurveSet& d = runs[j];
+      const std::string c = runs.size() == 1   ? colour(kLabColours, i)
+                            : labs.size() == 1 ? colour(kDemColours, j)
+                                               : colour(pair % 2 ? kDemColours : kLabColours, pair / 2);
+      // with one lab test the panel's axis names it ("DEM - lab")
+      const std::string who = labs.size() == 1 ? d.name : d.name + " - " + l.measured.name;
+      if (strain) {
+        f.series.push_back(difference(l.measured, d.lab_like, q, who, c, "lines"));
+        continue;
+      }
+      f.series.push_back(difference(l.measured, d.lab_like, q, who + ": as measured", c, "lines"));
+      if (!d.internal.eps_a.empty()) {
+        const bool corr = !l.corrected.empty();
+        f.series.push_back(difference(
+            corr ? l.corrected.front().second : l.measured, d.internal, q,
+            who + (corr ? ": internal vs " + l.corrected.front().first : ": internal vs measured"), c, "dashed"));
+      }
+    }
+  }
+}
+
+}  // namespace
+
 std::vector<std::filesystem::path> lab_figures(const std::vector<LabCurveSet>& labs,
                                                const std::vector<DemCurveSet>& runs, const LabFigureOptions& opt,
                                                const std::filesystem::path& dir) {
@@ -298,38 +338,7 @@ std::vector<std::filesystem::path> lab_figures(const std::vector<LabCurveSet>& l
       mk.add(f, runs[j].lab_like, q, colour(kDemColours, j), opt);
       if (!strain && !runs[j].internal.eps_a.empty()) mk.add(f, runs[j].internal, q, colour(kDemColours, j), opt);
     }
-    // Second panel: DEM - lab for every pair (like with like), or corrected - measured.
-    std::size_t pair = 0;
-    for (std::size_t i = 0; i < labs.size(); ++i) {
-      const LabCurveSet& l = labs[i];
-      if (runs.empty()) {
-        if (strain) continue;
-        for (std::size_t k = 0; k < l.corrected.size(); ++k)
-          f.series.push_back(difference(l.measured, l.corrected[k].second, q,
-                                        l.measured.name + ": " + l.corrected[k].first + " - measured",
-                                        colour(kLabColours, i), kCorrectedStyles[k % 3]));
-        continue;
-      }
-      for (std::size_t j = 0; j < runs.size(); ++j, ++pair) {
-        const DemCurveSet& d = runs[j];
-        const std::string c = runs.size() == 1   ? colour(kLabColours, i)
-                              : labs.size() == 1 ? colour(kDemColours, j)
-                                                 : colour(pair % 2 ? kDemColours : kLabColours, pair / 2);
-        // with one lab test the panel's axis names it ("DEM - lab")
-        const std::string who = labs.size() == 1 ? d.name : d.name + " - " + l.measured.name;
-        if (strain) {
-          f.series.push_back(difference(l.measured, d.lab_like, q, who, c, "lines"));
-          continue;
-        }
-        f.series.push_back(difference(l.measured, d.lab_like, q, who + ": as measured", c, "lines"));
-        if (!d.internal.eps_a.empty()) {
-          const bool corr = !l.corrected.empty();
-          f.series.push_back(difference(
-              corr ? l.corrected.front().second : l.measured, d.internal, q,
-              who + (corr ? ": internal vs " + l.corrected.front().first : ": internal vs measured"), c, "dashed"));
-        }
-      }
-    }
+    add_difference_panel(f, labs, runs, q, strain);
     out.push_back(render(f, dir));
   }
   return out;

@@ -172,106 +172,123 @@ AnalysedRun load_analysed_run(const std::filesystem::path& path, const RunSource
   return r;
 }
 
-PlotResult make_figures(const std::vector<AnalysedRun>& runs_in, const std::filesystem::path& dir) {
-  PlotResult res;
-  // Runs of the same scene share a name: tell them apart by their lateral boundary.
-  std::vector<AnalysedRun> runs = runs_in;
-  for (std::size_t i = 0; i < runs.size(); ++i)
-    for (std::size_t j = 0; j < runs.size(); ++j)
-      if (i != j && runs_in[i].name == runs_in[j].name) {
-        const std::string model =
-            runs_in[i].meta.membrane ? runs_in[i].meta.membrane->model : runs_in[i].meta.lateral_boundary;
-        runs[i].name = runs_in[i].name + " (" + (model.empty() ? std::to_string(i + 1) : model) + ")";
-        break;
-      }
-  const bool multi = runs.size() > 1;
-  auto label = [&](const AnalysedRun& r, const std::string& what) { return multi ? r.name + ": " + what : what; };
-  auto emit = [&](Figure& fig, const std::string& why_empty) {
+namespace {
+
+/// The runs being plotted (named apart) and where their figures go.
+struct FigureContext {
+  std::vector<AnalysedRun> runs;
+  std::filesystem::path dir;
+  PlotResult* res = nullptr;
+  bool multi() const { return runs.size() > 1; }
+  std::string label(const AnalysedRun& r, const std::string& what) const {
+    return multi() ? r.name + ": " + what : what;
+  }
+  /// Renders `fig`, or lists it as skipped (with why) when no run had its columns.
+  void emit(Figure& fig, const std::string& why_empty) const {
     if (fig.series.empty()) {
-      res.skipped.push_back(fig.name + ": " + why_empty);
+      res->skipped.push_back(fig.name + ": " + why_empty);
       return;
     }
-    res.figures.push_back(render(fig, dir));
-  };
-  const std::string eps_a = "axial strain eps_a [%]";
+    res->figures.push_back(render(fig, dir));
+  }
+};
 
+const std::string kEpsA = "axial strain eps_a [%]";
+
+/// Figs. 8, 9, 10 and 12: stress-strain, volumetric response and the membrane's stresses.
+void stress_strain_figures(const FigureContext& c) {
+  const std::string& eps_a = kEpsA;
   {  // Fig. 8: stress-strain and volumetric response
-    Figure f{"fig08_stress_strain",     title_of(runs, "Deviator stress and volumetric strain"), eps_a,
-             "deviator stress q [kPa]", "volumetric strain eps_v [%] (contraction +)",           {}};
-    for (const auto& r : runs) {
-      add_vs_eps_a(f, r, "q_int", 1e-3, label(r, "q internal (Love-Weber)"));
-      add_vs_eps_a(f, r, "q_meas", 1e-3, label(r, "q as measured (platens, A = V/H)"), false, "dashed");
-      add_vs_eps_a(f, r, "eps_v", 100, label(r, "eps_v"), true, "linespoints");
+    Figure f{"fig08_stress_strain",
+             title_of(c.runs, "Deviator stress and volumetric strain"),
+             eps_a,
+             "deviator stress q [kPa]",
+             "volumetric strain eps_v [%] (contraction +)",
+             {}};
+    for (const auto& r : c.runs) {
+      add_vs_eps_a(f, r, "q_int", 1e-3, c.label(r, "q internal (Love-Weber)"));
+      add_vs_eps_a(f, r, "q_meas", 1e-3, c.label(r, "q as measured (platens, A = V/H)"), false, "dashed");
+      add_vs_eps_a(f, r, "eps_v", 100, c.label(r, "eps_v"), true, "linespoints");
     }
-    emit(f, "no q or eps_v columns");
+    c.emit(f, "no q or eps_v columns");
   }
   {  // Fig. 9: membrane radial stress vs eps_a
     Figure f{"fig09_membrane_radial_stress",
-             title_of(runs, "Membrane radial stress (Eq. 6)"),
+             title_of(c.runs, "Membrane radial stress (Eq. 6)"),
              eps_a,
              "membrane radial stress [kPa]",
              "",
              {}};
-    for (const auto& r : runs) add_vs_eps_a(f, r, "eq6_left_rad", 1e-3, label(r, "sigma_rad membrane"));
-    emit(f, "no membrane in the run(s)");
+    for (const auto& r : c.runs) add_vs_eps_a(f, r, "eq6_left_rad", 1e-3, c.label(r, "sigma_rad membrane"));
+    c.emit(f, "no membrane in the run(s)");
   }
   {  // Fig. 10: eps_v with the membrane radial stress on two axes
     Figure f{"fig10_volumetric_vs_membrane",
-             title_of(runs, "Volumetric strain and membrane radial stress"),
+             title_of(c.runs, "Volumetric strain and membrane radial stress"),
              eps_a,
              "volumetric strain eps_v [%] (contraction +)",
              "membrane radial stress [kPa]",
              {}};
-    for (const auto& r : runs) {
+    for (const auto& r : c.runs) {
       if (!col(r, "eq6_left_rad")) continue;
-      add_vs_eps_a(f, r, "eps_v", 100, label(r, "eps_v"));
-      add_vs_eps_a(f, r, "eq6_left_rad", 1e-3, label(r, "membrane sigma_rad"), true, "dashed");
+      add_vs_eps_a(f, r, "eps_v", 100, c.label(r, "eps_v"));
+      add_vs_eps_a(f, r, "eq6_left_rad", 1e-3, c.label(r, "membrane sigma_rad"), true, "dashed");
     }
-    emit(f, "no membrane in the run(s)");
+    c.emit(f, "no membrane in the run(s)");
   }
   {  // Fig. 12: membrane models compared (radial and axial membrane stress of every run)
     Figure f{"fig12_membrane_models",
-             title_of(runs, "Membrane stress of the models"),
+             title_of(c.runs, "Membrane stress of the models"),
              eps_a,
              "membrane stress [kPa]",
              "",
              {}};
-    for (const auto& r : runs) {
+    for (const auto& r : c.runs) {
       add_vs_eps_a(f, r, "eq6_left_rad", 1e-3, r.name + ": radial");
       add_vs_eps_a(f, r, "eq6_left_ax", 1e-3, r.name + ": axial", false, "dashed");
     }
-    emit(f, "no membrane in the run(s)");
+    c.emit(f, "no membrane in the run(s)");
   }
+}
+
+/// Figs. 13-14: vertical stress components.
+void vertical_components_figure(const FigureContext& c) {
+  const std::string& eps_a = kEpsA;
   {  // Figs. 13-14: vertical stress components
     Figure f{"fig14_vertical_components",
-             title_of(runs, "Vertical stress components"),
+             title_of(c.runs, "Vertical stress components"),
              eps_a,
              "vertical stress sigma_zz [kPa]",
              "",
              {}};
-    for (const auto& r : runs) {
-      add_vs_eps_a(f, r, "sigma_g1_ax", 1e-3, label(r, "platens on grains (1)"));
+    for (const auto& r : c.runs) {
+      add_vs_eps_a(f, r, "sigma_g1_ax", 1e-3, c.label(r, "platens on grains (1)"));
       const Vec *g1 = col(r, "sigma_g1_ax"), *g4 = col(r, "sigma_g4_ax"), *g5 = col(r, "sigma_g5_ax"),
                 *x = col(r, "eps_a");
       if (g1 && g4 && x) {
         Vec s(g1->size());
         for (std::size_t k = 0; k < s.size(); ++k) s[k] = ((*g1)[k] + (*g4)[k]) * 1e-3;
-        f.series.push_back(Series{label(r, "platens total (1)+(4)"), scaled(*x, 100), s, false, "dashed"});
+        f.series.push_back(Series{c.label(r, "platens total (1)+(4)"), scaled(*x, 100), s, false, "dashed"});
       }
-      add_vs_eps_a(f, r, "mem_oring_ax", 1e-3, label(r, "membrane + O-rings (4)"), false, "linespoints");
-      if (g5) add_vs_eps_a(f, r, "sigma_g5_ax", 1e-3, label(r, "confining pressure on membrane (5)"), false, "points");
-      add_vs_eps_a(f, r, "sigma_int_zz", 1e-3, label(r, "internal (Love-Weber)"), false, "lines dashtype 3");
+      add_vs_eps_a(f, r, "mem_oring_ax", 1e-3, c.label(r, "membrane + O-rings (4)"), false, "linespoints");
+      if (g5)
+        add_vs_eps_a(f, r, "sigma_g5_ax", 1e-3, c.label(r, "confining pressure on membrane (5)"), false, "points");
+      add_vs_eps_a(f, r, "sigma_int_zz", 1e-3, c.label(r, "internal (Love-Weber)"), false, "lines dashtype 3");
     }
-    emit(f, "no vertical stress columns");
+    c.emit(f, "no vertical stress columns");
   }
+}
+
+/// Fig. 15: sigma_zz^app,lat vs radial strain with the Eq. 7 fit and the closed form.
+void eq7_figure(const FigureContext& c) {
   {  // Fig. 15: sigma_zz^app,lat vs radial strain with the Eq. 7 fit and the closed form
     Figure f{"fig15_eq7_fit",
-             title_of(runs, "Axial part of the confining pressure (Eq. 7)"),
+             title_of(c.runs, "Axial part of the confining pressure (Eq. 7)"),
              "radial expansion -eps_r [%]",
              "sigma_zz^app,lat [kPa]",
              "",
              {}};
-    for (const auto& r : runs) {
+    for (const auto& r : c.runs) {
       const Vec *g5 = col(r, "sigma_g5_ax"), *er = col(r, "eps_r"), *ea = col(r, "eps_a"),
                 *cf = col(r, "app_zz_closed");
       if (!g5 || !er || !ea) continue;
@@ -279,39 +296,45 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs_in, const std::file
       try {
         d = eq7_data(r);
       } catch (const InputError& e) {
-        res.skipped.push_back("fig15_eq7_fit: " + r.name + ": " + e.message());
+        c.res->skipped.push_back("fig15_eq7_fit: " + r.name + ": " + e.message());
         continue;
       }
       const Vec mer = scaled(*er, -100);
-      f.series.push_back(Series{label(r, "measured, group (5)"), mer, scaled(*g5, 1e-3), false, "points"});
+      f.series.push_back(Series{c.label(r, "measured, group (5)"), mer, scaled(*g5, 1e-3), false, "points"});
       try {
         const corrections::Eq7Fit fit = corrections::fit_eq7(d);
         Vec y(er->size());
         for (std::size_t k = 0; k < y.size(); ++k) y[k] = corrections::eq7_sigma_zz(fit.k, d.p[k], (*er)[k]) * 1e-3;
         char buf[96];
         std::snprintf(buf, sizeof buf, "Eq. 7 fit k = %.3f +- %.3f", fit.k, fit.k_stderr);
-        f.series.push_back(Series{label(r, buf), mer, y, false, "lines"});
+        f.series.push_back(Series{c.label(r, buf), mer, y, false, "lines"});
       } catch (const InputError&) {
         // too few frames for a fit: plot the data only
       }
       if (cf)
         f.series.push_back(
-            Series{label(r, "closed form p (V_p - H A_end) / V"), mer, scaled(*cf, 1e-3), false, "dashed"});
+            Series{c.label(r, "closed form p (V_p - H A_end) / V"), mer, scaled(*cf, 1e-3), false, "dashed"});
     }
-    emit(f, "no confining-pressure group (5) in the run(s)");
+    c.emit(f, "no confining-pressure group (5) in the run(s)");
   }
+}
+
+/// Figs. 16-17 (q and p internal vs as measured with the standard Delta_q) and Fig. 18 (phi and
+/// the cylindrical components).
+void invariants_figures(const FigureContext& c) {
+  const std::string& eps_a = kEpsA;
   {  // Figs. 16-17: q and p internal vs as measured with the standard Delta_q
     Figure f{"fig16_q_p_internal_vs_measured",
-             title_of(runs, "q and p: internal vs as measured"),
+             title_of(c.runs, "q and p: internal vs as measured"),
              eps_a,
              "stress [kPa]",
              "",
              {}};
-    for (const auto& r : runs) {
-      add_vs_eps_a(f, r, "q_int", 1e-3, label(r, "q internal"));
-      add_vs_eps_a(f, r, "q_meas", 1e-3, label(r, "q as measured"), false, "dashed");
-      add_vs_eps_a(f, r, "p_int", 1e-3, label(r, "p internal"));
-      add_vs_eps_a(f, r, "p_meas", 1e-3, label(r, "p as measured"), false, "dashed");
+    for (const auto& r : c.runs) {
+      add_vs_eps_a(f, r, "q_int", 1e-3, c.label(r, "q internal"));
+      add_vs_eps_a(f, r, "q_meas", 1e-3, c.label(r, "q as measured"), false, "dashed");
+      add_vs_eps_a(f, r, "p_int", 1e-3, c.label(r, "p internal"));
+      add_vs_eps_a(f, r, "p_meas", 1e-3, c.label(r, "p as measured"), false, "dashed");
       const Vec *qm = col(r, "q_meas"), *ea = col(r, "eps_a");
       if (qm && ea && r.meta.membrane && r.meta.membrane->thickness > 0 && r.meta.membrane->youngs_modulus > 0 &&
           r.meta.initial_diameter > 0) {  // a peer's membrane may come without E_m or t_m (YADE: no thickness)
@@ -321,27 +344,48 @@ PlotResult make_figures(const std::vector<AnalysedRun>& runs_in, const std::file
                                                        (*ea)[k], r.meta.initial_diameter)) *
                  1e-3;
         f.series.push_back(
-            Series{label(r, "q measured - standard Delta_q (ASTM)"), scaled(*ea, 100), y, false, "linespoints"});
+            Series{c.label(r, "q measured - standard Delta_q (ASTM)"), scaled(*ea, 100), y, false, "linespoints"});
       }
     }
-    emit(f, "no invariants in the run(s)");
+    c.emit(f, "no invariants in the run(s)");
   }
   {  // Fig. 18: phi and the cylindrical components
     Figure f{"fig18_phi_and_components",
-             title_of(runs, "Mobilised friction angle and stress components"),
+             title_of(c.runs, "Mobilised friction angle and stress components"),
              eps_a,
              "sigma_ax, sigma_rad [kPa]",
              "mobilised friction angle phi [deg]",
              {}};
-    for (const auto& r : runs) {
-      add_vs_eps_a(f, r, "sigma_ax_int", 1e-3, label(r, "sigma_ax internal"));
-      add_vs_eps_a(f, r, "sigma_rad_int", 1e-3, label(r, "sigma_rad internal"));
-      add_vs_eps_a(f, r, "sigma_ax_meas", 1e-3, label(r, "sigma_ax measured"), false, "dashed");
-      add_vs_eps_a(f, r, "phi_int", 1, label(r, "phi internal"), true, "linespoints");
-      add_vs_eps_a(f, r, "phi_meas", 1, label(r, "phi measured"), true, "points");
+    for (const auto& r : c.runs) {
+      add_vs_eps_a(f, r, "sigma_ax_int", 1e-3, c.label(r, "sigma_ax internal"));
+      add_vs_eps_a(f, r, "sigma_rad_int", 1e-3, c.label(r, "sigma_rad internal"));
+      add_vs_eps_a(f, r, "sigma_ax_meas", 1e-3, c.label(r, "sigma_ax measured"), false, "dashed");
+      add_vs_eps_a(f, r, "phi_int", 1, c.label(r, "phi internal"), true, "linespoints");
+      add_vs_eps_a(f, r, "phi_meas", 1, c.label(r, "phi measured"), true, "points");
     }
-    emit(f, "no invariants in the run(s)");
+    c.emit(f, "no invariants in the run(s)");
   }
+}
+
+}  // namespace
+
+PlotResult make_figures(const std::vector<AnalysedRun>& runs_in, const std::filesystem::path& dir) {
+  PlotResult res;
+  // Runs of the same scene share a name: tell them apart by their lateral boundary.
+  FigureContext c{runs_in, dir, &res};
+  std::vector<AnalysedRun>& runs = c.runs;
+  for (std::size_t i = 0; i < runs.size(); ++i)
+    for (std::size_t j = 0; j < runs.size(); ++j)
+      if (i != j && runs_in[i].name == runs_in[j].name) {
+        const std::string model =
+            runs_in[i].meta.membrane ? runs_in[i].meta.membrane->model : runs_in[i].meta.lateral_boundary;
+        runs[i].name = runs_in[i].name + " (" + (model.empty() ? std::to_string(i + 1) : model) + ")";
+        break;
+      }
+  stress_strain_figures(c);
+  vertical_components_figure(c);
+  eq7_figure(c);
+  invariants_figures(c);
   return res;
 }
 
