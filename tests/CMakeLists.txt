@@ -6,7 +6,7 @@ function(tx_add_test_exe name)
   target_compile_definitions(${name} PRIVATE
     TX_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TX_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 endfunction()
-foreach(area core decomposition lab sim faceted bonded readers cli layers corpus lammps)
+foreach(area core decomposition lab sim faceted bonded readers cli layers corpus lammps size)
   add_subdirectory(${area})
 endforeach()
 # The stiff/extreme suite (issue 10): minutes, label `extreme` (not run by CI).

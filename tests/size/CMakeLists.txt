@@ -1,0 +1,5 @@
+# scripts/check-size on small temp files (the check itself runs on the tree in .ci/run)
+tx_add_test_exe(tx_size_tests size_check_test.cpp)
+target_include_directories(tx_size_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(tx_size_tests PRIVATE GTest::gmock)
+gtest_discover_tests(tx_size_tests PROPERTIES LABELS unit)
