@@ -24,8 +24,8 @@
 #include "core/run_io.hpp"
 #include "core/table.hpp"
 #include "corrections/analysis.hpp"
-#include "corrections/formulas.hpp"
-#include "corrections/lab_dem.hpp"
+#include "lab/formulas.hpp"
+#include "lab/lab_dem.hpp"
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
