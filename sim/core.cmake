@@ -2,6 +2,7 @@
 # the driver and its stages (sim/driver/).
 target_sources(tx_sim PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/dem_system.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/dem_system_forces.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/scene.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/scene_estimate.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/rigid_cylinder.cpp
@@ -17,5 +18,5 @@ target_sources(tx_sim PRIVATE
 # sqrt without errno handling in the contact kernel, and FP operations taken as non-trapping
 # so that the pair loop's law vectorises (selects, no branches); no other fast-math: the
 # results stay IEEE, bit for bit those of the scalar loop
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/dem_system.cpp PROPERTIES COMPILE_OPTIONS
-                                                                             "-fno-math-errno;-fno-trapping-math")
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/dem_system.cpp ${CMAKE_CURRENT_SOURCE_DIR}/dem_system_forces.cpp
+                            PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <sstream>
@@ -43,10 +44,9 @@ const std::string& contact_law_choices() {
 
 const char* const kMaterialTables[] = {"materials.grain_grain", "materials.grain_platen", "materials.grain_membrane"};
 
-// The scene's own keys. Ranges are inclusive unless *_open; defaults are parsed like file
-// values. The schema adds the contact laws' keys to every [materials.*] table (schema()).
-const std::vector<Key>& base_schema() {
-  static const std::vector<Key> k = {
+// Keys of the sample and its grains.
+std::vector<Key> sample_and_grain_keys() {
+  return {
       {"name", Kind::string, Dim::dimensionless, 0, 0, false, false, "triax", "run name (figure titles)"},
       {"seed", Kind::integer, Dim::dimensionless, 0, 9.0e15, false, false, "1", "random seed of sample generation"},
       {"sample.height", Kind::quantity, Dim::length, 0, kInf, true, false, kRequired, "sample height h (paper: 76 mm)"},
@@ -78,6 +78,12 @@ const std::vector<Key>& base_schema() {
       {"grains.handover_stress_ratio", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "0.1",
        "a jammed packing is unloaded (frictionless) to this mean stress, x the confining pressure, before the "
        "consolidation"},
+  };
+}
+
+// Keys of the contact law and the [materials.*] tables.
+std::vector<Key> material_keys() {
+  return {
       {"contact.law", Kind::string, Dim::dimensionless, 0, 0, false, false, "hertz_mindlin",
        "contact law of every contact (grain-grain, platens, lateral boundary), its parameters from the [materials.*] "
        "tables",
@@ -106,6 +112,12 @@ const std::vector<Key>& base_schema() {
        "grain-membrane friction (frictionless: must be 0)"},
       {"materials.grain_membrane.restitution", Kind::quantity, Dim::dimensionless, 0, 1, true, false, "1",
        "grain-membrane restitution (-> damping_ratio of the boundary contact)"},
+  };
+}
+
+// Keys of damping, the lateral boundary and the membrane.
+std::vector<Key> boundary_keys() {
+  return {
       {"damping.local", Kind::quantity, Dim::dimensionless, 0, 1, false, true, "0",
        "local non-viscous (Cundall) damping alpha on grains, 0 = off"},
       {"lateral.model", Kind::string, Dim::dimensionless, 0, 0, false, false, "faceted",
@@ -134,6 +146,12 @@ const std::vector<Key>& base_schema() {
        "Cundall damping on membrane nodes"},
       {"membrane.stop_on_escape", Kind::boolean, Dim::dimensionless, 0, 0, false, false, "false",
        "bonded: stop when a grain escapes"},
+  };
+}
+
+// Keys of loading, output and numerics.
+std::vector<Key> loading_and_numerics_keys() {
+  return {
       {"loading.confining_pressure", Kind::quantity, Dim::pressure, 0, kInf, true, false, kRequired,
        "confining pressure p (paper 60 / 300 kPa)"},
       {"loading.ramp_time", Kind::quantity, Dim::time, 0, kInf, true, false, "2ms",
@@ -169,6 +187,19 @@ const std::vector<Key>& base_schema() {
       {"numerics.check_every", Kind::integer, Dim::dimensionless, 1, 1e9, false, false, "100",
        "steps between equilibrium / escape checks"},
   };
+}
+
+// The scene's own keys. Ranges are inclusive unless *_open; defaults are parsed like file
+// values. The schema adds the contact laws' keys to every [materials.*] table (schema()).
+const std::vector<Key>& base_schema() {
+  static const std::vector<Key> k = [] {
+    std::vector<Key> all;
+    for (auto part : {sample_and_grain_keys, material_keys, boundary_keys, loading_and_numerics_keys}) {
+      std::vector<Key> keys = part();
+      all.insert(all.end(), std::make_move_iterator(keys.begin()), std::make_move_iterator(keys.end()));
+    }
+    return all;
+  }();
   return k;
 }
 

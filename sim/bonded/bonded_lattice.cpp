@@ -75,20 +75,11 @@ struct Builder {
   }
 };
 
-}  // namespace
-
-Lattice make_cylinder_lattice(const CylinderLatticeSpec& spec) {
+/// Spheres per ring: the given count, or the largest whose chord 2 rm sin(pi/n) is still >= 2 r
+/// (no initial overlap); refused below 3 or when the spheres would overlap.
+int ring_sphere_count(const CylinderLatticeSpec& spec, double rm) {
   const double r = spec.sphere_radius;
-  if (!(r > 0))
-    throw ParameterError("membrane.sphere_radius", "membrane.sphere_radius = " + num(r) + " m: must be > 0");
-  if (!(spec.sample_radius > 0))
-    throw ParameterError("sample.diameter", "sample radius = " + num(spec.sample_radius) + " m: must be > 0");
-  const double height = spec.top_z - spec.bottom_z;
-  if (!(height > 0)) throw ParameterError("sample.height", "sample height = " + num(height) + " m: must be > 0");
-  const bool hex = spec.arrangement == LatticeArrangement::hexagonal;
-  const double rm = spec.sample_radius + r;  // centres: the spheres' inner side touches the sample
   const double pi = std::numbers::pi;
-  // Largest count whose chord 2 rm sin(pi/n) is still >= 2 r (no initial overlap).
   int n = spec.per_ring;
   if (n == 0) {
     if (r >= rm)
@@ -106,6 +97,24 @@ Lattice make_cylinder_lattice(const CylinderLatticeSpec& spec) {
                              " m would overlap (at most " +
                              std::to_string(static_cast<int>(std::floor(pi / std::asin(std::min(1.0, r / rm))))) +
                              " fit without overlap)");
+  return n;
+}
+
+}  // namespace
+
+Lattice make_cylinder_lattice(const CylinderLatticeSpec& spec) {
+  const double r = spec.sphere_radius;
+  if (!(r > 0))
+    throw ParameterError("membrane.sphere_radius", "membrane.sphere_radius = " + num(r) + " m: must be > 0");
+  if (!(spec.sample_radius > 0))
+    throw ParameterError("sample.diameter", "sample radius = " + num(spec.sample_radius) + " m: must be > 0");
+  const double height = spec.top_z - spec.bottom_z;
+  if (!(height > 0)) throw ParameterError("sample.height", "sample height = " + num(height) + " m: must be > 0");
+  const bool hex = spec.arrangement == LatticeArrangement::hexagonal;
+  const double rm = spec.sample_radius + r;  // centres: the spheres' inner side touches the sample
+  const double pi = std::numbers::pi;
+  const int n = ring_sphere_count(spec, rm);
+  const double chord = 2 * rm * std::sin(pi / n);
   // Ring spacing: equilateral for hexagonal (chord sqrt(3)/2), square otherwise; never below it.
   const double ideal_dz = hex ? chord * std::sqrt(3.0) / 2 : chord;
   int rings = spec.rings;

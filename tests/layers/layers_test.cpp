@@ -44,8 +44,8 @@ const std::vector<Layer> kLayers = {
     {"sim seams", kSeams, with({"core/", "sim/contact/"}, kSeams)},
     // the driver, its stages and the rest of the simulator's core (grain system, scene, registry)
     {"sim driver",
-     {"sim/driver/", "sim/driver.", "sim/dem_system.", "sim/scene.", "sim/scene_estimate.", "sim/run_estimate.",
-      "sim/lateral_boundaries."},
+     {"sim/driver/", "sim/driver.", "sim/dem_system.", "sim/dem_system_", "sim/scene.", "sim/scene_estimate.",
+      "sim/run_estimate.", "sim/lateral_boundaries."},
      {"core/", "sim/"}},
     // writers of other codes' inputs (LAMMPS): read a scene and a run's state, never the driver's stages
     {"exporters", {"exporters/"}, {"core/", "sim/", "exporters/"}},
