@@ -35,6 +35,14 @@ class Deck {
     }
     return line(s);
   }
+  /// variable NAME index VALUE   # comment (index style: `lmp -var NAME V` overrides it)
+  Deck& index(const std::string& name, const std::string& value, const std::string& note) {
+    std::string s = "variable " + name;
+    s.resize(std::max<std::size_t>(s.size() + 1, 24), ' ');
+    s += "index " + value;
+    s.resize(std::max<std::size_t>(s.size() + 1, 56), ' ');
+    return line(s + "# " + note);
+  }
   std::string str() const { return out_.str(); }
 
  private:
@@ -45,6 +53,22 @@ class Deck {
 std::string clamp(const std::string& x, const std::string& m) {
   return "(" + x + "*(abs(" + x + ")<=" + m + ")+" + m + "*(" + x + ">" + m + ")-" + m + "*(" + x + "<-" + m + "))";
 }
+
+/// Steps between servo updates: one time constant of the slower servo, 1/gain steps (PFC-style
+/// servo: a step corrects the fraction gain of the force error).
+int servo_update_steps(const sim::Scene& s) {
+  const double g = std::min(s.platen_servo_gain, s.wall_servo_gain);
+  return g > 0 ? std::max(1, static_cast<int>(std::lround(1.0 / g))) : 1;
+}
+
+/// Steps between Cundall damping kicks: those that fit in one critical timestep.
+int damping_kick_steps(const ExportState& st) {
+  if (!(st.timestep > 0) || !(st.critical_timestep > 0)) return 1;
+  return std::max(1, static_cast<int>(std::floor(st.critical_timestep / st.timestep * (1 + 1e-9))));
+}
+
+/// The largest kick interval N with alpha N < 1 (a kick never reverses a force it damps).
+int damping_kick_cap(double alpha) { return alpha > 0 ? std::max(1, static_cast<int>(std::ceil(1.0 / alpha)) - 1) : 1; }
 
 }  // namespace
 
@@ -115,6 +139,10 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
   }
   if (bonded) d.var("alpha_m", num(s.membrane.local_damping), "membrane.local_damping");
   d.var("rimw", num(L.rim_width), "[m] grains within this of a wall are summed for its servo");
+  d.index("servo_every", std::to_string(servo_update_steps(s)),
+          "steps between servo updates (1/gain of the slower servo); 1: every step");
+  d.index("damp_every", std::to_string(damping_kick_steps(st)),
+          "steps between damping kicks (one critical timestep); 1: every step");
 
   d.section("system");
   d.line("units           si");
@@ -197,9 +225,9 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
   d.var("H", "v_zt-v_zb");
   d.var("dzb", "v_zb-" + num(st.bottom_z));
   d.var("dzt", "v_zt-" + num(st.top_z));
-  d.var("vcyl", "0");
+  d.line("variable        vcyl atom 0");
   d.var("vbot", "0");
-  d.var("vtop", "0");
+  d.line("variable        vtop atom 0");
   d.line("fix             mcyl s_cyl move variable NULL NULL NULL v_vcyl NULL NULL");
   d.line("fix             mbot s_bot move variable NULL NULL NULL NULL NULL v_vbot");
   d.line("fix             mtop s_top move variable NULL NULL NULL NULL NULL v_vtop");
@@ -212,7 +240,8 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
 
   // Walls. LAMMPS 29Sep2021 converts a wall's tsuji coefficient again at every run's init
   // (fix_wall_gran.cpp init()): the walls are defined afresh before each run.
-  auto walls = [&](const std::string& cyl_args, bool damping, bool first, bool membrane_on) {
+  auto walls = [&](const std::string& cyl_args, double stage_alpha, bool first, bool membrane_on) {
+    const bool damping = stage_alpha > 0;
     d.comment("walls, then the force record and the local damping, in this order (post_force order); defined");
     d.comment("afresh before each run: LAMMPS 29Sep2021 re-converts a wall's tsuji coefficient at every run");
     if (!first) {
@@ -229,7 +258,12 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
     if (membrane_on) d.line("fix             pres memfree addforce v_pfx v_pfy 0.0");
     d.line("fix             fc grains store/force");
     if (membrane_on) d.line("fix             fcm mem store/force");
-    if (damping) d.line("fix             dmp grains addforce v_dfx v_dfy v_dfz");
+    if (damping) {
+      const std::string cap = std::to_string(damping_kick_cap(stage_alpha));
+      d.var("dmp_n", "$(v_damp_every*(v_damp_every<=" + cap + ")+" + cap + "*(v_damp_every>" + cap + "))",
+            "damp_every, at most " + cap + " (alpha x dmp_n < 1)");
+      d.line("fix             dmp grains addforce v_dfx v_dfy v_dfz every ${dmp_n}");
+    }
     if (membrane_on) d.line("fix             dmpm memfree addforce v_mfx v_mfy v_mfz");
     d.var("has_damp", damping ? "1" : "0");
     if (bonded) d.var("has_mem", membrane_on ? "1" : "0");
@@ -237,10 +271,11 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
 
   d.section("per-atom quantities");
   d.comment(
-      "Cundall local damping F - alpha |F| sgn(v) per component (forces only: LAMMPS has no per-atom torque fix)");
-  d.line("variable        dfx atom -v_alpha*abs(fx)*((vx>0)-(vx<0))");
-  d.line("variable        dfy atom -v_alpha*abs(fy)*((vy>0)-(vy<0))");
-  d.line("variable        dfz atom -v_alpha*abs(fz)*((vz>0)-(vz<0))");
+      "Cundall local damping F - alpha |F| sgn(v) per component (forces only: LAMMPS has no per-atom torque fix),");
+  d.comment("as a kick of dmp_n x that force every dmp_n steps: the same impulse, evaluated dmp_n times less often");
+  d.line("variable        dfx atom -v_alpha*v_dmp_n*abs(fx)*((vx>0)-(vx<0))");
+  d.line("variable        dfy atom -v_alpha*v_dmp_n*abs(fy)*((vy>0)-(vy<0))");
+  d.line("variable        dfz atom -v_alpha*v_dmp_n*abs(fz)*((vz>0)-(vz<0))");
   if (bonded) {
     d.line("variable        pfx atom 0");  // redefined in the membrane section
     d.line("variable        pfy atom 0");
@@ -249,7 +284,7 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
     d.line("variable        mfz atom 0");
   }
   // the walls of the first stage (later stages define them afresh)
-  walls(generate ? container_args : (bonded ? container_args : cylinder_args), (generate ? alpha_gen : alpha) > 0, true,
+  walls(generate ? container_args : (bonded ? container_args : cylinder_args), generate ? alpha_gen : alpha, true,
         mem_start);
   d.comment("servo sums over the grains near each wall (dynamic groups, updated every 50 steps)");
   d.line("variable        in_c atom sqrt(x*x+y*y)>v_R-v_rimw");
@@ -290,13 +325,18 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
   d.var("stop", "v_Ftop/(PI*v_Rlat^2)", "top platen stress [Pa]");
   d.var("smean", "(2*v_pw+(v_Ft+c_sum_b[3])/(2*PI*v_R^2))/3", "mean stress of the packing [Pa]");
   d.comment("servo (PFC style): v = gain (F - F_target)/(K dt), clamped to the largest speed; without contact:");
-  d.comment("inwards at the largest speed. The raw speeds are evaluated once per step at its end (fix sv) and");
-  d.comment("used by the servo atoms' moves of the next step (LAMMPS re-parses a formula at every use)");
-  d.var("vw_raw", "v_gain_w*(c_sum_c[1]-v_pnow*2*PI*v_R*v_H)/((c_sum_c[2]+(c_sum_c[2]==0))*dt)");
+  d.comment("inwards at the largest speed. Evaluated every servo_every = N steps at a step's end (fix sv: every");
+  d.comment("atom keeps a copy, so the moves read their own, no MPI reduction per step) and held for the next N");
+  d.comment("steps: the correction of N per-step updates, gain_N = 1 - (1 - gain)^N of the error, over N steps");
+  d.var("gN_w", "$(1-(1-v_gain_w)^v_servo_every)");
+  d.var("gN_p", "$(1-(1-v_gain_p)^v_servo_every)");
+  d.var("vw_raw", "v_gN_w*(c_sum_c[1]-v_pnow*2*PI*v_R*v_H)/((c_sum_c[2]+(c_sum_c[2]==0))*v_servo_every*dt)");
   d.var("kw_on", "c_sum_c[2]>0");
-  d.var("vt_raw", "v_gain_p*(v_Ftop-v_pnow*PI*v_Rlat^2)/((c_sum_t[4]+(c_sum_t[4]==0))*dt)");
+  d.var("vt_raw", "v_gN_p*(v_Ftop-v_pnow*PI*v_Rlat^2)/((c_sum_t[4]+(c_sum_t[4]==0))*v_servo_every*dt)");
   d.var("kt_on", "c_sum_t[4]>0");
-  d.line("fix             sv all ave/time 1 1 1 v_vw_raw v_kw_on v_vt_raw v_kt_on");
+  d.line("variable        sv_w atom v_kw_on*" + clamp("v_vw_raw", "v_vmax_w") + "-(1-v_kw_on)*v_vmax_w");
+  d.line("variable        sv_t atom v_kt_on*" + clamp("v_vt_raw", "v_vmax_p") + "-(1-v_kt_on)*v_vmax_p");
+  d.line("fix             sv all store/state ${servo_every} v_sv_w v_sv_t");
   d.comment("unbalanced-force ratio: mean |F| of the grains (before damping) over the mean normal contact force");
   d.line("compute         pl grains pair/local dist force fx fy fz p1 p2 p3 p4 p10 p11 p12 cutoff radius");
   d.line("compute         pp grains property/local patom1 patom2 cutoff radius");
@@ -411,7 +451,7 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
     d.line("timestep        ${dt}");
     d.line("if \"${gs_end} < 1\" then \"print 'warning: generation jammed at size factor ${gs_end} before e0'\"");
     d.comment("relaxation until the unbalanced ratio is below tol_eq");
-    walls(container_args, alpha_gen > 0, false, false);
+    walls(container_args, alpha_gen, false, false);
     d.line("fix             halt_r all halt ${check} v_ub < ${tol_eq} error continue");
     d.line("run             ${max_cons}");
     d.line("unfix           halt_r");
@@ -426,18 +466,18 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
   // container then stays parked), rigid scenes in their own cylinder
   const std::string cons_args = bonded ? container_args : cylinder_args;
   if (!bonded) d.var("kn_c", num(kn_cyl));
-  walls(cons_args, alpha > 0, false, mem_start);
+  walls(cons_args, alpha, false, mem_start);
   if (!generate) dumps("${every_steps}", false, mem_start);
   d.comment("the ramp starts at the stress the packing carries (capped at p): measured by a run 0");
   d.line("run             0");
   d.var("p0", "$(v_smean*(v_smean>0)*(v_smean<v_p)+v_p*(v_smean>=v_p))");
   d.var("pnow", "v_p-(v_p-v_p0)*(1-elapsed*dt/v_ramp_time)*(elapsed*dt<v_ramp_time)");
   const bool servo_container = bonded && !mem_start;  // the membrane is put on after this consolidation
-  d.var("vcyl", "f_sv[2]*" + clamp("f_sv[1]", "v_vmax_w") + "-(1-f_sv[2])*v_vmax_w");
-  d.var("vtop", "f_sv[4]*" + clamp("f_sv[3]", "v_vmax_p") + "-(1-f_sv[4])*v_vmax_p");
+  d.line("variable        vcyl atom f_sv[1]");
+  d.line("variable        vtop atom f_sv[2]");
   d.var("vbot", "0");
-  if (mem_start) d.var("vcyl", "0");
-  walls(cons_args, alpha > 0, false, mem_start);
+  if (mem_start) d.line("variable        vcyl atom 0");
+  walls(cons_args, alpha, false, mem_start);
   d.comment("consolidated: wall pressure and top stress within tol_p of p, unbalanced ratio below tol_eq" +
             std::string(servo_container ? "" : ", resultant residual below tol_res"));
   d.var("ep", mem_start ? "0" : "abs(v_pw-v_p)/v_p");
@@ -471,10 +511,10 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
       d.line("bond_coeff      " + std::to_string(t + 1) + " " + num(0.5 * m.normal_stiffness) + " $(sqrt((" +
              num(L.bond_type_h[t]) + "*v_fr)^2+(" + num(L.bond_type_v[t]) + "*v_fz)^2))");
     d.comment("the rigid wall leaves (its servo atom parked near the box edge)");
-    d.var("vcyl", "0");
+    d.line("variable        vcyl atom 0");
     d.line("set             atom " + id_c + " x " + num(0.95 * L.box[1]));
     d.var("pnow", "v_p");
-    walls(container_args, alpha > 0, false, true);
+    walls(container_args, alpha, false, true);
     undumps(false);
     dumps("${every_steps}", true, true);
     d.var("ep", "0");
@@ -498,15 +538,15 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
   d.comment("the last consolidation steps continue (servo at p) until the shear starts on a frame step");
   undumps(bonded);
   d.var("pnow", "v_p");
-  walls(bonded ? container_args : cons_args, alpha > 0, false, bonded);
+  walls(bonded ? container_args : cons_args, alpha, false, bonded);
   d.line("run             $((v_nframe-step%v_nframe)%v_nframe)");
   d.var("stage", "3");
   d.var("H0", "$(v_H)");
   d.var("eps", "1-v_H/v_H0");
-  d.var("vtop", "0");
+  d.line("variable        vtop atom 0");
   d.var("vbot", "${vshear}");
-  if (bonded) d.var("vcyl", "0");
-  walls(bonded ? container_args : cons_args, alpha > 0, false, bonded);
+  if (bonded) d.line("variable        vcyl atom 0");
+  walls(bonded ? container_args : cons_args, alpha, false, bonded);
   dumps("${nframe}", true, bonded);
   d.line("thermo          ${nframe}");
   d.line("run             ${nshear}");
@@ -520,7 +560,13 @@ std::string lammps_deck(const sim::Scene& s, const ExportState& st, const DeckLa
         "along the horizontal outward normal on an area that follows the hoop and axial stretch");
   notes.push_back(
       "Cundall local damping on forces only (LAMMPS 29Sep2021 has no per-atom torque fix), with the "
-      "sign of the half-step velocity in both half kicks");
+      "sign of the half-step velocity in both half kicks, applied as a kick of N alpha |F| every N = " +
+      std::to_string(damping_kick_steps(st)) +
+      " steps (one critical timestep; at most N alpha < 1): the same impulse while F and v keep their "
+      "signs over N steps (`lmp -var damp_every 1` damps every step)");
+  notes.push_back("servo velocities updated every " + std::to_string(servo_update_steps(s)) +
+                  " steps (1/gain of the slower servo), with the correction of as many per-step updates "
+                  "(`lmp -var servo_every 1` updates every step)");
   return d.str();
 }
 
