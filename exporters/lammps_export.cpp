@@ -212,11 +212,8 @@ bool inside(const fs::path& child, const fs::path& dir) {
   return true;
 }
 
-}  // namespace
-
-LammpsExportSummary export_lammps(const sim::Scene& s, const LammpsExportOptions& opt) {
-  check_scene(s);
-  const fs::path out = opt.out_dir;
+/// Refuses an output that would contain an input, or an existing folder without --overwrite.
+void check_output(const fs::path& out, const LammpsExportOptions& opt) {
   if (out.empty()) throw InputError("-o", "an output folder is required");
   std::vector<fs::path> inputs = opt.inputs;
   if (opt.from_run) inputs.push_back(*opt.from_run);
@@ -229,24 +226,21 @@ LammpsExportSummary export_lammps(const sim::Scene& s, const LammpsExportOptions
     if (!fs::is_empty(out) && !opt.overwrite)
       throw InputError(out.string(), "exists and is not empty; give --overwrite to replace it");
   }
+}
 
-  ExportState st = opt.from_run ? frame_state(s, opt.from_run->string(), opt.frame) : generated_state(s);
-  LammpsExportSummary sum;
-  sum.out_dir = out;
-  sum.source = st.source;
-  sum.notes = st.notes;
-  if (opt.from_run) {
-    RunReader reader(*opt.from_run);
-    auto it = reader.meta().provenance.find("scene_canonical");
-    if (it != reader.meta().provenance.end())
-      for (const std::string& d : scene_differences(s, it->second))
-        sum.notes.push_back("scene differs from the run's: " + d);
-    sum.notes.push_back(
-        "LAMMPS data files carry no tangential contact springs: the state's springs start at zero "
-        "and the deck consolidates again at p before the shear");
-  }
+/// Notes of a --from export: scene keys that differ from the run's, the springs not carried.
+void add_run_notes(const sim::Scene& s, const fs::path& run, std::vector<std::string>& notes) {
+  RunReader reader(run);
+  auto it = reader.meta().provenance.find("scene_canonical");
+  if (it != reader.meta().provenance.end())
+    for (const std::string& d : scene_differences(s, it->second)) notes.push_back("scene differs from the run's: " + d);
+  notes.push_back(
+      "LAMMPS data files carry no tangential contact springs: the state's springs start at zero "
+      "and the deck consolidates again at p before the shear");
+}
 
-  // layout: ids, box, rim width, curvature factor, bond types
+/// Ids, box, rim width, curvature factor and bond types of the export.
+DeckLayout deck_layout(const sim::Scene& s, const ExportState& st, BondTypes& bt) {
   const Eigen::Index n = st.position.cols();
   DeckLayout L;
   L.grains = n;
@@ -261,7 +255,6 @@ LammpsExportSummary export_lammps(const sim::Scene& s, const LammpsExportOptions
   L.box[5] = std::max(st.top_z, st.position.row(2).maxCoeff()) + 4 * rmax;
   L.rim_width = rmax + 0.25 * s.d50;
   L.curvature_factor = cylinder_curvature_factor(st.cylinder_radius, rmin, rmax).factor;
-  BondTypes bt;
   if (st.membrane) {
     const MembraneExport& m = *st.membrane;
     L.membrane_first = n + 4;
@@ -273,176 +266,165 @@ LammpsExportSummary export_lammps(const sim::Scene& s, const LammpsExportOptions
     L.membrane_ref_radius = m.centre_radius - (m.radius.size() ? m.radius[0] : 0.0);
     L.membrane_ref_bottom = m.bottom_z;
     L.membrane_ref_top = m.top_z;
-    sum.membrane_spheres = static_cast<std::size_t>(m.radius.size());
   }
-  sum.grains = static_cast<std::size_t>(n);
-  std::vector<std::string> deck_notes;
-  const std::string deck = lammps_deck(s, st, L, deck_notes);
-  sum.notes.insert(sum.notes.end(), deck_notes.begin(), deck_notes.end());
-  {
-    const CurvatureFactor c = cylinder_curvature_factor(st.cylinder_radius, rmin, rmax);
-    char buf[320];
-    std::snprintf(buf, sizeof buf,
-                  "lateral wall k_n x %.5f: LAMMPS takes a grain's contact radius inside a cylinder as 2rR/(2R - r), "
-                  "Hertz r R/(R - r); with this factor the wall force of every grain size present is within %.2f %% of "
-                  "triaxkit's",
-                  c.factor, 100 * c.max_error);
-    sum.notes.push_back(buf);
-  }
+  return L;
+}
 
-  // staging folder beside the output, swapped in at the end (an existing folder is never half-overwritten)
-  const fs::path abs_out = fs::absolute(out);
-  const fs::path stage = abs_out.parent_path() / (abs_out.filename().string() + ".tmp-" + std::to_string(::getpid()));
-  fs::remove_all(stage);
-  fs::create_directories(stage / "out");
-  try {
-    const bool hybrid = st.membrane.has_value();
-    // grains.data
-    {
-      std::string extra;
-      if (st.membrane)
-        extra = std::to_string(bt.rest.size()) + " bond types\n6 extra bond per atom\n12 extra special per atom\n";
-      std::ostringstream o;
-      o << data_header("triaxkit export of '" + s.name + "': " + std::to_string(n) +
-                           " grains (type 1, final diameters" +
-                           (st.generate ? ", grown from f0 x size in the deck" : "") + ") and 3 servo atoms (type 2)" +
-                           (hybrid ? "; membrane spheres in membrane.data (type 3)" : ""),
-                       static_cast<std::size_t>(n) + 3, hybrid ? 3 : 2, L.box, extra);
-      o << "\nAtoms # " << (hybrid ? "hybrid" : "sphere") << "\n\n";
-      for (Eigen::Index i = 0; i < n; ++i)
-        o << atom_line(hybrid, i + 1, 1, 2 * st.radius[i], sphere_density(st.mass[i], st.radius[i]), st.position.col(i),
-                       0);
-      const double servo_d = 1e-3 * rmin;
-      const bool parked = st.membrane && st.membrane->on_at_start;  // no rigid wall when the membrane is on
-      const double rx = parked ? 0.95 * L.box[1] : st.cylinder_radius;
-      o << atom_line(hybrid, n + 1, 2, servo_d, 1000, Eigen::Vector3d(rx, 0, 0.5 * (st.bottom_z + st.top_z)), 0);
-      o << atom_line(hybrid, n + 2, 2, servo_d, 1000, Eigen::Vector3d(0, 0, st.bottom_z), 0);
-      o << atom_line(hybrid, n + 3, 2, servo_d, 1000, Eigen::Vector3d(0, 0, st.top_z), 0);
-      o << "\nVelocities\n\n";
-      for (Eigen::Index i = 0; i < n; ++i)
-        o << i + 1 << " " << num(st.velocity(0, i)) << " " << num(st.velocity(1, i)) << " " << num(st.velocity(2, i))
-          << " " << num(st.angular_velocity(0, i)) << " " << num(st.angular_velocity(1, i)) << " "
-          << num(st.angular_velocity(2, i)) << "\n";
-      for (Eigen::Index i = n + 1; i <= n + 3; ++i) o << i << " 0 0 0 0 0 0\n";
-      write_file(stage / "grains.data", o.str());
-    }
-    if (st.membrane) {
-      const MembraneExport& m = *st.membrane;
-      const std::vector<Eigen::Index> order = membrane_order(m);
-      std::vector<std::int64_t> pos_of(static_cast<std::size_t>(m.radius.size()));
-      for (std::size_t k = 0; k < order.size(); ++k)
-        pos_of[static_cast<std::size_t>(order[k])] = static_cast<std::int64_t>(k);
-      std::ostringstream o;
-      const std::string extra =
-          std::to_string(m.bonds.cols()) + " bonds\n" + std::to_string(bt.rest.size()) + " bond types\n";
-      o << data_header(
-          "triaxkit export of '" + s.name + "': bonded membrane, bottom ring, top ring, free spheres (type 3)",
-          order.size(), 3, L.box, extra);
-      o << "\nAtoms # hybrid\n\n";
-      for (std::size_t k = 0; k < order.size(); ++k) {
-        const Eigen::Index i = order[k];
-        o << atom_line(true, static_cast<std::int64_t>(k) + 1, 3, 2 * m.radius[i],
-                       sphere_density(m.mass[i], m.radius[i]), m.position.col(i), 1);
-      }
-      o << "\nVelocities\n\n";
-      for (std::size_t k = 0; k < order.size(); ++k) {
-        const Eigen::Index i = order[k];
-        o << k + 1 << " " << num(m.velocity(0, i)) << " " << num(m.velocity(1, i)) << " " << num(m.velocity(2, i))
-          << " 0 0 0\n";
-      }
-      o << "\nBonds\n\n";
-      for (Eigen::Index b = 0; b < m.bonds.cols(); ++b)
-        o << b + 1 << " " << bt.type[static_cast<std::size_t>(b)] << " "
-          << pos_of[static_cast<std::size_t>(m.bonds(0, b))] + 1 << " "
-          << pos_of[static_cast<std::size_t>(m.bonds(1, b))] + 1 << "\n";
-      o << "\nPressureAreas\n\n";
-      for (std::size_t k = 0; k < order.size(); ++k) {
-        const Eigen::Index i = order[k];
-        const double rho0 = std::hypot(m.position(0, i), m.position(1, i));
-        o << k + 1 << " " << num(m.pressure_area[i] / rho0) << "\n";
-      }
-      write_file(stage / "membrane.data", o.str());
-      // topology for the reader: triangles and bonds in membrane.data order (0-based)
-      std::ostringstream t;
-      t << "# triaxkit membrane topology: sphere k (0-based, membrane.data order) has LAMMPS id " << L.membrane_first
-        << " + k\nspheres " << order.size() << "\ntriangles " << m.triangles.cols() << "\n";
-      for (Eigen::Index c = 0; c < m.triangles.cols(); ++c)
-        t << pos_of[static_cast<std::size_t>(m.triangles(0, c))] << " "
-          << pos_of[static_cast<std::size_t>(m.triangles(1, c))] << " "
-          << pos_of[static_cast<std::size_t>(m.triangles(2, c))] << "\n";
-      write_file(stage / "membrane_topology.txt", t.str());
-    }
-    write_file(stage / "in.triaxkit", deck);
-    write_file(stage / "scene.toml", canonical_scene_toml(s));
-    // metadata for `triaxkit analyze DIR`
-    {
-      std::ostringstream o;
-      o << "# Written by `triaxkit export lammps`; read by `triaxkit analyze DIR` (docs/lammps-export.md).\n";
-      o << "format = \"triaxkit-lammps-export\"\nversion = 1\n";
-      o << "name = \"" << s.name << "\"\nscene = \"scene.toml\"\n";
-      o << "source = \"" << st.source << "\"\n";
-      o << "lateral_boundary = \"" << (st.membrane ? "bonded_membrane" : "rigid_servo_cylinder") << "\"\n";
-      o << "confining_pressure = " << num(s.confining_pressure) << "   # Pa\n";
-      o << "initial_height = " << num(st.top_z - st.bottom_z) << "   # m, at the start of the deck\n";
-      o << "initial_diameter = " << num(2 * st.cylinder_radius) << "   # m\n";
-      o << "timestep = " << num(st.timestep) << "   # s (the deck's dt; after a jammed generation it is smaller)\n";
-      o << "units = \"si\"\n";
-      o << "\n[files]\natoms = \"out/atoms.lammpstrj\"\npairs = \"out/pairs.local\"\nwalls = \"out/walls.lammpstrj\"\n"
-           "boundary = \"out/boundary.lammpstrj\"\n";
-      if (st.membrane)
-        o << "membrane = \"out/membrane.lammpstrj\"\nbonds = \"out/bonds.local\"\nmembrane_pairs = "
-             "\"out/mempairs.local\"\n"
-             "membrane_topology = \"membrane_topology.txt\"\n";
-      o << "\n[columns]\natom_force = \"f_fc[1] f_fc[2] f_fc[3]\"   # contact forces before the local damping\n";
-      o << "\n[servo]   # atom ids whose coordinates are the boundary: x = wall radius, z = platen faces\n";
-      o << "cylinder = " << L.servo_cylinder << "\nbottom = " << L.servo_bottom << "\ntop = " << L.servo_top << "\n";
-      o << "\n[walls]   # per-atom contact arrays (flag fx fy fz wall-point x y z) in out/walls.lammpstrj\n"
-           "bottom = \"f_wb\"\ntop = \"f_wt\"\nlateral = \"f_wc\"\n";
-      if (st.membrane) {
-        std::int64_t nb = 0, nt = 0;
-        for (std::int8_t r : st.membrane->ring) (r == 0 ? nb : (r == 1 ? nt : nb)) += (r == 0 || r == 1) ? 1 : 0;
-        o << "\n[membrane]   # ids first_id.. : bottom ring, top ring, free spheres\nfirst_id = " << L.membrane_first
-          << "\ncount = " << L.membrane_count << "\nbottom_ring = " << nb << "\ntop_ring = " << nt << "\n";
-        o << "youngs_modulus = " << num(s.membrane.youngs_modulus)
-          << "\npoisson_ratio = " << num(s.membrane.poisson_ratio) << "\nthickness = " << num(s.membrane.thickness)
-          << "\n";
-      }
-      write_file(stage / kLammpsMetaFile, o.str());
-    }
-    // README
-    {
-      sum.run_command = "cd " + out.string() + " && mpirun -np 2 lmp -in in.triaxkit";
-      std::ostringstream o;
-      o << "# LAMMPS export of the scene `" << s.name << "`\n\n";
-      o << "Written by `" << (opt.command_line.empty() ? std::string("triaxkit export lammps") : opt.command_line)
-        << "`.\n";
-      o << "Start: " << st.source << "; " << n << " grains";
-      if (st.membrane) o << ", " << st.membrane->radius.size() << " membrane spheres";
-      o << "; dt = " << num(st.timestep) << " s.\n\n";
-      o << "## Run\n\n```\ncd " << out.string()
-        << "\nmpirun -np 2 lmp -in in.triaxkit        # or: lmp -in in.triaxkit (one rank)\n"
-        << "triaxkit analyze .                        # no options: V, H and p come from triaxkit-lammps.toml\n```\n\n";
-      o << "On a cluster: the same deck, more ranks (`mpirun -np 64 lmp -in in.triaxkit`, or `srun lmp -in "
-           "in.triaxkit`);\n"
-           "LAMMPS splits the box into one brick per rank. Dumps are written by rank 0 into `out/`.\n\n";
-      o << "## Files\n\n"
-           "| file | what |\n|---|---|\n"
-           "| `in.triaxkit` | the deck: stages 1 generation (only without --from), 2 consolidation, 3 shear |\n"
-           "| `grains.data` | the grains and the three servo atoms |\n";
-      if (st.membrane)
-        o << "| `membrane.data`, `membrane_topology.txt` | the bonded membrane and its triangulation |\n";
-      o << "| `scene.toml` | the scene, every key resolved (SI) |\n"
-           "| `triaxkit-lammps.toml` | what `triaxkit analyze` reads |\n"
-           "| `out/` | dumps: atoms, pair contacts, wall contacts, boundary state per frame |\n\n";
-      o << "## What is approximated (everything else maps exactly; docs/lammps-export.md)\n\n";
-      for (const std::string& note : sum.notes) o << "- " << note << "\n";
-      write_file(stage / "README.md", o.str());
-    }
-  } catch (...) {
-    fs::remove_all(stage);
-    throw;
+std::string curvature_note(const ExportState& st) {
+  const CurvatureFactor c = cylinder_curvature_factor(st.cylinder_radius, st.radius.minCoeff(), st.radius.maxCoeff());
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "lateral wall k_n x %.5f: LAMMPS takes a grain's contact radius inside a cylinder as 2rR/(2R - r), "
+                "Hertz r R/(R - r); with this factor the wall force of every grain size present is within %.2f %% of "
+                "triaxkit's",
+                c.factor, 100 * c.max_error);
+  return buf;
+}
+
+/// grains.data: the grains (type 1) and the three servo atoms (type 2).
+std::string grains_data(const sim::Scene& s, const ExportState& st, const DeckLayout& L, const BondTypes& bt) {
+  const Eigen::Index n = st.position.cols();
+  const bool hybrid = st.membrane.has_value();
+  std::string extra;
+  if (st.membrane)
+    extra = std::to_string(bt.rest.size()) + " bond types\n6 extra bond per atom\n12 extra special per atom\n";
+  std::ostringstream o;
+  o << data_header("triaxkit export of '" + s.name + "': " + std::to_string(n) + " grains (type 1, final diameters" +
+                       (st.generate ? ", grown from f0 x size in the deck" : "") + ") and 3 servo atoms (type 2)" +
+                       (hybrid ? "; membrane spheres in membrane.data (type 3)" : ""),
+                   static_cast<std::size_t>(n) + 3, hybrid ? 3 : 2, L.box, extra);
+  o << "\nAtoms # " << (hybrid ? "hybrid" : "sphere") << "\n\n";
+  for (Eigen::Index i = 0; i < n; ++i)
+    o << atom_line(hybrid, i + 1, 1, 2 * st.radius[i], sphere_density(st.mass[i], st.radius[i]), st.position.col(i), 0);
+  const double servo_d = 1e-3 * st.radius.minCoeff();
+  const bool parked = st.membrane && st.membrane->on_at_start;  // no rigid wall when the membrane is on
+  const double rx = parked ? 0.95 * L.box[1] : st.cylinder_radius;
+  o << atom_line(hybrid, n + 1, 2, servo_d, 1000, Eigen::Vector3d(rx, 0, 0.5 * (st.bottom_z + st.top_z)), 0);
+  o << atom_line(hybrid, n + 2, 2, servo_d, 1000, Eigen::Vector3d(0, 0, st.bottom_z), 0);
+  o << atom_line(hybrid, n + 3, 2, servo_d, 1000, Eigen::Vector3d(0, 0, st.top_z), 0);
+  o << "\nVelocities\n\n";
+  for (Eigen::Index i = 0; i < n; ++i)
+    o << i + 1 << " " << num(st.velocity(0, i)) << " " << num(st.velocity(1, i)) << " " << num(st.velocity(2, i)) << " "
+      << num(st.angular_velocity(0, i)) << " " << num(st.angular_velocity(1, i)) << " "
+      << num(st.angular_velocity(2, i)) << "\n";
+  for (Eigen::Index i = n + 1; i <= n + 3; ++i) o << i << " 0 0 0 0 0 0\n";
+  return o.str();
+}
+
+/// membrane.data (spheres, bonds, pressure areas) and membrane_topology.txt (triangles for the reader).
+void write_membrane(const sim::Scene& s, const MembraneExport& m, const DeckLayout& L, const BondTypes& bt,
+                    const fs::path& stage) {
+  const std::vector<Eigen::Index> order = membrane_order(m);
+  std::vector<std::int64_t> pos_of(static_cast<std::size_t>(m.radius.size()));
+  for (std::size_t k = 0; k < order.size(); ++k)
+    pos_of[static_cast<std::size_t>(order[k])] = static_cast<std::int64_t>(k);
+  std::ostringstream o;
+  const std::string extra =
+      std::to_string(m.bonds.cols()) + " bonds\n" + std::to_string(bt.rest.size()) + " bond types\n";
+  o << data_header("triaxkit export of '" + s.name + "': bonded membrane, bottom ring, top ring, free spheres (type 3)",
+                   order.size(), 3, L.box, extra);
+  o << "\nAtoms # hybrid\n\n";
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const Eigen::Index i = order[k];
+    o << atom_line(true, static_cast<std::int64_t>(k) + 1, 3, 2 * m.radius[i], sphere_density(m.mass[i], m.radius[i]),
+                   m.position.col(i), 1);
   }
-  // swap in
+  o << "\nVelocities\n\n";
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const Eigen::Index i = order[k];
+    o << k + 1 << " " << num(m.velocity(0, i)) << " " << num(m.velocity(1, i)) << " " << num(m.velocity(2, i))
+      << " 0 0 0\n";
+  }
+  o << "\nBonds\n\n";
+  for (Eigen::Index b = 0; b < m.bonds.cols(); ++b)
+    o << b + 1 << " " << bt.type[static_cast<std::size_t>(b)] << " "
+      << pos_of[static_cast<std::size_t>(m.bonds(0, b))] + 1 << " "
+      << pos_of[static_cast<std::size_t>(m.bonds(1, b))] + 1 << "\n";
+  o << "\nPressureAreas\n\n";
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const Eigen::Index i = order[k];
+    const double rho0 = std::hypot(m.position(0, i), m.position(1, i));
+    o << k + 1 << " " << num(m.pressure_area[i] / rho0) << "\n";
+  }
+  write_file(stage / "membrane.data", o.str());
+  // topology for the reader: triangles and bonds in membrane.data order (0-based)
+  std::ostringstream t;
+  t << "# triaxkit membrane topology: sphere k (0-based, membrane.data order) has LAMMPS id " << L.membrane_first
+    << " + k\nspheres " << order.size() << "\ntriangles " << m.triangles.cols() << "\n";
+  for (Eigen::Index c = 0; c < m.triangles.cols(); ++c)
+    t << pos_of[static_cast<std::size_t>(m.triangles(0, c))] << " "
+      << pos_of[static_cast<std::size_t>(m.triangles(1, c))] << " "
+      << pos_of[static_cast<std::size_t>(m.triangles(2, c))] << "\n";
+  write_file(stage / "membrane_topology.txt", t.str());
+}
+
+/// triaxkit-lammps.toml: what `triaxkit analyze DIR` reads.
+std::string meta_toml(const sim::Scene& s, const ExportState& st, const DeckLayout& L) {
+  std::ostringstream o;
+  o << "# Written by `triaxkit export lammps`; read by `triaxkit analyze DIR` (docs/lammps-export.md).\n";
+  o << "format = \"triaxkit-lammps-export\"\nversion = 1\n";
+  o << "name = \"" << s.name << "\"\nscene = \"scene.toml\"\n";
+  o << "source = \"" << st.source << "\"\n";
+  o << "lateral_boundary = \"" << (st.membrane ? "bonded_membrane" : "rigid_servo_cylinder") << "\"\n";
+  o << "confining_pressure = " << num(s.confining_pressure) << "   # Pa\n";
+  o << "initial_height = " << num(st.top_z - st.bottom_z) << "   # m, at the start of the deck\n";
+  o << "initial_diameter = " << num(2 * st.cylinder_radius) << "   # m\n";
+  o << "timestep = " << num(st.timestep) << "   # s (the deck's dt; after a jammed generation it is smaller)\n";
+  o << "units = \"si\"\n";
+  o << "\n[files]\natoms = \"out/atoms.lammpstrj\"\npairs = \"out/pairs.local\"\nwalls = \"out/walls.lammpstrj\"\n"
+       "boundary = \"out/boundary.lammpstrj\"\n";
+  if (st.membrane)
+    o << "membrane = \"out/membrane.lammpstrj\"\nbonds = \"out/bonds.local\"\nmembrane_pairs = "
+         "\"out/mempairs.local\"\n"
+         "membrane_topology = \"membrane_topology.txt\"\n";
+  o << "\n[columns]\natom_force = \"f_fc[1] f_fc[2] f_fc[3]\"   # contact forces before the local damping\n";
+  o << "\n[servo]   # atom ids whose coordinates are the boundary: x = wall radius, z = platen faces\n";
+  o << "cylinder = " << L.servo_cylinder << "\nbottom = " << L.servo_bottom << "\ntop = " << L.servo_top << "\n";
+  o << "\n[walls]   # per-atom contact arrays (flag fx fy fz wall-point x y z) in out/walls.lammpstrj\n"
+       "bottom = \"f_wb\"\ntop = \"f_wt\"\nlateral = \"f_wc\"\n";
+  if (st.membrane) {
+    std::int64_t nb = 0, nt = 0;
+    for (std::int8_t r : st.membrane->ring) (r == 0 ? nb : (r == 1 ? nt : nb)) += (r == 0 || r == 1) ? 1 : 0;
+    o << "\n[membrane]   # ids first_id.. : bottom ring, top ring, free spheres\nfirst_id = " << L.membrane_first
+      << "\ncount = " << L.membrane_count << "\nbottom_ring = " << nb << "\ntop_ring = " << nt << "\n";
+    o << "youngs_modulus = " << num(s.membrane.youngs_modulus) << "\npoisson_ratio = " << num(s.membrane.poisson_ratio)
+      << "\nthickness = " << num(s.membrane.thickness) << "\n";
+  }
+  return o.str();
+}
+
+/// README.md: the command, the files, what is approximated.
+std::string readme(const sim::Scene& s, const ExportState& st, const LammpsExportOptions& opt,
+                   const LammpsExportSummary& sum) {
+  const fs::path& out = opt.out_dir;
+  std::ostringstream o;
+  o << "# LAMMPS export of the scene `" << s.name << "`\n\n";
+  o << "Written by `" << (opt.command_line.empty() ? std::string("triaxkit export lammps") : opt.command_line)
+    << "`.\n";
+  o << "Start: " << st.source << "; " << st.position.cols() << " grains";
+  if (st.membrane) o << ", " << st.membrane->radius.size() << " membrane spheres";
+  o << "; dt = " << num(st.timestep) << " s.\n\n";
+  o << "## Run\n\n```\ncd " << out.string()
+    << "\nmpirun -np 2 lmp -in in.triaxkit        # or: lmp -in in.triaxkit (one rank)\n"
+    << "triaxkit analyze .                        # no options: V, H and p come from triaxkit-lammps.toml\n```\n\n";
+  o << "On a cluster: the same deck, more ranks (`mpirun -np 64 lmp -in in.triaxkit`, or `srun lmp -in "
+       "in.triaxkit`);\n"
+       "LAMMPS splits the box into one brick per rank. Dumps are written by rank 0 into `out/`.\n\n";
+  o << "## Files\n\n"
+       "| file | what |\n|---|---|\n"
+       "| `in.triaxkit` | the deck: stages 1 generation (only without --from), 2 consolidation, 3 shear |\n"
+       "| `grains.data` | the grains and the three servo atoms |\n";
+  if (st.membrane) o << "| `membrane.data`, `membrane_topology.txt` | the bonded membrane and its triangulation |\n";
+  o << "| `scene.toml` | the scene, every key resolved (SI) |\n"
+       "| `triaxkit-lammps.toml` | what `triaxkit analyze` reads |\n"
+       "| `out/` | dumps: atoms, pair contacts, wall contacts, boundary state per frame |\n\n";
+  o << "## What is approximated (everything else maps exactly; docs/lammps-export.md)\n\n";
+  for (const std::string& note : sum.notes) o << "- " << note << "\n";
+  return o.str();
+}
+
+/// Moves the staged folder to `out` (an existing one is renamed away first, then removed).
+void swap_in(const fs::path& stage, const fs::path& abs_out) {
   if (fs::exists(abs_out)) {
     const fs::path old = abs_out.parent_path() / (abs_out.filename().string() + ".old-" + std::to_string(::getpid()));
     fs::remove_all(old);
@@ -452,6 +434,49 @@ LammpsExportSummary export_lammps(const sim::Scene& s, const LammpsExportOptions
   } else {
     fs::rename(stage, abs_out);
   }
+}
+
+}  // namespace
+
+LammpsExportSummary export_lammps(const sim::Scene& s, const LammpsExportOptions& opt) {
+  check_scene(s);
+  const fs::path out = opt.out_dir;
+  check_output(out, opt);
+
+  ExportState st = opt.from_run ? frame_state(s, opt.from_run->string(), opt.frame) : generated_state(s);
+  LammpsExportSummary sum;
+  sum.out_dir = out;
+  sum.source = st.source;
+  sum.notes = st.notes;
+  if (opt.from_run) add_run_notes(s, *opt.from_run, sum.notes);
+
+  BondTypes bt;
+  const DeckLayout L = deck_layout(s, st, bt);
+  sum.grains = static_cast<std::size_t>(st.position.cols());
+  if (st.membrane) sum.membrane_spheres = static_cast<std::size_t>(st.membrane->radius.size());
+  std::vector<std::string> deck_notes;
+  const std::string deck = lammps_deck(s, st, L, deck_notes);
+  sum.notes.insert(sum.notes.end(), deck_notes.begin(), deck_notes.end());
+  sum.notes.push_back(curvature_note(st));
+  sum.run_command = "cd " + out.string() + " && mpirun -np 2 lmp -in in.triaxkit";
+
+  // staging folder beside the output, swapped in at the end (an existing folder is never half-overwritten)
+  const fs::path abs_out = fs::absolute(out);
+  const fs::path stage = abs_out.parent_path() / (abs_out.filename().string() + ".tmp-" + std::to_string(::getpid()));
+  fs::remove_all(stage);
+  fs::create_directories(stage / "out");
+  try {
+    write_file(stage / "grains.data", grains_data(s, st, L, bt));
+    if (st.membrane) write_membrane(s, *st.membrane, L, bt, stage);
+    write_file(stage / "in.triaxkit", deck);
+    write_file(stage / "scene.toml", canonical_scene_toml(s));
+    write_file(stage / kLammpsMetaFile, meta_toml(s, st, L));
+    write_file(stage / "README.md", readme(s, st, opt, sum));
+  } catch (...) {
+    fs::remove_all(stage);
+    throw;
+  }
+  swap_in(stage, abs_out);
   return sum;
 }
 

@@ -177,26 +177,25 @@ ExportState generated_state(const sim::Scene& s) {
   return st;
 }
 
-ExportState frame_state(const sim::Scene& s, const std::string& run_path, std::optional<std::size_t> frame) {
-  RunReader reader(run_path);
+namespace {
+
+/// The frame to export: `frame`, else the consolidated state (the first shear frame), else the last.
+std::size_t pick_frame(RunReader& reader, const std::string& run_path, std::optional<std::size_t> frame) {
   const std::size_t count = reader.frame_count();
   if (count == 0) throw InputError(run_path, "--from: the run has no complete frame");
-  std::size_t k = count - 1;
   if (frame) {
     if (*frame >= count)
       throw InputError("--frame", std::to_string(*frame) + ": the run has " + std::to_string(count) + " frames (0 to " +
                                       std::to_string(count - 1) + ")");
-    k = *frame;
-  } else {
-    for (std::size_t i = 0; i < count; ++i)
-      if (reader.frame(i).stage == Stage::shear) {
-        k = i;
-        break;
-      }
+    return *frame;
   }
-  const Frame f = reader.frame(k);
-  const RunMeta& meta = reader.meta();
-  const std::string where = run_path + ": frame " + std::to_string(k) + " (step " + std::to_string(f.step) + ")";
+  for (std::size_t i = 0; i < count; ++i)
+    if (reader.frame(i).stage == Stage::shear) return i;
+  return count - 1;
+}
+
+/// Refuses a frame the export cannot map: sheared, faceted without the rigid cylinder, no platens.
+void check_frame(const sim::Scene& s, const Frame& f, const std::string& where) {
   if (f.stage == Stage::shear) {
     auto it = f.scalars.find("axial_strain");
     if (it != f.scalars.end() && it->second > 1e-6)
@@ -211,10 +210,10 @@ ExportState frame_state(const sim::Scene& s, const std::string& run_path, std::o
                      "the frame has a faceted CST membrane, which LAMMPS cannot express; export the run's state "
                      "with --set lateral.model=rigid_servo_cylinder");
   if (!f.platens) throw InputError(where, "the frame has no platen positions");
-  ExportState st;
-  st.source = run_path + " frame " + std::to_string(k) + " (step " + std::to_string(f.step) + ", " +
-              std::string(stage_name(f.stage)) + ")";
-  st.stage = f.stage;
+}
+
+/// Grains and platens of the frame.
+void take_grains(const Frame& f, const std::string& where, ExportState& st) {
   const GrainState& g = f.grains;
   st.position = g.position;
   st.velocity = g.velocity.cols() == g.position.cols() ? g.velocity : Matrix3X::Zero(3, g.position.cols());
@@ -225,18 +224,24 @@ ExportState frame_state(const sim::Scene& s, const std::string& run_path, std::o
   st.mass = g.mass;
   st.bottom_z = f.platens->bottom_z;
   st.top_z = f.platens->top_z;
-  auto scalar = [&](const char* key) -> std::optional<double> {
-    auto it = f.scalars.find(key);
-    return it == f.scalars.end() ? std::nullopt : std::optional<double>(it->second);
-  };
-  if (auto r = scalar("wall_radius"))
+}
+
+std::optional<double> frame_scalar(const Frame& f, const char* key) {
+  auto it = f.scalars.find(key);
+  return it == f.scalars.end() ? std::nullopt : std::optional<double>(it->second);
+}
+
+/// The rigid wall's radius: the frame's wall or lateral radius; for a faceted run the outermost grain.
+void take_lateral_radius(const sim::Scene& s, const Frame& f, ExportState& st) {
+  if (auto r = frame_scalar(f, "wall_radius"))
     st.cylinder_radius = *r;
-  else if (auto m = scalar("lateral_mean_radius"))
+  else if (auto m = frame_scalar(f, "lateral_mean_radius"))
     st.cylinder_radius = *m;
   else
     st.cylinder_radius = s.diameter / 2;
   if (f.membrane && f.membrane->kind == MembraneKind::faceted) {
     // a faceted run's grains in a rigid cylinder: the wall goes where the outermost grain touches
+    const GrainState& g = f.grains;
     double rmax = 0;
     for (Eigen::Index i = 0; i < g.position.cols(); ++i)
       rmax = std::max(rmax, std::hypot(g.position(0, i), g.position(1, i)) + g.radius[i]);
@@ -244,56 +249,79 @@ ExportState frame_state(const sim::Scene& s, const std::string& run_path, std::o
     st.notes.push_back("the frame's faceted membrane is replaced by a rigid cylinder at the outermost grain (R = " +
                        short_num(rmax * 1e3) + " mm)");
   }
-  st.timestep = meta.timestep > 0 ? meta.timestep : (scalar("dt") ? *scalar("dt") : 0.0);
-  {
-    const double rmin = st.radius.minCoeff(), mmin = st.mass.minCoeff();
-    const sim::TimestepLimit lim = sim::critical_timestep(s, rmin, mmin, nullptr);
-    st.critical_timestep = lim.critical;
-    st.critical_pair = lim.pair;
-    if (!(st.timestep > 0)) set_timestep(s, st);
+}
+
+/// The run's timestep (else ours for the scene) and the critical timestep of the frame's grains.
+void take_timestep(const sim::Scene& s, const Frame& f, const RunMeta& meta, ExportState& st) {
+  st.timestep = meta.timestep > 0 ? meta.timestep : frame_scalar(f, "dt").value_or(0.0);
+  const double rmin = st.radius.minCoeff(), mmin = st.mass.minCoeff();
+  const sim::TimestepLimit lim = sim::critical_timestep(s, rmin, mmin, nullptr);
+  st.critical_timestep = lim.critical;
+  st.critical_pair = lim.pair;
+  if (!(st.timestep > 0)) set_timestep(s, st);
+}
+
+/// The frame's bonded membrane, with each bond's rest length recovered from its force.
+MembraneExport frame_membrane(const sim::Scene& s, const Frame& f, const std::string& where, const ExportState& st) {
+  const MembraneState& m = *f.membrane;
+  const ForceSet* g6 = f.group(ForceGroup::membrane_internal);
+  if (!g6 || g6->size() < static_cast<std::size_t>(m.bonds.cols()))
+    throw InputError(where,
+                     "the frame's bonded membrane has no bond forces (group 6): the rest lengths cannot be recovered");
+  namespace b = sim::bonded;
+  const auto arr =
+      s.membrane.arrangement == "square" ? b::LatticeArrangement::square : b::LatticeArrangement::hexagonal;
+  const b::BondStiffness kb =
+      b::bond_stiffness(s.membrane.youngs_modulus, s.membrane.poisson_ratio, s.membrane.thickness, arr);
+  MembraneExport me;
+  me.position = m.node_position;
+  me.velocity =
+      m.node_velocity.cols() == m.node_position.cols() ? m.node_velocity : Matrix3X::Zero(3, m.node_position.cols());
+  me.radius = m.node_radius;
+  me.mass = m.node_mass;
+  me.ring = m.node_ring;
+  me.bonds = m.bonds;
+  me.triangles = m.facets;
+  me.normal_stiffness = kb.normal;
+  me.shear_stiffness = kb.shear;
+  // rest length from the bond force: f . n = k_n (L - L0) (the shear part is normal to n)
+  me.rest_length.resize(m.bonds.cols());
+  for (Eigen::Index bnd = 0; bnd < m.bonds.cols(); ++bnd) {
+    const Eigen::Vector3d dx = m.node_position.col(m.bonds(1, bnd)) - m.node_position.col(m.bonds(0, bnd));
+    const double len = dx.norm();
+    me.rest_length[bnd] = len - g6->force.col(bnd).dot(dx / len) / kb.normal;
   }
+  me.pressure_area = tributary_areas(m.node_position, m.facets);
+  double rc = 0;
+  for (Eigen::Index i = 0; i < m.node_position.cols(); ++i)
+    rc += std::hypot(m.node_position(0, i), m.node_position(1, i));
+  me.centre_radius = rc / static_cast<double>(m.node_position.cols());
+  me.bottom_z = st.bottom_z;
+  me.top_z = st.top_z;
+  me.on_at_start = true;
+  return me;
+}
+
+}  // namespace
+
+ExportState frame_state(const sim::Scene& s, const std::string& run_path, std::optional<std::size_t> frame) {
+  RunReader reader(run_path);
+  const std::size_t k = pick_frame(reader, run_path, frame);
+  const Frame f = reader.frame(k);
+  const std::string where = run_path + ": frame " + std::to_string(k) + " (step " + std::to_string(f.step) + ")";
+  check_frame(s, f, where);
+  ExportState st;
+  st.source = run_path + " frame " + std::to_string(k) + " (step " + std::to_string(f.step) + ", " +
+              std::string(stage_name(f.stage)) + ")";
+  st.stage = f.stage;
+  take_grains(f, where, st);
+  take_lateral_radius(s, f, st);
+  take_timestep(s, f, reader.meta(), st);
   if (s.lateral_model == "bonded") {
-    if (f.membrane && f.membrane->kind == MembraneKind::bonded) {
-      const MembraneState& m = *f.membrane;
-      const ForceSet* g6 = f.group(ForceGroup::membrane_internal);
-      if (!g6 || g6->size() < static_cast<std::size_t>(m.bonds.cols()))
-        throw InputError(
-            where, "the frame's bonded membrane has no bond forces (group 6): the rest lengths cannot be recovered");
-      namespace b = sim::bonded;
-      const auto arr =
-          s.membrane.arrangement == "square" ? b::LatticeArrangement::square : b::LatticeArrangement::hexagonal;
-      const b::BondStiffness kb =
-          b::bond_stiffness(s.membrane.youngs_modulus, s.membrane.poisson_ratio, s.membrane.thickness, arr);
-      MembraneExport me;
-      me.position = m.node_position;
-      me.velocity = m.node_velocity.cols() == m.node_position.cols() ? m.node_velocity
-                                                                     : Matrix3X::Zero(3, m.node_position.cols());
-      me.radius = m.node_radius;
-      me.mass = m.node_mass;
-      me.ring = m.node_ring;
-      me.bonds = m.bonds;
-      me.triangles = m.facets;
-      me.normal_stiffness = kb.normal;
-      me.shear_stiffness = kb.shear;
-      // rest length from the bond force: f . n = k_n (L - L0) (the shear part is normal to n)
-      me.rest_length.resize(m.bonds.cols());
-      for (Eigen::Index bnd = 0; bnd < m.bonds.cols(); ++bnd) {
-        const Eigen::Vector3d dx = m.node_position.col(m.bonds(1, bnd)) - m.node_position.col(m.bonds(0, bnd));
-        const double len = dx.norm();
-        me.rest_length[bnd] = len - g6->force.col(bnd).dot(dx / len) / kb.normal;
-      }
-      me.pressure_area = tributary_areas(m.node_position, m.facets);
-      double rc = 0;
-      for (Eigen::Index i = 0; i < m.node_position.cols(); ++i)
-        rc += std::hypot(m.node_position(0, i), m.node_position(1, i));
-      me.centre_radius = rc / static_cast<double>(m.node_position.cols());
-      me.bottom_z = st.bottom_z;
-      me.top_z = st.top_z;
-      me.on_at_start = true;
-      st.membrane = me;
-    } else {
+    if (f.membrane && f.membrane->kind == MembraneKind::bonded)
+      st.membrane = frame_membrane(s, f, where, st);
+    else
       st.membrane = new_lattice(s, st.cylinder_radius, st.bottom_z, st.top_z);
-    }
   }
   return st;
 }

@@ -280,8 +280,22 @@ struct LammpsExportSource::Impl {
     if (!f.membrane) f.groups[ForceGroup::membrane_grain] = to_set(lateral);
   }
 
-  /// The bonded membrane: state, (2), (4), (5), (6), membrane resultants.
-  void add_membrane(const DumpFrame& m, Frame& f, std::map<std::int64_t, std::int64_t>& grain_index) {
+  /// Contacts and bonds of group (6): pairs of membrane spheres, force on the first by the second.
+  struct InternalForces {
+    std::vector<std::array<std::int64_t, 2>> pairs;
+    std::vector<Eigen::Vector3d> force, point, branch;
+    void add(std::int64_t i, std::int64_t j, const Eigen::Vector3d& f, const Eigen::Vector3d& p,
+             const Eigen::Vector3d& b) {
+      pairs.push_back({i, j});
+      force.push_back(f);
+      point.push_back(p);
+      branch.push_back(b);
+    }
+  };
+
+  /// The membrane spheres of a frame; `total` receives their pre-damping forces, `pressure` the
+  /// deck's pressure force on each.
+  MembraneState membrane_spheres(const DumpFrame& m, Matrix3X& total, Matrix3X& pressure) const {
     const int cid = need_column(m, "id"), cx = need_column(m, "x"), cvx = need_column(m, "vx"),
               cr = need_column(m, "radius"), cm = need_column(m, "mass"), cf = need_column(m, "f_fcm[1]"),
               cpx = need_column(m, "v_pfx");
@@ -296,7 +310,8 @@ struct LammpsExportSource::Impl {
     s.node_radius.resize(n);
     s.node_mass.resize(n);
     s.node_ring.assign(static_cast<std::size_t>(n), -1);
-    Matrix3X total(3, n), pressure(3, n);
+    total.resize(3, n);
+    pressure.resize(3, n);
     for (std::size_t r = 0; r < m.rows; ++r) {
       const std::int64_t k = static_cast<std::int64_t>(m.at(r, static_cast<std::size_t>(cid))) - mem_first;
       if (k < 0 || k >= n) throw InputError(m.row_location(r), "membrane atom id out of range");
@@ -313,31 +328,36 @@ struct LammpsExportSource::Impl {
       s.node_ring[static_cast<std::size_t>(k)] = k < ring_bottom ? 0 : (k < ring_bottom + ring_top ? 1 : -1);
     }
     s.facets = triangles;
-    // (6): bonds (force on batom1 by batom2), then membrane-membrane contacts
-    std::vector<std::array<std::int64_t, 2>> pairs6;
-    std::vector<Eigen::Vector3d> force6, point6, branch6;
-    if (const DumpFrame* b = bonds.at(m.step)) {
-      const int c1 = need_column(*b, "c_bp[1]"), c2 = need_column(*b, "c_bp[2]"), cfx = need_column(*b, "c_bl[3]");
-      s.bonds.resize(2, static_cast<Eigen::Index>(b->rows));
-      for (std::size_t r = 0; r < b->rows; ++r) {
-        const std::int64_t i = static_cast<std::int64_t>(b->at(r, static_cast<std::size_t>(c1))) - mem_first,
-                           j = static_cast<std::int64_t>(b->at(r, static_cast<std::size_t>(c2))) - mem_first;
-        if (i < 0 || j < 0 || i >= n || j >= n) throw InputError(b->row_location(r), "bond atom id out of range");
-        s.bonds(0, static_cast<Eigen::Index>(r)) = i;
-        s.bonds(1, static_cast<Eigen::Index>(r)) = j;
-        Eigen::Vector3d fij;
-        for (int a = 0; a < 3; ++a) fij[a] = b->at(r, static_cast<std::size_t>(cfx + a));
-        pairs6.push_back({i, j});
-        force6.push_back(fij);
-        point6.push_back(0.5 * (s.node_position.col(i) + s.node_position.col(j)));
-        branch6.push_back(s.node_position.col(j) - s.node_position.col(i));
-      }
+    return s;
+  }
+
+  /// The bonds of the frame (out/bonds.local) into s.bonds and group (6).
+  void add_bonds(std::int64_t step, MembraneState& s, InternalForces& g6) {
+    const DumpFrame* b = bonds.at(step);
+    if (!b) return;
+    const Eigen::Index n = static_cast<Eigen::Index>(mem_count);
+    const int c1 = need_column(*b, "c_bp[1]"), c2 = need_column(*b, "c_bp[2]"), cfx = need_column(*b, "c_bl[3]");
+    s.bonds.resize(2, static_cast<Eigen::Index>(b->rows));
+    for (std::size_t r = 0; r < b->rows; ++r) {
+      const std::int64_t i = static_cast<std::int64_t>(b->at(r, static_cast<std::size_t>(c1))) - mem_first,
+                         j = static_cast<std::int64_t>(b->at(r, static_cast<std::size_t>(c2))) - mem_first;
+      if (i < 0 || j < 0 || i >= n || j >= n) throw InputError(b->row_location(r), "bond atom id out of range");
+      s.bonds(0, static_cast<Eigen::Index>(r)) = i;
+      s.bonds(1, static_cast<Eigen::Index>(r)) = j;
+      Eigen::Vector3d fij;
+      for (int a = 0; a < 3; ++a) fij[a] = b->at(r, static_cast<std::size_t>(cfx + a));
+      g6.add(i, j, fij, 0.5 * (s.node_position.col(i) + s.node_position.col(j)),
+             s.node_position.col(j) - s.node_position.col(i));
     }
-    // (2) grain-membrane and (6) membrane-membrane contacts from the typed pair dump
-    ForceSet g2;
+  }
+
+  /// (2) grain-membrane contacts (returned) and (6) membrane-membrane contacts from the typed pair dump.
+  ForceSet membrane_contacts(std::int64_t step, const MembraneState& s, const Frame& f,
+                             const std::map<std::int64_t, std::int64_t>& grain_index, InternalForces& g6) {
+    const Eigen::Index n = static_cast<Eigen::Index>(mem_count);
     std::vector<std::int64_t> b2, o2;
     std::vector<Eigen::Vector3d> f2, p2;
-    if (const DumpFrame* q = mempairs.at(m.step)) {
+    if (const DumpFrame* q = mempairs.at(step)) {
       const int ci = need_column(*q, "c_ppm[1]"), cj = need_column(*q, "c_ppm[2]"), cti = need_column(*q, "c_ppm[3]"),
                 ctj = need_column(*q, "c_ppm[4]"), cfx = need_column(*q, "c_plm[3]");
       for (std::size_t r = 0; r < q->rows; ++r) {
@@ -352,10 +372,7 @@ struct LammpsExportSource::Impl {
           const std::int64_t i = ii - mem_first, j = jj - mem_first;
           const Eigen::Vector3d xi = s.node_position.col(i), xj = s.node_position.col(j);
           const double d = (xj - xi).norm(), delta = s.node_radius[i] + s.node_radius[j] - d;
-          pairs6.push_back({i, j});
-          force6.push_back(fi);
-          point6.push_back(xi + (s.node_radius[i] - 0.5 * delta) / d * (xj - xi));
-          branch6.push_back(xj - xi);
+          g6.add(i, j, fi, xi + (s.node_radius[i] - 0.5 * delta) / d * (xj - xi), xj - xi);
           continue;
         }
         const bool grain_first = ti == 1;
@@ -371,6 +388,7 @@ struct LammpsExportSource::Impl {
         p2.push_back(xg + (rg - 0.5 * delta) / d * (xs - xg));
       }
     }
+    ForceSet g2;
     g2.resize(b2.size(), false);
     for (std::size_t k = 0; k < b2.size(); ++k) {
       g2.force.col(static_cast<Eigen::Index>(k)) = f2[k];
@@ -378,21 +396,30 @@ struct LammpsExportSource::Impl {
       g2.body[k] = b2[k];
       g2.other[k] = o2[k];
     }
-    f.groups[ForceGroup::membrane_grain] = std::move(g2);
+    return g2;
+  }
+
+  static ForceSet internal_set(const InternalForces& in) {
     ForceSet g6;
-    g6.resize(pairs6.size(), true);
-    for (std::size_t k = 0; k < pairs6.size(); ++k) {
-      g6.force.col(static_cast<Eigen::Index>(k)) = force6[k];
-      g6.point.col(static_cast<Eigen::Index>(k)) = point6[k];
-      g6.branch.col(static_cast<Eigen::Index>(k)) = branch6[k];
-      g6.body[k] = pairs6[k][0];
-      g6.other[k] = pairs6[k][1];
+    g6.resize(in.pairs.size(), true);
+    for (std::size_t k = 0; k < in.pairs.size(); ++k) {
+      g6.force.col(static_cast<Eigen::Index>(k)) = in.force[k];
+      g6.point.col(static_cast<Eigen::Index>(k)) = in.point[k];
+      g6.branch.col(static_cast<Eigen::Index>(k)) = in.branch[k];
+      g6.body[k] = in.pairs[k][0];
+      g6.other[k] = in.pairs[k][1];
     }
-    f.groups[ForceGroup::membrane_internal] = std::move(g6);
-    // (5) pressure on the free spheres; (4) the platens hold the attached ones: minus their total force
+    return g6;
+  }
+
+  /// (5) pressure on the free spheres; (4) the platens hold the attached ones: minus their total
+  /// force; the membrane resultant is the total force of the free spheres.
+  static void add_pressure_and_rings(const MembraneState& s, const Matrix3X& total, const Matrix3X& pressure,
+                                     Frame& f) {
     ForceSet g4, g5;
     std::vector<Eigen::Index> att, fr;
-    for (Eigen::Index k = 0; k < n; ++k) (s.node_ring[static_cast<std::size_t>(k)] >= 0 ? att : fr).push_back(k);
+    for (Eigen::Index k = 0; k < s.node_position.cols(); ++k)
+      (s.node_ring[static_cast<std::size_t>(k)] >= 0 ? att : fr).push_back(k);
     g5.resize(fr.size(), false);
     for (std::size_t k = 0; k < fr.size(); ++k) {
       g5.force.col(static_cast<Eigen::Index>(k)) = pressure.col(fr[k]);
@@ -412,6 +439,17 @@ struct LammpsExportSource::Impl {
     f.groups[ForceGroup::fluid_membrane] = std::move(g5);
     f.groups[ForceGroup::oring] = std::move(g4);
     f.membrane_resultant = resultant;
+  }
+
+  /// The bonded membrane: state, (2), (4), (5), (6), membrane resultants.
+  void add_membrane(const DumpFrame& m, Frame& f, std::map<std::int64_t, std::int64_t>& grain_index) {
+    Matrix3X total, pressure;
+    MembraneState s = membrane_spheres(m, total, pressure);
+    InternalForces g6;  // bonds first, then membrane-membrane contacts
+    add_bonds(m.step, s, g6);
+    f.groups[ForceGroup::membrane_grain] = membrane_contacts(m.step, s, f, grain_index, g6);
+    f.groups[ForceGroup::membrane_internal] = internal_set(g6);
+    add_pressure_and_rings(s, total, pressure, f);
     f.membrane = std::move(s);
   }
 
