@@ -18,7 +18,7 @@ MPIRUN=(mpirun -np 2)
 [ "$(id -u)" = 0 ] && MPIRUN=(mpirun --allow-run-as-root -np 2)
 W=$(mktemp -d)
 trap 'rm -rf "$W"' EXIT
-"$BUILD/cli/triaxkit" export lammps "$SCENE" --set lateral.model=rigid_servo_cylinder -o "$W/deck" >/dev/null
+"$BUILD/cli/triaxkit" export lammps "$SCENE" --set lateral.model=rigid_servo_cylinder -o "$W/deck" >/dev/null 2>&1
 # the first STEPS steps of the deck's first run (generation growth), nothing after it
 sed -e "s/^run             \${growth_steps}/run $STEPS/" -e '/^variable gs_end/,$d' "$W/deck/in.triaxkit" > "$W/deck/rate.lmp"
 load() { uptime | sed 's/.*load average/load average/'; }

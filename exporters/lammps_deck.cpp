@@ -54,10 +54,12 @@ std::string clamp(const std::string& x, const std::string& m) {
   return "(" + x + "*(abs(" + x + ")<=" + m + ")+" + m + "*(" + x + ">" + m + ")-" + m + "*(" + x + "<-" + m + "))";
 }
 
-/// Steps between servo updates: one time constant of the slower servo, 1/gain steps (PFC-style
-/// servo: a step corrects the fraction gain of the force error).
+/// Steps between servo updates: one time constant of the faster servo, 1/gain steps (PFC-style
+/// servo: a step corrects the fraction gain of the force error). A held update lags a moving wall
+/// by N gain/gain_N times the per-step servo's force error (1.33 at N = 2, gain 0.5; measured on
+/// tiny_rigid's stiff wall: 0.92 % of p against 0.61 %, and 6.4 % at N = 20).
 int servo_update_steps(const sim::Scene& s) {
-  const double g = std::min(s.platen_servo_gain, s.wall_servo_gain);
+  const double g = std::max(s.platen_servo_gain, s.wall_servo_gain);
   return g > 0 ? std::max(1, static_cast<int>(std::lround(1.0 / g))) : 1;
 }
 
@@ -184,7 +186,7 @@ class DeckWriter {
     if (bonded) d.var("alpha_m", num(s.membrane.local_damping), "membrane.local_damping");
     d.var("rimw", num(L.rim_width), "[m] grains within this of a wall are summed for its servo");
     d.index("servo_every", std::to_string(servo_update_steps(s)),
-            "steps between servo updates (1/gain of the slower servo); 1: every step");
+            "steps between servo updates (1/gain of the faster servo); 1: every step");
     d.index("damp_every", std::to_string(damping_kick_steps(st)),
             "steps between damping kicks (one critical timestep); 1: every step");
   }
@@ -627,7 +629,7 @@ class DeckWriter {
         " steps (one critical timestep; at most N alpha < 1): the same impulse while F and v keep their "
         "signs over N steps (`lmp -var damp_every 1` damps every step)");
     notes.push_back("servo velocities updated every " + std::to_string(servo_update_steps(s)) +
-                    " steps (1/gain of the slower servo), with the correction of as many per-step updates "
+                    " steps (1/gain of the faster servo), with the correction of as many per-step updates "
                     "(`lmp -var servo_every 1` updates every step)");
   }
 };

@@ -125,18 +125,18 @@ TEST(LammpsExportCli, TinyRigidFolderHasDeckDataReadmeAndMetadata) {
   fs::remove_all(d);
 }
 
-// The deck's cheap control: the servo evaluated once per time constant of the slower servo
+// The deck's cheap control: the servo evaluated once per time constant of the faster servo
 // (1/gain steps), the damping kicked once per critical timestep, at most N alpha < 1 per kick.
 TEST(LammpsExportCli, DeckUpdatesServoOncePerTimeConstantAndDampsOncePerCriticalTimestep) {
   const fs::path d = temp_dir("intervals");
   const Result r = run_cli("export lammps " + (kScenes / "tiny_rigid.toml").string() +
-                               " -o lmp --set loading.platen_servo_gain=0.1 --set lateral.servo_gain=0.4"
+                               " -o lmp --set loading.platen_servo_gain=0.05 --set lateral.servo_gain=0.25"
                                " --set numerics.timestep_safety=0.2",
                            d);
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string deck = slurp(d / "lmp/in.triaxkit");
-  EXPECT_TRUE(std::regex_search(deck, std::regex("\nvariable servo_every +index 10 ")));  // 1/0.1
-  EXPECT_TRUE(std::regex_search(deck, std::regex("\nvariable damp_every +index 5 ")));    // 1/0.2 steps per t_crit
+  EXPECT_TRUE(std::regex_search(deck, std::regex("\nvariable servo_every +index 4 ")));  // 1/0.25, the faster servo
+  EXPECT_TRUE(std::regex_search(deck, std::regex("\nvariable damp_every +index 5 ")));   // 1/0.2 steps per t_crit
   EXPECT_THAT(deck, HasSubstr("fix             sv all store/state ${servo_every} v_sv_w v_sv_t"));
   EXPECT_THAT(deck, HasSubstr("variable gN_p           equal $(1-(1-v_gain_p)^v_servo_every)"));
   // generation (alpha 0.3): at most 3 steps per kick; consolidation and shear (alpha 0.1): at most 9
@@ -146,7 +146,7 @@ TEST(LammpsExportCli, DeckUpdatesServoOncePerTimeConstantAndDampsOncePerCritical
   EXPECT_THAT(deck.substr(growth), HasSubstr("(v_damp_every<=9)"));
   EXPECT_THAT(deck, HasSubstr("addforce v_dfx v_dfy v_dfz every ${dmp_n}"));
   EXPECT_THAT(deck, HasSubstr("variable        dfx atom -v_alpha*v_dmp_n*abs(fx)*((vx>0)-(vx<0))"));
-  EXPECT_THAT(slurp(d / "lmp/README.md"), HasSubstr("servo velocities updated every 10 steps"));
+  EXPECT_THAT(slurp(d / "lmp/README.md"), HasSubstr("servo velocities updated every 4 steps"));
   fs::remove_all(d);
 }
 
