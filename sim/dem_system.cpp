@@ -12,8 +12,6 @@ namespace tx::sim {
 
 using detail::kHist;
 using detail::kParallelMin;
-using detail::thread_count;
-using detail::thread_id;
 
 namespace {
 inline int image_code(int sx, int sy, int sz) { return (sx + 1) + 3 * (sy + 1) + 9 * (sz + 1); }
