@@ -158,9 +158,11 @@ bool parse_study_args(const Args& args, StudyArgs& a) {
   po::positional_options_description pos;
   pos.add("scene", 1);
   po::variables_map vm;
-  return parse_options("study", args, opts, pos, vm, "<scene.toml> --vary key=v1,v2,... [--vary ...] [-o folder]",
+  return parse_options("study", args, opts, pos, vm,
+                       "<scene.toml> (--vary key=v1,v2,... [--vary ...] | --seeds N) [-o folder]",
                        "  triaxkit study sample_data/scenes/default_sand.toml -o study \\\n"
-                       "    --vary numerics.timestep_safety=0.1,0.2,0.3,0.4\n");
+                       "    --vary numerics.timestep_safety=0.1,0.2,0.3,0.4\n"
+                       "  triaxkit study sample_data/scenes/default_sand.toml -o seeds --seeds 3 -j 2\n");
 }
 
 /// One run per value of every --vary, the first value of each key its reference.
@@ -434,8 +436,10 @@ void study_figure(const std::vector<StudyRun>& runs, const std::vector<double>& 
 int cmd_study(const Args& args) {
   StudyArgs a;
   if (!parse_study_args(args, a)) return 0;
-  if (a.scene.empty() || a.vary.empty()) throw InputError("", "triaxkit study: give a scene and at least one --vary");
   if (a.seeds < 1) throw InputError("--seeds", std::to_string(a.seeds) + ": must be at least 1");
+  // --seeds alone is a study of the sample scatter: the scene's settings with N seeds.
+  if (a.scene.empty() || (a.vary.empty() && a.seeds < 2))
+    throw InputError("", "triaxkit study: give a scene and at least one --vary, or --seeds N > 1");
   if (a.seeds > 1) {
     const auto base_seed = sim::load_scene(a.scene, a.sets).seed;
     std::string v = "seed=";

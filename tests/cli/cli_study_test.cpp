@@ -59,6 +59,18 @@ TEST(Cli, StudyTabulatesTimesAndErrorsAgainstTheReference) {
   EXPECT_THAT(bad.err, HasSubstr("numerics.nope"));
 }
 
+TEST(Cli, StudyWithSeedsAloneMeasuresTheSampleScatter) {
+  const fs::path d = temp_dir("study_seeds");
+  const Result r =
+      run_cli("study " + (kSource / "sample_data/scenes/tiny_rigid.toml").string() + " -o ss --seeds 2", d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Table t = Table::read_csv(d / "ss/study.csv");
+  ASSERT_EQ(t.rows(), 2u);  // the scene's seed (7) and the next, nothing else
+  EXPECT_EQ(t.find("q_deviation")->values[0], 0.0);
+  EXPECT_GT(t.find("q_deviation")->values[1], 0.0);  // another sample of the same settings
+  EXPECT_THAT(read_file(d / "ss/study.md"), HasSubstr("Sample scatter (1 other seed at the scene's settings"));
+}
+
 TEST(Cli, CalibrateRunsAtTheLabPressureAndResumes) {
   const fs::path d = temp_dir("calibrate");
   const std::string cmd = "calibrate " + (kSource / "sample_data/scenes/tiny_rigid.toml").string() + " -o cal " +
