@@ -242,6 +242,7 @@ void run_all(const StudyArgs& a, std::vector<StudyRun>& runs, const std::filesys
 struct SampleScatter {
   double q = 0, eps_v = 0, mem = 0;
   int replicas = 0;
+  bool mem_measured = false;  // false: no membrane in the scene, nothing to print as 0
 };
 
 /// Deviations from each key's reference run, the sample scatter and the combined error of each run.
@@ -268,7 +269,10 @@ SampleScatter score_runs(std::vector<StudyRun>& runs) {
       ++replicas;
       if (!std::isnan(r.q_dev)) q_floor = std::max(q_floor, r.q_dev);
       if (!std::isnan(r.eps_v_dev)) eps_v_floor = std::max(eps_v_floor, r.eps_v_dev);
-      if (!std::isnan(r.mem_dev)) mem_floor = std::max(mem_floor, r.mem_dev);
+      if (!std::isnan(r.mem_dev)) {
+        mem_floor = std::max(mem_floor, r.mem_dev);
+        sc.mem_measured = true;
+      }
     }
   auto excess = [](double dev, double floor) { return std::isnan(dev) ? dev : std::max(0.0, dev - floor); };
   for (auto& r : runs) {
@@ -382,7 +386,8 @@ std::string write_study_table(const std::vector<StudyRun>& runs, const std::vect
   if (replicas > 0)
     markdown << "Sample scatter (" << replicas << " other seed" << (replicas > 1 ? "s" : "")
              << " at the scene's settings, largest deviation from its seed): q " << pct(q_floor) << ", eps_v "
-             << pct(eps_v_floor) << ", membrane " << pct(mem_floor)
+             << pct(eps_v_floor)
+             << (sc.mem_measured ? ", membrane " + pct(mem_floor) : ", membrane absent (no membrane)")
              << ". The combined error counts only the part of a deviation above it, with the closure residuals and the "
                 "energy error (eps_v x 10); the seed rows are samples, not settings, and stay off the front. The front "
                 "time of the scene's own settings is the median over its seeds.\n";

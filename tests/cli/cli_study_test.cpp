@@ -68,7 +68,11 @@ TEST(Cli, StudyWithSeedsAloneMeasuresTheSampleScatter) {
   ASSERT_EQ(t.rows(), 2u);  // the scene's seed (7) and the next, nothing else
   EXPECT_EQ(t.find("q_deviation")->values[0], 0.0);
   EXPECT_GT(t.find("q_deviation")->values[1], 0.0);  // another sample of the same settings
-  EXPECT_THAT(read_file(d / "ss/study.md"), HasSubstr("Sample scatter (1 other seed at the scene's settings"));
+  const std::string md = read_file(d / "ss/study.md");
+  EXPECT_THAT(md, HasSubstr("Sample scatter (1 other seed at the scene's settings"));
+  // the rigid scene has no membrane: its scatter is absent, not 0 %
+  EXPECT_THAT(md, HasSubstr("membrane absent (no membrane)"));
+  EXPECT_THAT(md, Not(HasSubstr("membrane 0 %")));
 }
 
 TEST(Cli, CalibrateRunsAtTheLabPressureAndResumes) {
