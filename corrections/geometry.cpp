@@ -435,10 +435,16 @@ SourceVolume source_volume_of(const Frame& frame, const RunMeta& meta, const Mem
              r != frame.scalars.end() || meta.lateral_boundary == "rigid_servo_cylinder") {
     // triaxkit's rigid cylinder: the servo wall of a rigid_servo_cylinder run, or the container
     // of any run before its membrane is put on (frame scalar wall_radius).
-    const double radius = r != frame.scalars.end() ? r->second : 0.5 * meta.initial_diameter;
+    const bool from_frame = r != frame.scalars.end();
+    const double radius = from_frame ? r->second : 0.5 * meta.initial_diameter;
     source_volume = std::numbers::pi * radius * radius * g.height;
     source_method = "rigid_cylinder";
-    source_text = "rigid cylinder of the run: pi R^2 H with R = " + short_number(radius * 1e3) + " mm";
+    // No per-frame number in the text: it is a legend entry of the table (one code per text),
+    // and the servo wall moves every frame. The volume column carries the value.
+    source_text = from_frame ? "rigid cylinder of the run: pi R^2 H with R the frame's wall radius (frame scalar " +
+                                   r->first + ")"
+                             : "rigid cylinder of the run: pi R^2 H with R = " + short_number(radius * 1e3) +
+                                   " mm (the scene's diameter)";
   }
   return s;
 }

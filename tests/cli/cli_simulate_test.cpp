@@ -1,5 +1,7 @@
 // CLI tests of simulate, convert and demo, and of fit / analyze / the lab-like stress on a small
 // faceted-membrane run.
+#include <set>
+
 #include "tests/cli/cli_support.hpp"
 
 namespace tx::cli {
@@ -15,6 +17,16 @@ TEST(Cli, SimulateWritesARunAndRefusesBadScenes) {
   EXPECT_EQ(reader.meta().producer, "triaxkit");
   EXPECT_NEAR(reader.meta().confining_pressure, 60e3, 1e-9);
   EXPECT_TRUE(fs::exists(d / "tiny.xdmf"));
+  // The servo wall moves every frame, yet the volume legend names the source once (it once
+  // grew one code per frame, each with that frame's radius, in the CSV header).
+  const Result ana = run_cli("analyze " + (d / "tiny.h5").string() + " -o " + (d / "tiny.csv").string(), d);
+  ASSERT_EQ(ana.code, 0) << ana.err;
+  const Table t = Table::read_csv(d / "tiny.csv");
+  const std::string vlegend = t.find("volume_source")->unit;
+  EXPECT_THAT(vlegend, HasSubstr("the frame's wall radius"));
+  EXPECT_THAT(vlegend, Not(HasSubstr("2 = ")));
+  std::set<double> codes(t.find("volume_source")->values.begin(), t.find("volume_source")->values.end());
+  EXPECT_EQ(codes.size(), 1u);
   // An existing run is never overwritten without --overwrite.
   const Result again = run_cli("simulate " + scene.string() + " -o " + (d / "tiny.h5").string() + " -q", d);
   EXPECT_EQ(again.code, 2);
