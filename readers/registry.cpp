@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <functional>
@@ -103,31 +104,81 @@ std::unique_ptr<FrameSource> open_generic(const std::vector<fs::path>& p, const 
   return std::make_unique<GenericCsvSource>(p, o);
 }
 
+/// The reader options a user can set, by their command-line names, and whether `o` sets each
+/// (differs from the default). A format that does not read an option refuses it rather than
+/// ignoring it silently.
+std::vector<std::pair<std::string_view, bool>> options_set(const ReaderOptions& o) {
+  const ReaderOptions d;
+  return {{"--units", o.units != d.units},
+          {"--length-unit", o.length_unit != d.length_unit},
+          {"--source-timestep", o.timestep != d.timestep},
+          {"--pairs", !o.pair_files.empty()},
+          {"--walls", !o.wall_files.empty()},
+          {"--pair-columns", !o.pair_columns.empty()},
+          {"--wall-columns", !o.wall_columns.empty()},
+          {"--wall-roles", o.wall_roles != d.wall_roles},
+          {"--wall-normal-only", o.wall_normal_force_only != d.wall_normal_force_only},
+          {"--platens", !o.platen_file.empty()},
+          {"--platen-columns", !o.platen_columns.empty()},
+          {"atom_force_columns", !o.atom_force_columns.empty()},
+          {"--axis", o.axial_axis != d.axial_axis}};
+}
+
+const std::vector<std::string_view> kDumpOptions{
+    "--units",      "--source-timestep",  "--pairs",   "--walls",          "--pair-columns",     "--wall-columns",
+    "--wall-roles", "--wall-normal-only", "--platens", "--platen-columns", "atom_force_columns", "--axis"};
+
 struct Entry {
   FormatInfo info;
   bool (*sniff)(const fs::path&);
   std::unique_ptr<FrameSource> (*open)(const std::vector<fs::path>&, const ReaderOptions&);
+  std::vector<std::string_view> reads;  ///< the options of options_set() this format uses
+  std::string_view why_not = "";        ///< why the others mean nothing to it
 };
+
+/// Refuses an option the format would ignore, naming it and the format.
+void check_options_used(const Entry& e, const ReaderOptions& o) {
+  for (const auto& [name, set] : options_set(o)) {
+    if (!set || std::find(e.reads.begin(), e.reads.end(), name) != e.reads.end()) continue;
+    throw InputError(std::string(name), "not used by the " + std::string(e.info.name) + " format" +
+                                            (e.why_not.empty() ? "" : " (" + std::string(e.why_not) + ")") +
+                                            "; leave it out");
+  }
+}
 
 // One row per format (explicit table: no self-registering statics).
 const std::vector<Entry>& registry() {
   static const std::vector<Entry> r{
       {{"lammps_export", "a `triaxkit export lammps` folder after its LAMMPS run (triaxkit-lammps.toml + out/ dumps)"},
        sniff_lammps_export,
-       open_lammps_export},
+       open_lammps_export,
+       {},
+       "the export folder's triaxkit-lammps.toml says how to read its dumps"},
       {{"lammps_dump", "LAMMPS dump custom atoms (+ dump local contacts via pair_files), plain or gzip"},
        sniff_lammps,
-       open_lammps},
+       open_lammps,
+       kDumpOptions,
+       "LAMMPS dumps carry their units style (--units)"},
       {{"liggghts_dump", "LIGGGHTS dump custom atoms (+ pair/gran/local, wall/gran/local dumps), plain or gzip"},
        sniff_liggghts,
-       open_liggghts},
-      {{"yade_csv", "YADE CSV export (<tag>_yade.json + <tag>_*.csv.gz; a case directory)"}, sniff_yade, open_yade},
+       open_liggghts,
+       kDumpOptions,
+       "LIGGGHTS dumps carry their units style (--units)"},
+      {{"yade_csv", "YADE CSV export (<tag>_yade.json + <tag>_*.csv.gz; a case directory)"},
+       sniff_yade,
+       open_yade,
+       {"--source-timestep", "--axis"},
+       "a YADE export is in SI units and carries its contacts and walls"},
       {{"generic_csv", "generic CSV tables grains.csv (+ contacts.csv), docs/generic-csv.md"},
        sniff_generic,
-       open_generic},
+       open_generic,
+       {"--source-timestep", "--length-unit"},
+       "its contacts are contacts.csv beside grains.csv, docs/generic-csv.md"},
       {{"triaxkit_run", "a triaxkit HDF5 run (simulate / convert output, docs/run-format.md)"},
        is_hdf5_file,
-       open_triaxkit_run},
+       open_triaxkit_run,
+       {},
+       "a triaxkit HDF5 run carries its contacts, walls, units, axis and timestep"},
   };
   return r;
 }
@@ -174,6 +225,7 @@ std::unique_ptr<FrameSource> open(const std::vector<fs::path>& paths, const Read
       for (const fs::path& p : paths) require_readable(p);
       for (const fs::path& p : opts.pair_files) require_readable(p);
       for (const fs::path& p : opts.wall_files) require_readable(p);
+      check_options_used(e, opts);
       return e.open(paths, opts);
     }
   throw InputError("format", "unknown format '" + fmt + "' (known formats: " + format_list() + ")");
