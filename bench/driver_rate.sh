@@ -34,7 +34,7 @@ print(f"{n * steps / wall:.4g} {n * steps / float(sys.argv[2]):.4g} {steps} {wal
 cpu_ticks() { awk '{print $14 + $15}' "/proc/$1/stat" 2>/dev/null || true; }
 run_simulate() {  # rep -> CPU seconds of the shear stage (the log is sim_REP.log)
   nice -n 5 "$BUILD/cli/triaxkit" simulate "$SRC/sample_data/scenes/default_sand.toml" --threads 1 \
-    --set loading.target_axial_strain="$STRAIN" -o "sim_$1.h5" --overwrite --no-xdmf 2> "sim_$1.log" &
+    --set loading.target_axial_strain="$STRAIN" -o "sim_$1.h5" --overwrite --no-xdmf > /dev/null 2> "sim_$1.log" &
   local pid=$! start="" last=0 now
   while now=$(cpu_ticks "$pid"); [ -n "$now" ]; do
     last=$now

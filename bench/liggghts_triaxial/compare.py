@@ -59,7 +59,8 @@ def lig_curve(folder):
     # wall time of the shear: the loop times of the runs after the start line
     loops = [float(x) for x in re.findall(r"Loop time of (\S+) on \d+ procs for \d+ steps", log[m.end():])]
     steps = sum(int(x) for x in re.findall(r"Loop time of \S+ on \d+ procs for (\d+) steps", log[m.end():]))
-    return curve, sum(loops), steps
+    all_steps = sum(int(x) for x in re.findall(r"Loop time of \S+ on \d+ procs for (\d+) steps", log))
+    return curve, sum(loops), steps, all_steps
 
 
 def at(curve, eps):
@@ -71,6 +72,7 @@ def at(curve, eps):
 
 
 def times(path):
+    # the last line of /usr/bin/time -f '%e %U %S' (a killed run has a "Command terminated" line first)
     wall, user, sys_ = (float(x) for x in open(path).read().split()[-3:])
     return wall, user + sys_
 
@@ -84,7 +86,7 @@ def main():
     ours = ours_curve(sys.argv[1])
     n, s_shear0, s_end, t_shear0, t_all = ours_times(sys.argv[2])
     o_wall, o_cpu = times(sys.argv[3])
-    lig, lig_loop, lig_steps = lig_curve(sys.argv[4])
+    lig, lig_loop, lig_steps, lig_all = lig_curve(sys.argv[4])
     l_wall, l_cpu = times(sys.argv[5])
     o_steps, o_time = s_end - s_shear0, t_all - t_shear0
     print("| strain | q ours [kPa] | q LIGGGHTS [kPa] | eps_v ours | eps_v LIGGGHTS | sigma_lat ours / LIGGGHTS [kPa] |")
@@ -94,14 +96,20 @@ def main():
         ql, vl, pl = at(lig, e)
         print(f"| {100 * e:.0f} % | {qo / 1e3:.2f} | {ql / 1e3:.2f} | {vo:+.5f} | {vl:+.5f} | {po / 1e3:.2f} / {pl / 1e3:.2f} |")
     print()
-    print("| | shear steps | shear wall [s] | particle-steps/s (wall) | whole run wall / CPU [s] |")
-    print("|---|---|---|---|---|")
-    print(f"| triaxkit simulate | {o_steps} | {o_time:.0f} | {n * o_steps / o_time:.3g} | {o_wall:.0f} / {o_cpu:.0f} |")
-    print(f"| LIGGGHTS 3.8 | {lig_steps} | {lig_loop:.0f} | {n * lig_steps / lig_loop:.3g} | {l_wall:.0f} / {l_cpu:.0f} |")
+    print("| | shear steps | shear wall [s] | particle-steps/s (shear, wall) | whole run: steps, wall, CPU [s] "
+          "| particle-steps/s (whole run, CPU) |")
+    print("|---|---|---|---|---|---|")
+    print(f"| triaxkit simulate | {o_steps} | {o_time:.0f} | {n * o_steps / o_time:.3g} | {s_end}, {o_wall:.0f}, "
+          f"{o_cpu:.0f} | {n * s_end / o_cpu:.3g} |")
+    print(f"| LIGGGHTS 3.8 | {lig_steps} | {lig_loop:.0f} | {n * lig_steps / lig_loop:.3g} | {lig_all}, {l_wall:.0f}, "
+          f"{l_cpu:.0f} | {n * lig_all / l_cpu:.3g} |")
+    if lig and lig[-1][0] < STRAINS[-1] - 1e-4:
+        print(f"\nLIGGGHTS stopped at eps_a = {100 * lig[-1][0]:.2f} % ({lig_steps} of {o_steps} shear steps); "
+              f"its time to 10 % at its own rate per step: {lig_loop / lig_steps * o_steps:.0f} s wall (extrapolated)")
     print()
-    print(f"shear wall-time ratio LIGGGHTS / triaxkit: {lig_loop / o_time:.2f}; per step: "
-          f"{(lig_loop / lig_steps) / (o_time / o_steps):.2f} (whole runs: triaxkit with generation and "
-          "consolidation, LIGGGHTS with its relaxation)")
+    print(f"LIGGGHTS / triaxkit: shear wall time {lig_loop / o_time:.2f}, shear wall time per step "
+          f"{(lig_loop / lig_steps) / (o_time / o_steps):.2f}, CPU time per step (whole runs: ours with "
+          f"generation and consolidation, LIGGGHTS with its relaxation) {(l_cpu / lig_all) / (o_cpu / s_end):.2f}")
 
 
 if __name__ == "__main__":

@@ -267,6 +267,7 @@ def records(w, v):
     for i in range(n_w):
         a, b = (i - 1) % n_w, (i + 1) % n_w
         w(f"variable L{i} equal (v_d{a}+v_d{b}-2*v_d{i}*{cdel!r})/{sdel!r}")
+    w(f"variable Lbar equal ({'+'.join(f'v_d{i}' for i in range(n_w))})*{2 * math.tan(v['half']) / n_w!r}")
     w("variable area equal 0.5*(" + "+".join(f"v_d{i}*v_L{i}" for i in range(n_w)) + ")")
     w("variable perim equal " + "+".join(f"v_L{i}" for i in range(n_w)))
     w("variable Flat equal " + "+".join(f"v_F{i}" for i in range(n_w)))
@@ -310,8 +311,13 @@ def stages(w, v):
 
 
 def targets(w, n_w):
+    # Every wall gets p H Lbar, Lbar = the face of the regular prism of the mean distance. The
+    # polygon's perimeter is exactly N Lbar for any distances (sum of L_i), so the walls' mean
+    # pressure is p. Per-wall targets p H L_i (L_i from the neighbours) were unstable: a wall
+    # moving out shrinks its own target by 7.5 p H per metre, comparable to the grains' stiffness
+    # on a face, and a zig-zag of the walls grew from 3.5 % strain until faces vanished (L_i < 0).
     for i in range(n_w):
-        w(f"fix_modify w{i} servo/target_val $(-v_p*v_H*v_L{i})")
+        w(f"fix_modify w{i} servo/target_val $(-v_p*v_H*v_Lbar)")
 
 
 if __name__ == "__main__":

@@ -349,6 +349,7 @@ void FacetedMembrane::contact_forces(GrainsRef& grains) {
   max_contact_stiffness_ = 0;
   contact_k_.setZero(x_.cols());
   if (candidates_stale(grains)) rebuild_candidates(grains);
+  update_facet_normals();
   double viscous = 0;
   std::vector<FacetContact> local;
   std::size_t s = 0;
@@ -368,6 +369,20 @@ void FacetedMembrane::contact_forces(GrainsRef& grains) {
   dissipated_energy_ += viscous * last_dt_;
 }
 
+void FacetedMembrane::update_facet_normals() {
+  const Eigen::Index nf = mesh_.facets.cols();
+  facet_normal_.resize(3, nf);
+  facet_normal_len_.resize(nf);
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    const Eigen::Vector3d a = x_.col(mesh_.facets(0, f)), b = x_.col(mesh_.facets(1, f)),
+                          c = x_.col(mesh_.facets(2, f));
+    const Eigen::Vector3d normal_out = (b - a).cross(c - a);
+    const double len = normal_out.norm();
+    facet_normal_len_[f] = len > 0 ? len : 0;
+    facet_normal_.col(f) = len > 0 ? Eigen::Vector3d(normal_out / len) : Eigen::Vector3d::Zero();
+  }
+}
+
 std::size_t FacetedMembrane::touched_facets(const GrainsRef& grains, std::size_t s,
                                             std::vector<FacetContact>& local) const {
   const std::int64_t g = candidates_[s].first;
@@ -376,11 +391,9 @@ std::size_t FacetedMembrane::touched_facets(const GrainsRef& grains, std::size_t
   for (; s < candidates_.size() && candidates_[s].first == g; ++s) {
     const std::int64_t f = candidates_[s].second;
     const std::int64_t n[3] = {mesh_.facets(0, f), mesh_.facets(1, f), mesh_.facets(2, f)};
+    if (!(facet_normal_len_[f] > 0)) continue;
     const Eigen::Vector3d a = x_.col(n[0]), b = x_.col(n[1]), c = x_.col(n[2]);
-    Eigen::Vector3d normal_out = (b - a).cross(c - a);
-    const double len = normal_out.norm();
-    if (!(len > 0)) continue;
-    normal_out /= len;
+    const Eigen::Vector3d normal_out = facet_normal_.col(f);
     // Signed distance, > 0 outside the sample. Faces are one-sided (they push inwards, up to an
     // overlap of 2 r); edges and vertices are two-sided, so that an edge contact does not
     // appear or vanish with a jump when the centre crosses the plane's extension.

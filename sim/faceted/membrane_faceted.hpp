@@ -98,6 +98,7 @@ class FacetedMembrane final : public LateralBoundary {
   /// The facets touched by the grain of candidates_[s] (its candidates from s on); returns
   /// the index of the next grain's first candidate.
   std::size_t touched_facets(const GrainsRef& grains, std::size_t s, std::vector<FacetContact>& local) const;
+  void update_facet_normals();
   template <class Law>
   void apply_contacts(const Law& law, GrainsRef& grains, std::int64_t g, const std::vector<FacetContact>& local,
                       double& viscous);
@@ -123,6 +124,10 @@ class FacetedMembrane final : public LateralBoundary {
   Matrix3X internal_;        ///< 3 columns per facet: internal force on its vertices
   Matrix3X oring_;           ///< one column per attached node (order of attached_): platen -> node
   Matrix3X pressure_facet_;  ///< group (5) force per facet (zero for unloaded facets)
+  /// Outward unit normal of each facet and the length it was divided by (0: degenerate facet),
+  /// computed once per step for touched_facets (one facet has several candidate grains).
+  Matrix3X facet_normal_;
+  Eigen::VectorXd facet_normal_len_;
   std::vector<Contact> contacts_;
   double pressure_ = 0;
   double max_pressure_ = 0;
