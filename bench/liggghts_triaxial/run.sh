@@ -6,7 +6,7 @@
 # Steps: 1 triaxkit simulate (timed; its progress log dates the stages), 2 triaxkit analyze,
 # 3 export of the consolidated state (the run's first shear frame) as a LAMMPS data file,
 # 4 gen_deck.py: the LIGGGHTS deck of the same test from it, 5 LIGGGHTS (timed), 6 compare.py.
-# About 15 + 20 min on one free core of the project machine; both at nice 5 (shared machine).
+# CPU time on the project machine: ~4 min ours (whole run), ~16 min LIGGGHTS; both at nice 5.
 set -euo pipefail
 SRC=$(cd "$(dirname "$0")/../.." && pwd)
 HERE=$SRC/bench/liggghts_triaxial
