@@ -271,6 +271,12 @@ std::string format_number(double v) {
   return std::string(buf, r.ptr);
 }
 
+std::string format_significant(double v, int digits) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
 void natural_sort(std::vector<std::filesystem::path>& paths) {
   auto less = [](const std::string& a, const std::string& b) {
     std::size_t i = 0, j = 0;

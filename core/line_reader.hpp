@@ -80,6 +80,9 @@ bool try_parse_double(std::string_view text, double& value);
 
 /// Shortest round-trip text of a double ("2e-07", "0.027"), for provenance and messages.
 std::string format_number(double v);
+/// v rounded to `digits` significant digits in printf's %g form ("8.15", "1.4e+06"): numbers
+/// in messages and notes where the round-trip text would be noise.
+std::string format_significant(double v, int digits = 6);
 
 /// Sorts paths in natural order (numbers inside names compared by value: dump.200 < dump.1000).
 void natural_sort(std::vector<std::filesystem::path>& paths);

@@ -10,7 +10,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <numbers>
 #include <set>
 #include <string>
@@ -18,6 +17,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/line_reader.hpp"
 #include "corrections/cgal_mesh.hpp"
 #include "corrections/mesh_volume.hpp"
 
@@ -259,12 +259,6 @@ double section_area(const Matrix3X& nodes, const TriangleIndex& lateral, double 
 
 namespace {
 
-std::string short_number(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
-
 std::string provenance_or(const RunMeta& meta, const std::string& key, const std::string& fallback) {
   auto it = meta.provenance.find(key);
   return it == meta.provenance.end() || it->second.empty() ? fallback : it->second;
@@ -380,7 +374,7 @@ void sample_height(const Frame& frame, const RunMeta& meta, const SampleGeometry
   if (user.height) {
     g.height = *user.height;
     g.height_method = "user_height";
-    g.height_source = "H = " + short_number(*user.height * 1e3) + " mm (" + user.height_label + ")";
+    g.height_source = "H = " + format_significant(*user.height * 1e3) + " mm (" + user.height_label + ")";
     if (!std::isfinite(g.bottom_z)) g.bottom_z = 0;
     g.top_z = g.bottom_z + g.height;
   } else if (frame.platens) {
@@ -443,7 +437,7 @@ SourceVolume source_volume_of(const Frame& frame, const RunMeta& meta, const Mem
     // and the servo wall moves every frame. The volume column carries the value.
     source_text = from_frame ? "rigid cylinder of the run: pi R^2 H with R the frame's wall radius (frame scalar " +
                                    r->first + ")"
-                             : "rigid cylinder of the run: pi R^2 H with R = " + short_number(radius * 1e3) +
+                             : "rigid cylinder of the run: pi R^2 H with R = " + format_significant(radius * 1e3) +
                                    " mm (the scene's diameter)";
   }
   return s;
@@ -467,11 +461,11 @@ void sample_volume(const Frame& frame, const SampleGeometry& user, const SourceV
   } else if (user.volume) {
     g.volume = *user.volume;
     g.volume_method = "user_volume";
-    g.volume_source = "V = " + short_number(*user.volume * 1e6) + " cm3 (" + user.volume_label + ")";
+    g.volume_source = "V = " + format_significant(*user.volume * 1e6) + " cm3 (" + user.volume_label + ")";
   } else if (user.radius) {
     g.volume = std::numbers::pi * *user.radius * *user.radius * g.height;
     g.volume_method = "user_radius";
-    g.volume_source = "pi R^2 H with R = " + short_number(*user.radius * 1e3) + " mm (" + user.radius_label + ")";
+    g.volume_source = "pi R^2 H with R = " + format_significant(*user.radius * 1e3) + " mm (" + user.radius_label + ")";
   } else if (user.mesh) {
     if (!planes_known)
       throw InputError(location,

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/line_reader.hpp"
 #include "corrections/cgal_mesh.hpp"
 #include "corrections/geometry.hpp"
 
@@ -26,12 +27,6 @@ using cgal::Kernel;
 using cgal::Mesh;
 using cgal::Point;
 namespace PMP = CGAL::Polygon_mesh_processing;
-
-std::string num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.9g", v);
-  return b;
-}
 
 bool horizontal(const Eigen::Ref<const Matrix3X>& c, double tol) {
   return c.row(2).maxCoeff() - c.row(2).minCoeff() <= tol;
@@ -97,16 +92,16 @@ MeshSample mesh_sample(const Matrix3X& tri, double z_bottom, double z_top, const
   out.z_max = closed.z_end_top;
   const double etol = 1e-9 * (out.z_max - out.z_min);
   if (z_bottom < out.z_min - etol)
-    throw InputError(location, "mesh: the bottom platen at z = " + num(z_bottom) +
-                                   " m is below the lower end of the mesh (z = " + num(out.z_min) +
+    throw InputError(location, "mesh: the bottom platen at z = " + format_significant(z_bottom, 9) +
+                                   " m is below the lower end of the mesh (z = " + format_significant(out.z_min, 9) +
                                    " m): the mesh does not enclose the sample there");
   if (z_top > out.z_max + etol)
-    throw InputError(location, "mesh: the top platen at z = " + num(z_top) +
-                                   " m is above the upper end of the mesh (z = " + num(out.z_max) +
+    throw InputError(location, "mesh: the top platen at z = " + format_significant(z_top, 9) +
+                                   " m is above the upper end of the mesh (z = " + format_significant(out.z_max, 9) +
                                    " m): the mesh does not enclose the sample there");
   if (!(z_top > z_bottom))
-    throw InputError(location,
-                     "mesh: platen planes z = " + num(z_bottom) + ", " + num(z_top) + " m: top not above bottom");
+    throw InputError(location, "mesh: platen planes z = " + format_significant(z_bottom, 9) + ", " +
+                                   format_significant(z_top, 9) + " m: top not above bottom");
 
   Mesh mesh;
   std::vector<Mesh::Vertex_index> vid;
@@ -132,7 +127,8 @@ MeshSample mesh_sample(const Matrix3X& tri, double z_bottom, double z_top, const
   }
   out.volume = CGAL::to_double(PMP::volume(mesh));
   if (!(out.volume > 0))
-    throw InputError(location, "mesh: enclosed volume " + num(out.volume) + " m3 between the platens");
+    throw InputError(location,
+                     "mesh: enclosed volume " + format_significant(out.volume, 9) + " m3 between the platens");
   // Lateral area: every face that is not in a platen plane.
   const double zb = cut_bottom ? z_bottom : out.z_min, zt = cut_top ? z_top : out.z_max;
   for (Mesh::Face_index f : mesh.faces()) {

@@ -7,9 +7,9 @@
 #include <functional>
 #include <memory>
 #include <random>
-#include <sstream>
 
 #include "core/error.hpp"
+#include "core/line_reader.hpp"
 #include "core/run_io.hpp"
 #include "exporters/lammps_contact.hpp"
 #include "sim/bonded/bonded_lattice.hpp"
@@ -21,13 +21,6 @@
 namespace tx::exporters {
 
 namespace {
-
-std::string short_num(double v) {
-  std::ostringstream o;
-  o.precision(4);
-  o << v;
-  return o.str();
-}
 
 /// The scene's lateral boundary as the driver builds it (for its own critical timestep).
 std::unique_ptr<sim::LateralBoundary> scene_boundary(const sim::Scene& s, double radius, double zb, double zt) {
@@ -43,9 +36,9 @@ void set_timestep(const sim::Scene& s, ExportState& st) {
   st.critical_pair = lim.pair;
   if (s.timestep > 0) {
     if (s.timestep > lim.critical)
-      throw InputError(s.location("numerics.timestep"), "numerics.timestep = " + short_num(s.timestep) +
-                                                            " s: above the critical timestep " +
-                                                            short_num(lim.critical) + " s set by " + lim.pair);
+      throw InputError(s.location("numerics.timestep"),
+                       "numerics.timestep = " + format_significant(s.timestep, 4) + " s: above the critical timestep " +
+                           format_significant(lim.critical, 4) + " s set by " + lim.pair);
     st.timestep = s.timestep;
   } else {
     st.timestep = s.timestep_safety * lim.critical;
@@ -162,9 +155,10 @@ ExportState generated_state(const sim::Scene& s) {
       placed = true;
     }
     if (!placed)
-      throw InputError(s.location("grains.placement_scale"),
-                       "grains.placement_scale = " + short_num(f) + ": cannot place grain " + std::to_string(i) +
-                           " of " + std::to_string(n) + " without overlap; use a smaller placement_scale");
+      throw InputError(s.location("grains.placement_scale"), "grains.placement_scale = " + format_significant(f, 4) +
+                                                                 ": cannot place grain " + std::to_string(i) + " of " +
+                                                                 std::to_string(n) +
+                                                                 " without overlap; use a smaller placement_scale");
   }
   st.velocity = Matrix3X::Zero(3, static_cast<Eigen::Index>(n));
   st.angular_velocity = Matrix3X::Zero(3, static_cast<Eigen::Index>(n));
@@ -200,7 +194,7 @@ void check_frame(const sim::Scene& s, const Frame& f, const std::string& where) 
     auto it = f.scalars.find("axial_strain");
     if (it != f.scalars.end() && it->second > 1e-6)
       throw InputError(where,
-                       "a sheared state (eps_a = " + short_num(it->second) +
+                       "a sheared state (eps_a = " + format_significant(it->second, 4) +
                            "): a LAMMPS data file cannot carry the tangential contact springs, and dropping them "
                            "would release the shear stress they carry; export the consolidated state (the run's "
                            "first shear frame, the default without --frame) or a consolidation frame");
@@ -247,7 +241,7 @@ void take_lateral_radius(const sim::Scene& s, const Frame& f, ExportState& st) {
       rmax = std::max(rmax, std::hypot(g.position(0, i), g.position(1, i)) + g.radius[i]);
     st.cylinder_radius = rmax;
     st.notes.push_back("the frame's faceted membrane is replaced by a rigid cylinder at the outermost grain (R = " +
-                       short_num(rmax * 1e3) + " mm)");
+                       format_significant(rmax * 1e3, 4) + " mm)");
   }
 }
 

@@ -13,6 +13,7 @@
 #include <toml++/toml.h>
 
 #include "core/error.hpp"
+#include "core/line_reader.hpp"
 #include "core/units.hpp"
 #include "sim/contact/registry.hpp"
 #include "sim/lateral_boundaries.hpp"
@@ -277,12 +278,6 @@ struct Raw {
   std::string location;
 };
 
-std::string fmt_num(double v) {
-  std::ostringstream o;
-  o << v;
-  return o.str();
-}
-
 void flatten(const toml::table& t, const std::string& prefix, const std::string& src, std::map<std::string, Raw>& out) {
   for (const auto& [k, node] : t) {
     const std::string name = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
@@ -306,10 +301,10 @@ void flatten(const toml::table& t, const std::string& prefix, const std::string&
       r.is_string = true;
     } else if (node.is_integer()) {
       r.number = static_cast<double>(*node.value<std::int64_t>());
-      r.text = fmt_num(*r.number);
+      r.text = format_significant(*r.number);
     } else if (node.is_floating_point()) {
       r.number = *node.value<double>();
-      r.text = fmt_num(*r.number);
+      r.text = format_significant(*r.number);
     } else if (node.is_boolean()) {
       r.boolean = *node.value<bool>();
       r.text = *r.boolean ? "true" : "false";
@@ -386,11 +381,11 @@ Value convert(const Key& k, const Raw& r) {
     std::string unit = k.kind == Kind::quantity && k.dim != Dim::dimensionless ? " " + std::string(si_unit(k.dim)) : "";
     std::string why;
     if (k.lo == k.hi)
-      why = "must be " + fmt_num(k.lo) + unit;
+      why = "must be " + format_significant(k.lo) + unit;
     else if (below)
-      why = std::string("must be ") + (k.lo_open ? "> " : ">= ") + fmt_num(k.lo) + unit;
+      why = std::string("must be ") + (k.lo_open ? "> " : ">= ") + format_significant(k.lo) + unit;
     else
-      why = std::string("must be ") + (k.hi_open ? "< " : "<= ") + fmt_num(k.hi) + unit;
+      why = std::string("must be ") + (k.hi_open ? "< " : "<= ") + format_significant(k.hi) + unit;
     throw InputError(r.location, field + ": " + why + " (" + std::string(k.doc) + ")");
   }
   return v;
@@ -607,8 +602,8 @@ std::string scene_schema_text() {
     if (k.kind == Kind::string && !k.choices.empty())
       o << " one of " << k.choices;
     else if (k.kind != Kind::string && k.kind != Kind::boolean) {
-      o << " " << (k.lo_open ? "(" : "[") << fmt_num(k.lo) << ", " << (k.hi == kInf ? "inf" : fmt_num(k.hi))
-        << (k.hi_open || k.hi == kInf ? ")" : "]");
+      o << " " << (k.lo_open ? "(" : "[") << format_significant(k.lo) << ", "
+        << (k.hi == kInf ? "inf" : format_significant(k.hi)) << (k.hi_open || k.hi == kInf ? ")" : "]");
     }
     o << (k.def ? " (default " + std::string(*k.def) + ")" : " (required)") << " -- " << k.doc << "\n";
   }

@@ -5,10 +5,10 @@
 #include <array>
 #include <cmath>
 #include <numbers>
-#include <sstream>
 #include <string>
 
 #include "core/error.hpp"
+#include "core/line_reader.hpp"
 #include "sim/errors.hpp"
 
 namespace tx::sim::bonded {
@@ -16,33 +16,26 @@ namespace {
 
 constexpr const char* kLocation = "[membrane]";
 
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
-
 }  // namespace
 
 BondStiffness bond_stiffness(double youngs_modulus, double poisson_ratio, double thickness,
                              LatticeArrangement arrangement) {
   if (!(youngs_modulus > 0))
-    throw ParameterError("membrane.youngs_modulus",
-                         "membrane.youngs_modulus = " + num(youngs_modulus) + " Pa: must be > 0 (E, Eq. 1)");
+    throw ParameterError("membrane.youngs_modulus", "membrane.youngs_modulus = " + format_significant(youngs_modulus) +
+                                                        " Pa: must be > 0 (E, Eq. 1)");
   if (!(thickness > 0))
-    throw ParameterError("membrane.thickness",
-                         "membrane.thickness = " + num(thickness) + " m: must be > 0 (membrane thickness t, Eq. 1)");
+    throw ParameterError("membrane.thickness", "membrane.thickness = " + format_significant(thickness) +
+                                                   " m: must be > 0 (membrane thickness t, Eq. 1)");
   const double et = youngs_modulus * thickness;
   if (arrangement == LatticeArrangement::square) {
     if (!(poisson_ratio > -1 && poisson_ratio < 0.5))
       throw ParameterError("membrane.poisson_ratio",
-                           "membrane.poisson_ratio = " + num(poisson_ratio) + ": must be in (-1, 0.5)");
+                           "membrane.poisson_ratio = " + format_significant(poisson_ratio) + ": must be in (-1, 0.5)");
     return {et, et / (1 + poisson_ratio)};
   }
   // k_s < 0 for nu > 1/3 makes the lattice unstable: a central-force lattice (nu = 1/3) is the limit.
   if (!(poisson_ratio > -1 && poisson_ratio <= 1.0 / 3.0 + 1e-12))
-    throw ParameterError("membrane.poisson_ratio", "membrane.poisson_ratio = " + num(poisson_ratio) +
+    throw ParameterError("membrane.poisson_ratio", "membrane.poisson_ratio = " + format_significant(poisson_ratio) +
                                                        ": must be in (-1, 1/3] for a hexagonal bonded lattice "
                                                        "(Eq. 1 gives k_s < 0 above 1/3)");
   const double s3 = std::sqrt(3.0);
@@ -84,17 +77,17 @@ int ring_sphere_count(const CylinderLatticeSpec& spec, double rm) {
   if (n == 0) {
     if (r >= rm)
       throw ParameterError("membrane.sphere_radius",
-                           "membrane.sphere_radius = " + num(r) + " m: too large for the sample");
+                           "membrane.sphere_radius = " + format_significant(r) + " m: too large for the sample");
     n = static_cast<int>(std::floor(pi / std::asin(r / rm) + 1e-9));
   }
   if (n < 3)
     throw ParameterError("membrane.nodes_per_layer",
-                         "membrane.nodes_per_layer = " + num(n) + ": need at least 3 spheres per ring");
+                         "membrane.nodes_per_layer = " + format_significant(n) + ": need at least 3 spheres per ring");
   const double chord = 2 * rm * std::sin(pi / n);
   if (chord < 2 * r * (1 - 1e-9))
     throw ParameterError("membrane.nodes_per_layer",
-                         "membrane.nodes_per_layer = " + std::to_string(n) + ": spheres of radius " + num(r) +
-                             " m would overlap (at most " +
+                         "membrane.nodes_per_layer = " + std::to_string(n) + ": spheres of radius " +
+                             format_significant(r) + " m would overlap (at most " +
                              std::to_string(static_cast<int>(std::floor(pi / std::asin(std::min(1.0, r / rm))))) +
                              " fit without overlap)");
   return n;
@@ -105,11 +98,14 @@ int ring_sphere_count(const CylinderLatticeSpec& spec, double rm) {
 Lattice make_cylinder_lattice(const CylinderLatticeSpec& spec) {
   const double r = spec.sphere_radius;
   if (!(r > 0))
-    throw ParameterError("membrane.sphere_radius", "membrane.sphere_radius = " + num(r) + " m: must be > 0");
+    throw ParameterError("membrane.sphere_radius",
+                         "membrane.sphere_radius = " + format_significant(r) + " m: must be > 0");
   if (!(spec.sample_radius > 0))
-    throw ParameterError("sample.diameter", "sample radius = " + num(spec.sample_radius) + " m: must be > 0");
+    throw ParameterError("sample.diameter",
+                         "sample radius = " + format_significant(spec.sample_radius) + " m: must be > 0");
   const double height = spec.top_z - spec.bottom_z;
-  if (!(height > 0)) throw ParameterError("sample.height", "sample height = " + num(height) + " m: must be > 0");
+  if (!(height > 0))
+    throw ParameterError("sample.height", "sample height = " + format_significant(height) + " m: must be > 0");
   const bool hex = spec.arrangement == LatticeArrangement::hexagonal;
   const double rm = spec.sample_radius + r;  // centres: the spheres' inner side touches the sample
   const double pi = std::numbers::pi;
@@ -122,8 +118,8 @@ Lattice make_cylinder_lattice(const CylinderLatticeSpec& spec) {
   if (rings < 3) {
     if (spec.rings == 0)  // derived: the user wrote the sphere size, not the ring count
       throw ParameterError("membrane.sphere_radius",
-                           "membrane.sphere_radius = " + num(r) + " m: only " + std::to_string(rings) +
-                               " rings fit along the height " + num(height) +
+                           "membrane.sphere_radius = " + format_significant(r) + " m: only " + std::to_string(rings) +
+                               " rings fit along the height " + format_significant(height) +
                                " m; need at least 3 (two attached to the platens and one free): smaller spheres");
     throw ParameterError("membrane.rings", "membrane.rings = " + std::to_string(rings) +
                                                ": need at least 3 rings (two attached to the platens and one free)");
@@ -134,8 +130,8 @@ Lattice make_cylinder_lattice(const CylinderLatticeSpec& spec) {
   const double inter = hex ? std::sqrt(half_chord * half_chord + dz * dz) : dz;
   if (inter < 2 * r * (1 - 1e-9))
     throw ParameterError("membrane.rings",
-                         "membrane.rings = " + std::to_string(rings) + ": rings " + num(dz) +
-                             " m apart make spheres of radius " + num(r) + " m overlap (at most " +
+                         "membrane.rings = " + std::to_string(rings) + ": rings " + format_significant(dz) +
+                             " m apart make spheres of radius " + format_significant(r) + " m overlap (at most " +
                              std::to_string(static_cast<int>(std::floor(height / ideal_dz + 1e-9)) + 1) +
                              " rings fit)");
 

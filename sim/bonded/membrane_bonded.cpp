@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "core/error.hpp"
+#include "core/line_reader.hpp"
 
 namespace tx::sim {
 
@@ -43,13 +44,6 @@ std::unique_ptr<LateralBoundary> make_bonded_membrane(const MembraneSceneParams&
 
 namespace tx::sim::bonded {
 namespace {
-
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
 
 // Dense cell grid over a set of points (linked lists per cell), queried by 3 x 3 x 3 blocks.
 class CellGrid {
@@ -146,17 +140,19 @@ BondedMembrane::BondedMembrane(Lattice lattice, const MembraneSceneParams& param
   const BondStiffness k =
       bond_stiffness(params.youngs_modulus, params.poisson_ratio, params.thickness, lattice_.arrangement);
   if (!(params.density > 0))
-    throw ParameterError("membrane.density", "membrane.density = " + num(params.density) + " kg/m3: must be > 0");
+    throw ParameterError("membrane.density",
+                         "membrane.density = " + format_significant(params.density) + " kg/m3: must be > 0");
   if (!(params.mass_scaling > 0))
     throw ParameterError("membrane.mass_scaling",
-                         "membrane.mass_scaling = " + num(params.mass_scaling) + ": must be > 0");
+                         "membrane.mass_scaling = " + format_significant(params.mass_scaling) + ": must be > 0");
   if (!(params.local_damping >= 0 && params.local_damping < 1))
-    throw ParameterError("membrane.local_damping",
-                         "membrane.local_damping = " + num(params.local_damping) + ": must be in [0, 1)");
-  if (!(params.self_restitution > 0 && params.self_restitution <= 1))
     throw ParameterError(
-        "materials.grain_membrane.restitution",
-        "materials.grain_membrane.restitution = " + num(params.self_restitution) + ": must be in (0, 1]");
+        "membrane.local_damping",
+        "membrane.local_damping = " + format_significant(params.local_damping) + ": must be in [0, 1)");
+  if (!(params.self_restitution > 0 && params.self_restitution <= 1))
+    throw ParameterError("materials.grain_membrane.restitution",
+                         "materials.grain_membrane.restitution = " + format_significant(params.self_restitution) +
+                             ": must be in (0, 1]");
   contact::set_friction(contact_, 0);  // frictionless membrane
   bonds_ = BondModel(lattice_.bonds, lattice_.rest_length, k);
   const Eigen::Index n = lattice_.position.cols();

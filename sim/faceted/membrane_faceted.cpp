@@ -5,9 +5,9 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <sstream>
 
 #include "core/error.hpp"
+#include "core/line_reader.hpp"
 #include "sim/errors.hpp"
 #include "sim/faceted/sphere_triangle.hpp"
 
@@ -17,14 +17,9 @@ namespace {
 
 const std::string kLoc = "[membrane]";
 
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 void require(bool ok, const std::string& field, double value, const std::string& what) {
-  if (!ok) throw ParameterError("membrane." + field, "membrane." + field + " = " + num(value) + ": " + what);
+  if (!ok)
+    throw ParameterError("membrane." + field, "membrane." + field + " = " + format_significant(value) + ": " + what);
 }
 
 void validate(const MembraneSceneParams& p, const MembraneGeometry& g) {
@@ -43,10 +38,10 @@ void validate(const MembraneSceneParams& p, const MembraneGeometry& g) {
   require(std::isfinite(p.local_damping) && p.local_damping >= 0 && p.local_damping < 1, "local_damping",
           p.local_damping, "must be in [0, 1)");
   if (!(std::isfinite(g.radius) && g.radius > 0))
-    throw InputError(kLoc, "membrane geometry: radius = " + num(g.radius) + " m: must be > 0");
+    throw InputError(kLoc, "membrane geometry: radius = " + format_significant(g.radius) + " m: must be > 0");
   if (!(std::isfinite(g.bottom_z) && std::isfinite(g.top_z) && g.top_z > g.bottom_z))
-    throw InputError(
-        kLoc, "membrane geometry: top_z = " + num(g.top_z) + " m must be above bottom_z = " + num(g.bottom_z) + " m");
+    throw InputError(kLoc, "membrane geometry: top_z = " + format_significant(g.top_z) +
+                               " m must be above bottom_z = " + format_significant(g.bottom_z) + " m");
 }
 
 double sign(double v) { return (v > 0) - (v < 0); }
@@ -95,7 +90,8 @@ FacetedMembrane::FacetedMembrane(const MembraneSceneParams& params, const Membra
 }
 
 void FacetedMembrane::set_pressure(double pressure) {
-  if (!std::isfinite(pressure)) throw InputError(kLoc, "confining pressure = " + num(pressure) + " Pa: not finite");
+  if (!std::isfinite(pressure))
+    throw InputError(kLoc, "confining pressure = " + format_significant(pressure) + " Pa: not finite");
   pressure_ = pressure;
   max_pressure_ = std::max(max_pressure_, std::abs(pressure));
 }
