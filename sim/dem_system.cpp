@@ -42,6 +42,7 @@ void DemSystem::set_grains(const Matrix3X& pos, const Eigen::VectorXd& rad, cons
   plat_touch_.assign(static_cast<std::size_t>(n), 0);
   start_.assign(static_cast<std::size_t>(n) + 1, 0);
   nb_j_.clear();
+  nb_i_.clear();
   nb_img_.clear();
   hist_.clear();
   rebuild_needed_ = true;
@@ -310,7 +311,7 @@ void DemSystem::rebuild() {
   std::vector<std::int32_t> new_start(static_cast<std::size_t>(n) + 1, 0);
   for (Eigen::Index i = 0; i < n; ++i) new_start[i + 1] = new_start[i] + static_cast<std::int32_t>(per_i[i].size());
   const std::size_t m = static_cast<std::size_t>(new_start[n]);
-  std::vector<std::int32_t> new_j(m);
+  std::vector<std::int32_t> new_j(m), new_i(m);
   std::vector<std::int8_t> new_img(m);
   std::vector<double> new_hist(kHist * m, 0.0);
   // carry the tangential springs over by a sorted merge of old and new entries of each grain
@@ -323,6 +324,7 @@ void DemSystem::rebuild() {
       const std::int32_t j = static_cast<std::int32_t>(key & 0xffffffff);
       const std::int8_t img = static_cast<std::int8_t>(key >> 32);
       new_j[k] = j;
+      new_i[k] = static_cast<std::int32_t>(i);
       new_img[k] = img;
       while (o < oe && (nb_j_[o] < j || (nb_j_[o] == j && nb_img_[o] < img))) ++o;
       if (o < oe && nb_j_[o] == j && nb_img_[o] == img)
@@ -333,6 +335,7 @@ void DemSystem::rebuild() {
   update_pair_constants(new_start, new_j);
   start_.swap(new_start);
   nb_j_.swap(new_j);
+  nb_i_.swap(new_i);
   nb_img_.swap(new_img);
   hist_.swap(new_hist);
   rec_force_.assign(3 * m, 0.0);
@@ -384,6 +387,7 @@ std::vector<std::int64_t> DemSystem::spatial_sort() {
   // pair history is dropped: sort before the first step (or accept fresh springs)
   start_.assign(static_cast<std::size_t>(n) + 1, 0);
   nb_j_.clear();
+  nb_i_.clear();
   nb_img_.clear();
   hist_.clear();
   rebuild_needed_ = true;
@@ -554,6 +558,7 @@ void DemSystem::load_restart(const std::map<std::string, Eigen::MatrixXd>& in) {
   // build the list now from the restored positions, then put the springs back
   start_.assign(static_cast<std::size_t>(n) + 1, 0);
   nb_j_.clear();
+  nb_i_.clear();
   nb_img_.clear();
   hist_.clear();
   rebuild();

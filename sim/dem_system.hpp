@@ -105,12 +105,21 @@ class DemSystem {
   void load_restart(const std::map<std::string, Eigen::MatrixXd>& in);
 
  private:
+  /// Thread tid's share of the pair loop (grains [split_[tid], split_[tid + 1])); called
+  /// inside compute_forces' parallel region.
   template <class Law, bool Periodic, bool Record>
-  void pair_forces(const Law& law, double dt);
-  /// Adds the per-thread buffers into force/torque and the platen contacts; returns the
-  /// energy the platen contacts dissipated.
+  void pair_forces(const Law& law, double dt, int tid);
+  /// split_: grain ranges of nt threads with about equal numbers of list entries.
+  void split_list(int nt);
+  /// Sums of the platen contacts over the threads (grains on the bottom / top platen).
+  struct PlatenSums {
+    double fb[3] = {0, 0, 0}, ft[3] = {0, 0, 0}, diss = 0, kb = 0, kt = 0;
+  };
+  /// Adds the per-thread buffers into force/torque and the platen contacts into ps (the
+  /// force on the platens, their stiffness and the energy the contacts dissipated). Called by
+  /// every thread of compute_forces' region (a worksharing loop).
   template <class Law>
-  double reduce_and_platen_forces(const Law& law, double dt, bool record, int nt);
+  void reduce_and_platen_forces(const Law& law, double dt, bool record, int nt, PlatenSums& ps);
   struct CellList;
   CellList cell_list();  ///< bins the grains (wraps them into a periodic box first)
   /// Per grain i, the j > i (and periodic image) within the cut-off: j | image << 32, sorted.
@@ -126,6 +135,7 @@ class DemSystem {
   Eigen::VectorXd inv_mass_, inv_inertia_;
   // half neighbour list (CSR): entries k in [start_[i], start_[i+1]) have j = nb_j_[k] > i
   std::vector<std::int32_t> start_, nb_j_;
+  std::vector<std::int32_t> nb_i_;   ///< owner grain i of each entry (the pair loop's gather)
   std::vector<std::int8_t> nb_img_;  ///< periodic image code (sx+1) + 3 (sy+1) + 9 (sz+1)
   std::vector<double>
       hist_;  ///< kHistory per entry: the law's history (Cundall-Strack: xi (m), k_t of its last step (N/m))
@@ -147,6 +157,7 @@ class DemSystem {
   double bottom_stiffness_ = 0, top_stiffness_ = 0;
   std::vector<Matrix3X> tforce_, ttorque_;  ///< per-thread accumulators (thread >= 1)
   std::vector<double> tdiss_;
+  std::vector<Eigen::Index> split_;  ///< nt + 1 grain bounds of the threads' shares of the list
 };
 
 }  // namespace tx::sim

@@ -107,23 +107,20 @@ void evaluate_batch(const Law& law, PairBatch& b, int m, double dt) {
 /// What stage 1 of the pair loop reads: the grains' state and the neighbour list.
 struct GatherInput {
   const double *x, *v, *w, *r;
-  const double* shift;  ///< image code -> (sx Lx, sy Ly, sz Lz)
-  const std::int32_t *start, *nb_j;
+  const double* shift;              ///< image code -> (sx Lx, sy Ly, sz Lz)
+  const std::int32_t *nb_i, *nb_j;  ///< owner grain i and grain j of each list entry
   const std::int8_t* nb_img;
   const contact::PairConstants* pair_const;
   const double* hist;
 };
 
-/// Stage 1: gather list entries [kb, ke) into the batch; ia is the grain of entry kb (or
-/// before it), returned for entry ke - 1.
+/// Stage 1: gather list entries [kb, ke) into the batch. The owner index per entry (not a
+/// cursor over the grains' ranges) keeps the loop free of a data-dependent branch.
 template <bool Periodic>
-[[gnu::always_inline]] inline Eigen::Index gather_batch(const GatherInput& in, Eigen::Index ia, std::int32_t kb,
-                                                        std::int32_t ke, PairBatch& b) {
+[[gnu::always_inline]] inline void gather_batch(const GatherInput& in, std::int32_t kb, std::int32_t ke, PairBatch& b) {
   const double *x = in.x, *v = in.v, *w = in.w, *r = in.r;
   for (std::int32_t k = kb; k < ke; ++k) {
-    while (in.start[ia + 1] <= k) ++ia;
-    const Eigen::Index i = ia;
-    const std::int32_t j = in.nb_j[k];
+    const std::int32_t i = in.nb_i[k], j = in.nb_j[k];
     const int c = k - kb;
     double d0 = x[3 * i] - x[3 * j], d1 = x[3 * i + 1] - x[3 * j + 1], d2 = x[3 * i + 2] - x[3 * j + 2];
     if constexpr (Periodic) {
@@ -147,12 +144,11 @@ template <bool Periodic>
     b.damping[c] = in.pair_const[k].damping;
     for (int q = 0; q < kHist; ++q) b.h[q][c] = in.hist[kHist * k + q];
   }
-  return ia;
 }
 }  // namespace
 
 template <class Law, bool Periodic, bool Record>
-void DemSystem::pair_forces(const Law& law, double dt) {
+void DemSystem::pair_forces(const Law& law, double dt, int tid) {
   const Eigen::Index n = position.cols();
   const double* x = position.data();
   const double* v = velocity.data();
@@ -164,27 +160,16 @@ void DemSystem::pair_forces(const Law& law, double dt) {
     shift[3 * c + 1] = ((c / 3) % 3 - 1) * box_len_[1];
     shift[3 * c + 2] = (c / 9 - 1) * box_len_[2];
   }
-  const int nt = static_cast<int>(tforce_.size());
-  // split the grains so each thread gets about the same number of list entries
-  const std::int64_t total = start_.empty() ? 0 : start_[n];
-#pragma omp parallel num_threads(nt)
   {
-    const int tid = thread_id();
-    const int nth = nt;
-    const std::int64_t e0 = total * tid / nth, e1 = total * (tid + 1) / nth;
-    const Eigen::Index i0 =
-        std::upper_bound(start_.begin(), start_.end() - 1, static_cast<std::int32_t>(e0)) - start_.begin() - 1;
-    const Eigen::Index i1 =
-        tid == nth - 1
-            ? n
-            : std::upper_bound(start_.begin(), start_.end() - 1, static_cast<std::int32_t>(e1)) - start_.begin() - 1;
+    const Eigen::Index i0 = split_[tid], i1 = split_[tid + 1];
+    // this thread writes grains i >= i0 only (j > i): the buffer below i0 stays unread
     double* F = tid == 0 ? force.data() : tforce_[tid].data();
     double* T = tid == 0 ? torque.data() : ttorque_[tid].data();
-    std::fill(F, F + 3 * n, 0.0);
-    std::fill(T, T + 3 * n, 0.0);
+    std::fill(F + 3 * i0, F + 3 * n, 0.0);
+    std::fill(T + 3 * i0, T + 3 * n, 0.0);
     double diss = 0;
     PairBatch b;
-    const GatherInput in{x,           v, w, r, shift, start_.data(), nb_j_.data(), nb_img_.data(), pair_const_.data(),
+    const GatherInput in{x,           v, w, r, shift, nb_i_.data(), nb_j_.data(), nb_img_.data(), pair_const_.data(),
                          hist_.data()};
     // ic: the grain whose force/torque sums fi, ti are open (added to F, T when its entries end)
     Eigen::Index ic = std::max<Eigen::Index>(i0, 0);
@@ -200,11 +185,10 @@ void DemSystem::pair_forces(const Law& law, double dt) {
       ++ic;
     };
     const std::int32_t kbeg = ic < i1 ? start_[ic] : 0, kend = ic < i1 ? start_[i1] : 0;
-    Eigen::Index ia = ic;  // stage 1's grain
     for (std::int32_t kb = kbeg; kb < kend; kb += kBatch) {
       const std::int32_t ke = std::min<std::int32_t>(kb + kBatch, kend);
       // stage 1: gather entries [kb, ke)
-      ia = gather_batch<Periodic>(in, ia, kb, ke, b);
+      gather_batch<Periodic>(in, kb, ke, b);
       // stage 2: the law, vectorised over the entries
       evaluate_batch(law, b, ke - kb, dt);
       // stage 3: sums in list order
@@ -243,54 +227,82 @@ void DemSystem::pair_forces(const Law& law, double dt) {
   }
 }
 
+void DemSystem::split_list(int nt) {
+  // split the grains so each thread gets about the same number of list entries
+  const Eigen::Index n = position.cols();
+  const std::int64_t total = start_.empty() ? 0 : start_[n];
+  split_.assign(static_cast<std::size_t>(nt) + 1, n);
+  for (int t = 0; t < nt; ++t) {
+    const std::int64_t e0 = total * t / nt;
+    split_[t] = std::max<Eigen::Index>(
+        std::upper_bound(start_.begin(), start_.end() - 1, static_cast<std::int32_t>(e0)) - start_.begin() - 1, 0);
+  }
+  split_[0] = 0;
+}
+
 void DemSystem::compute_forces(double dt, bool record) {
   const Eigen::Index n = position.cols();
   if (rebuild_needed_ || x_ref_.cols() != n) rebuild();
   const int nt = thread_count(n);
   ensure_buffers(nt);  // (each thread of pair_forces zeroes its own buffers)
+  split_list(nt);
   if (record) std::fill(touching_.begin(), touching_.end(), 0);
-  // one dispatch on the law per evaluation; its kernel inlines into the loop
-  std::visit(
-      [&](const auto& law) {
-        using Law = std::decay_t<decltype(law)>;
-        if (record) {
-          if (cfg_.periodic)
-            pair_forces<Law, true, true>(law, dt);
-          else
-            pair_forces<Law, false, true>(law, dt);
-        } else {
-          if (cfg_.periodic)
-            pair_forces<Law, true, false>(law, dt);
-          else
-            pair_forces<Law, false, false>(law, dt);
-        }
-      },
-      cfg_.grain_grain);
+  const bool platens = (cfg_.bottom_platen || cfg_.top_platen) && !cfg_.periodic;
+  PlatenSums ps;
+  // One parallel region for the pair loop, the reduction of the thread buffers and the
+  // platens (a barrier between them instead of a second fork and join: on a 2-core host with
+  // OMP_WAIT_POLICY=passive every wake-up of the other thread costs ~10 us or a time slice).
+#pragma omp parallel num_threads(nt)
+  {
+    const int tid = thread_id();
+    // one dispatch on the law per evaluation; its kernel inlines into the loop
+    std::visit(
+        [&](const auto& law) {
+          using Law = std::decay_t<decltype(law)>;
+          if (record) {
+            if (cfg_.periodic)
+              pair_forces<Law, true, true>(law, dt, tid);
+            else
+              pair_forces<Law, false, true>(law, dt, tid);
+          } else {
+            if (cfg_.periodic)
+              pair_forces<Law, true, false>(law, dt, tid);
+            else
+              pair_forces<Law, false, false>(law, dt, tid);
+          }
+        },
+        cfg_.grain_grain);
+    if (nt > 1 || platens) {
+#pragma omp barrier
+      std::visit([&](const auto& law) { reduce_and_platen_forces(law, dt, record, nt, ps); }, cfg_.grain_platen);
+    }
+  }
+  if (record && !platens) std::fill(plat_touch_.begin(), plat_touch_.end(), 0);
+  bottom_force = Eigen::Vector3d(ps.fb[0], ps.fb[1], ps.fb[2]);
+  top_force = Eigen::Vector3d(ps.ft[0], ps.ft[1], ps.ft[2]);
+  bottom_stiffness_ = ps.kb;
+  top_stiffness_ = ps.kt;
   double diss = 0;
   for (int t = 0; t < nt; ++t) diss += tdiss_[8 * t];
-  const double pdiss =
-      std::visit([&](const auto& law) { return reduce_and_platen_forces(law, dt, record, nt); }, cfg_.grain_platen);
-  dissipated_ += diss + pdiss;
+  dissipated_ += diss + ps.diss;
 }
 
 template <class Law>
-double DemSystem::reduce_and_platen_forces(const Law& law, double dt, bool record, int nt) {
-  // reduce the per-thread buffers, then the platens (each touches only grain i)
+void DemSystem::reduce_and_platen_forces(const Law& law, double dt, bool record, int nt, PlatenSums& ps) {
+  // reduce the per-thread buffers, then the platens (each touches only grain i). Called by
+  // every thread of compute_forces' region: the loop is shared among them.
   const Eigen::Index n = position.cols();
   const bool bot = cfg_.bottom_platen && !cfg_.periodic, top = cfg_.top_platen && !cfg_.periodic;
-  if (nt == 1 && !bot && !top) {  // nothing to reduce, no platen (the periodic bench scene)
-    if (record) std::fill(plat_touch_.begin(), plat_touch_.end(), 0);
-    bottom_force = top_force = Eigen::Vector3d::Zero();
-    bottom_stiffness_ = top_stiffness_ = 0;
-    return 0;
-  }
-  double fb[3] = {0, 0, 0}, ftp[3] = {0, 0, 0}, pdiss = 0, kb = 0, ktop = 0;
-#pragma omp parallel if (nt > 1)
+  // without platens only the grains a thread >= 1 wrote (i >= split_[1]) have anything to
+  // add; below its first grain a buffer holds +0.0, and a force sum is never -0.0 (it starts
+  // at +0.0, and x + y rounds an exact zero to +0.0), so skipping those adds changes no bit
+  const Eigen::Index ib = bot || top ? 0 : split_[1];
   {
     double lb[3] = {0, 0, 0}, lt[3] = {0, 0, 0}, ld = 0, lkb = 0, lkt = 0;
 #pragma omp for schedule(static) nowait
-    for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index i = ib; i < n; ++i) {
       for (int t = 1; t < nt; ++t) {
+        if (i < split_[t]) continue;
         force.col(i) += tforce_[t].col(i);
         torque.col(i) += ttorque_[t].col(i);
       }
@@ -336,19 +348,14 @@ double DemSystem::reduce_and_platen_forces(const Law& law, double dt, bool recor
 #pragma omp critical
     {
       for (int d = 0; d < 3; ++d) {
-        fb[d] += lb[d];
-        ftp[d] += lt[d];
+        ps.fb[d] += lb[d];
+        ps.ft[d] += lt[d];
       }
-      pdiss += ld;
-      kb += lkb;
-      ktop += lkt;
+      ps.diss += ld;
+      ps.kb += lkb;
+      ps.kt += lkt;
     }
   }
-  bottom_force = Eigen::Vector3d(fb[0], fb[1], fb[2]);
-  top_force = Eigen::Vector3d(ftp[0], ftp[1], ftp[2]);
-  bottom_stiffness_ = kb;
-  top_stiffness_ = ktop;
-  return pdiss;
 }
 
 }  // namespace tx::sim

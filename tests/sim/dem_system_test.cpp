@@ -10,6 +10,10 @@
 #include "sim/dem_system.hpp"
 #include "sim/driver.hpp"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace {
 using tx::sim::DemSystem;
 using PairLaw = tx::sim::contact::HertzMindlin;
@@ -275,6 +279,92 @@ TEST(DemSystem, PairLoopMatchesTheLawOneContactAtATime) {
   EXPECT_GT(touching, 60 * 2 * 64);  // more than two batches per step
   EXPECT_GT(sliding, 0);             // the Coulomb cap was exercised
   EXPECT_GT(diss_ref, 0);
+}
+
+// A packing between two platens, large enough for the threaded path (>= 1000 grains): one
+// parallel region runs the pair loop, the reduction of the threads' buffers and the platen
+// contacts. Two threads give the one-thread forces to round-off (the list is split between
+// them, so sums run in another order), the same platen forces, and the same bits run to run.
+struct PlatenRun {
+  std::vector<tx::Matrix3X> force, torque;
+  std::vector<double> bottom, top, stiffness, dissipated;
+};
+PlatenRun run_between_platens(int threads) {
+#ifdef _OPENMP
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(threads);
+#else
+  (void)threads;
+#endif
+  const PairLaw law = PairLaw::make(70e9, 0.2, 70e9, 0.2, 0.3, 0.5);
+  DemSystem d;
+  DemSystem::Config c;
+  c.grain_grain = c.grain_platen = law;
+  c.skin = 2e-4;
+  d.set_config(c);
+  const int nx = 12, nz = 11, n = nx * nx * nz;
+  const double r0 = 0.5e-3;
+  tx::Matrix3X x(3, n);
+  Eigen::VectorXd rad(n), m(n);
+  std::uint64_t seed = 777;
+  auto uniform = [&] {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<double>(seed >> 11) * 0x1.0p-53;
+  };
+  for (int q = 0; q < n; ++q) {
+    rad[q] = r0 * (0.95 + 0.1 * uniform());
+    m[q] = 2650 * 4.0 / 3.0 * M_PI * std::pow(rad[q], 3);
+    x.col(q) = 1.98 * r0 * Eigen::Vector3d(q % nx, (q / nx) % nx, q / (nx * nx));
+    for (int k = 0; k < 3; ++k) x(k, q) += 2e-5 * (uniform() - 0.5);
+  }
+  d.set_grains(x, rad, m);
+  for (int q = 0; q < n; ++q)
+    for (int k = 0; k < 3; ++k) d.angular_velocity(k, q) = 100 * (uniform() - 0.5);
+  d.bottom_z = -0.9 * r0;                     // the bottom layer overlaps the platen
+  d.top_z = 1.98 * r0 * (nz - 1) + 0.9 * r0;  // and the top layer the top platen
+  d.bottom_velocity = 0.01;                   // shearing is not needed: the platens close in
+  d.top_velocity = -0.01;
+  PlatenRun out;
+  const double dt = 2e-8;
+  d.compute_forces(dt);
+  for (int s = 0; s < 30; ++s) {
+    d.kick_drift(dt);
+    d.move_platens(dt);
+    d.compute_forces(dt);
+    d.kick(dt);
+    out.force.push_back(d.force);
+    out.torque.push_back(d.torque);
+    out.bottom.push_back(d.bottom_force.z());
+    out.top.push_back(d.top_force.z());
+    out.stiffness.push_back(d.bottom_stiffness() + d.top_stiffness());
+    out.dissipated.push_back(d.dissipated_energy());
+  }
+#ifdef _OPENMP
+  omp_set_num_threads(saved);
+#endif
+  return out;
+}
+
+TEST(DemSystem, TwoThreadsGiveTheOneThreadForcesWithPlatens) {
+  const PlatenRun one = run_between_platens(1), two = run_between_platens(2), again = run_between_platens(2);
+  ASSERT_EQ(one.force.size(), 30u);
+  for (std::size_t s = 0; s < one.force.size(); ++s) {
+    const double fscale = one.force[s].cwiseAbs().maxCoeff(), tscale = one.torque[s].cwiseAbs().maxCoeff();
+    ASSERT_GT(fscale, 0);
+    ASSERT_GT(tscale, 0);
+    EXPECT_LT((two.force[s] - one.force[s]).cwiseAbs().maxCoeff(), 1e-9 * fscale) << "step " << s;
+    EXPECT_LT((two.torque[s] - one.torque[s]).cwiseAbs().maxCoeff(), 1e-9 * tscale) << "step " << s;
+    EXPECT_LT(one.bottom[s], 0);  // the grains push the bottom platen down (force on the platen)
+    EXPECT_GT(one.top[s], 0);     // and the top one up
+    EXPECT_NEAR(two.bottom[s], one.bottom[s], 1e-9 * std::abs(one.bottom[s])) << "step " << s;
+    EXPECT_NEAR(two.top[s], one.top[s], 1e-9 * std::abs(one.top[s])) << "step " << s;
+    EXPECT_NEAR(two.stiffness[s], one.stiffness[s], 1e-9 * one.stiffness[s]) << "step " << s;
+    EXPECT_NEAR(two.dissipated[s], one.dissipated[s], 1e-9 * std::abs(one.dissipated[s]) + 1e-30) << "step " << s;
+    // a fixed thread count reproduces itself bit for bit
+    EXPECT_TRUE(two.force[s] == again.force[s] && two.torque[s] == again.torque[s]) << "step " << s;
+    EXPECT_EQ(two.bottom[s], again.bottom[s]) << "step " << s;
+    EXPECT_EQ(two.dissipated[s], again.dissipated[s]) << "step " << s;
+  }
 }
 
 }  // namespace
