@@ -3,6 +3,7 @@
 // compiled with -fno-math-errno -fno-trapping-math (sim/core.cmake) so that the law vectorises.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "sim/dem_system.hpp"
 #include "sim/dem_system_detail.hpp"
@@ -17,14 +18,17 @@ using detail::thread_id;
 
 namespace {
 constexpr int kBatch = 64;  // list entries per batch of the pair loop
-/// A batch of list entries of the pair loop in structure-of-arrays form. The loop gathers
-/// kBatch entries (stage 1), evaluates the contact law on all of them in one vectorised loop
-/// (stage 2; the pairs apart get zero force and their spring released, by selects: most
-/// entries touch, ~60 % here, and a branch on it is mispredicted a third of the time) and adds
-/// forces, torques and dissipation in list order (stage 3): every sum is formed in the order
-/// of a one-contact-at-a-time loop, so the results are the same bit for bit (the law's
-/// arithmetic is element-wise IEEE either way, and adding the zeros of a pair apart is exact).
+/// A batch of list entries of the pair loop in structure-of-arrays form. The loop gathers up
+/// to kBatch entries (stage 1), evaluates the contact law on all of them in one vectorised
+/// loop (stage 2) and adds forces, torques and dissipation in list order (stage 3): every sum
+/// is formed in the order of a one-contact-at-a-time loop, so the results are the same bit
+/// for bit (the law's arithmetic is element-wise IEEE either way).
+/// Stage 1 leaves out, without a branch, the entries apart whose release is a no-op (no
+/// spring: ~40 % of the list here): the law would give them zero force, keep their history
+/// and dissipate +0, and adding those zeros to the sums is exact (a sum that starts at +0
+/// never becomes -0). A pair apart with a spring goes through the law, which releases it.
 struct PairBatch {
+  std::int32_t k[kBatch];  ///< list entry of each slot
   // inputs, per entry
   double d[3][kBatch];   ///< x_i - x_j, image applied (m)
   double dist2[kBatch];  ///< |d|^2
@@ -114,14 +118,18 @@ struct GatherInput {
   const double* hist;
 };
 
-/// Stage 1: gather list entries [kb, ke) into the batch. The owner index per entry (not a
-/// cursor over the grains' ranges) keeps the loop free of a data-dependent branch.
-template <bool Periodic>
-[[gnu::always_inline]] inline void gather_batch(const GatherInput& in, std::int32_t kb, std::int32_t ke, PairBatch& b) {
+/// Stage 1: gather list entries from k on into the batch until it holds kBatch or the range
+/// ends at ke; returns the next entry and the batch's size m. Each entry is written to slot
+/// m, which advances unless the entry is apart with nothing to release (see PairBatch). The
+/// owner index per entry (not a cursor over the grains' ranges) keeps the loop branch-free.
+template <class Law, bool Periodic>
+[[gnu::always_inline]] inline std::int32_t gather_batch(const GatherInput& in, std::int32_t k, std::int32_t ke,
+                                                        PairBatch& b, int& m) {
   const double *x = in.x, *v = in.v, *w = in.w, *r = in.r;
-  for (std::int32_t k = kb; k < ke; ++k) {
+  int c = 0;
+  for (; k < ke && c < kBatch; ++k) {
     const std::int32_t i = in.nb_i[k], j = in.nb_j[k];
-    const int c = k - kb;
+    b.k[c] = k;
     double d0 = x[3 * i] - x[3 * j], d1 = x[3 * i + 1] - x[3 * j + 1], d2 = x[3 * i + 2] - x[3 * j + 2];
     if constexpr (Periodic) {
       const double* sh = &in.shift[3 * in.nb_img[k]];
@@ -132,9 +140,10 @@ template <bool Periodic>
     b.d[0][c] = d0;
     b.d[1][c] = d1;
     b.d[2][c] = d2;
-    b.dist2[c] = d0 * d0 + d1 * d1 + d2 * d2;
-    b.ri[c] = r[i];
-    b.rj[c] = r[j];
+    const double dist2 = d0 * d0 + d1 * d1 + d2 * d2, ri = r[i], rj = r[j], rs = ri + rj;
+    b.dist2[c] = dist2;
+    b.ri[c] = ri;
+    b.rj[c] = rj;
     for (int q = 0; q < 3; ++q) {
       b.dv[q][c] = v[3 * i + q] - v[3 * j + q];
       b.wi[q][c] = w[3 * i + q];
@@ -142,8 +151,12 @@ template <bool Periodic>
     }
     b.r_star[c] = in.pair_const[k].r_star;
     b.damping[c] = in.pair_const[k].damping;
-    for (int q = 0; q < kHist; ++q) b.h[q][c] = in.hist[kHist * k + q];
+    double h[kHist];
+    for (int q = 0; q < kHist; ++q) b.h[q][c] = h[q] = in.hist[kHist * k + q];
+    c += (dist2 < rs * rs) | Law::release_acts(h);
   }
+  m = c;
+  return k;
 }
 }  // namespace
 
@@ -185,16 +198,18 @@ void DemSystem::pair_forces(const Law& law, double dt, int tid) {
       ++ic;
     };
     const std::int32_t kbeg = ic < i1 ? start_[ic] : 0, kend = ic < i1 ? start_[i1] : 0;
-    for (std::int32_t kb = kbeg; kb < kend; kb += kBatch) {
-      const std::int32_t ke = std::min<std::int32_t>(kb + kBatch, kend);
-      // stage 1: gather entries [kb, ke)
-      gather_batch<Periodic>(in, kb, ke, b);
+    if constexpr (Record)  // (the entries left out are apart: force 0)
+      std::fill(rec_force_.begin() + 3 * kbeg, rec_force_.begin() + 3 * kend, 0.0);
+    for (std::int32_t kb = kbeg; kb < kend;) {
+      // stage 1: gather the entries that need the law
+      int m = 0;
+      kb = gather_batch<Law, Periodic>(in, kb, kend, b, m);
       // stage 2: the law, vectorised over the entries
-      evaluate_batch(law, b, ke - kb, dt);
+      evaluate_batch(law, b, m, dt);
       // stage 3: sums in list order
-      for (std::int32_t k = kb; k < ke; ++k) {
-        while (start_[ic + 1] <= k) close_grain();
-        const int c = k - kb;
+      for (int c = 0; c < m; ++c) {
+        const std::int32_t k = b.k[c];
+        while (ic < nb_i_[k]) close_grain();
         for (int q = 0; q < kHist; ++q) hist_[kHist * k + q] = b.h[q][c];
         diss += b.diss_n[c];
         diss += b.diss_t[c];

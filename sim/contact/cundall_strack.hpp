@@ -108,11 +108,15 @@ inline void frictional_part(const ContactGeometry& g, double vn, double kt, doub
   dissipated += on ? d : 0.0;
 }
 
+/// Whether the history holds a spring (xi != 0; a NaN counts as one). Without one, a release
+/// keeps h and adds +0: the grain-pair loop leaves such pairs apart out of the law.
+inline bool cundall_strack_has_spring(const double* h) noexcept { return (h[0] != 0) | (h[1] != 0) | (h[2] != 0); }
+
 /// The contact opened: the spring's stored energy 1/2 k_t |xi|^2 goes with it (booked as
 /// dissipated), the history is zeroed.
 inline void cundall_strack_release(double* h, double& dissipated) noexcept {
   // selects, not a branch (the grain-pair loop vectorises); no spring: adds 0, keeps h
-  const bool spring = (h[0] != 0) | (h[1] != 0) | (h[2] != 0);
+  const bool spring = cundall_strack_has_spring(h);
   dissipated += spring ? 0.5 * h[3] * (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]) : 0.0;
   for (int q = 0; q < kCundallStrackHistory; ++q) h[q] = spring ? 0.0 : h[q];
 }

@@ -175,6 +175,8 @@ struct HertzMindlin {
   }
   /// The contact opened: history released (the spring's energy booked as dissipated).
   static void release(double* h, double& dissipated) noexcept { cundall_strack_release(h, dissipated); }
+  /// Whether a release would change h or dissipate (false: it keeps h and adds +0).
+  static bool release_acts(const double* h) noexcept { return cundall_strack_has_spring(h); }
 
   /// Energy (J) stored in a contact of effective radius R* (m) at the overlap (m), with its
   /// history h (tangential spring), added to `e`.

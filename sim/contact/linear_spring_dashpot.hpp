@@ -81,6 +81,8 @@ struct LinearSpringDashpot {
     return out;
   }
   static void release(double* h, double& dissipated) noexcept { cundall_strack_release(h, dissipated); }
+  /// Whether a release would change h or dissipate (false: it keeps h and adds +0).
+  static bool release_acts(const double* h) noexcept { return cundall_strack_has_spring(h); }
 
   void add_stored_energy(double /*r_star*/, double overlap, const double* h, double& e) const noexcept {
     e += 0.5 * normal_stiffness * overlap * overlap;
