@@ -1,5 +1,5 @@
 # tx::sim: DEM driver core (core.cmake), faceted membrane (faceted/sources.cmake),
-# bonded-sphere membrane (bonded/sources.cmake).
+# bonded-sphere membrane (bonded/sources.cmake), clumps (clump/sources.cmake).
 add_library(tx_sim)
 add_library(tx::sim ALIAS tx_sim)
 target_include_directories(tx_sim PUBLIC ${PROJECT_SOURCE_DIR})
@@ -10,3 +10,4 @@ endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/core.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/faceted/sources.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/bonded/sources.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/clump/sources.cmake)
