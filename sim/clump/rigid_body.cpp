@@ -50,9 +50,8 @@ double half_kick(RigidBody& b, const Eigen::Vector3d& force, const Eigen::Vector
 void free_rotation(RigidBody& b, int k, double t) {
   const double phi = b.angular_momentum[k] / b.inertia[k] * t;
   const double c = std::cos(phi), s = std::sin(phi);
-  const double h = 0.5 * phi;
-  Eigen::Quaterniond dq(std::cos(h), 0, 0, 0);
-  dq.vec()[k] = std::sin(h);
+  Eigen::Quaterniond dq(std::cos(0.5 * phi), 0, 0, 0);
+  dq.vec()[k] = std::sin(0.5 * phi);
   b.orientation = b.orientation * dq;
   // body-frame L rotated by -phi about axis k (the world L is unchanged)
   const int i = (k + 1) % 3, j = (k + 2) % 3;
@@ -78,7 +77,7 @@ contact::SmallestGrain clump_smallest_grain(const std::vector<ClumpTemplate>& te
   for (const ClumpTemplate& t : templates) {
     const double m = density * t.volume, imin = density * t.inertia.minCoeff();
     double l = 0;
-    for (const Member& s : t.members) l = std::max(l, s.centre.norm() + s.radius);
+    for (const Member& s : t.members) l = std::max(l, s.centre.norm());  // |(c + r n) x n| = |c x n| <= |c|
     g.radius = std::min(g.radius, t.min_radius());
     g.mass = std::min(g.mass, body_mass_only ? m : 1 / (1 / m + l * l / imin));
   }

@@ -56,11 +56,12 @@ void drift(RigidBody& b, double dt);
 void free_rotation(RigidBody& b, int k, double t);
 
 /// What the critical timestep of clumps sees (sim/driver.hpp critical_timestep): the smallest
-/// member radius of the scaled templates and, as the mass, the smallest effective mass of a
-/// body at a member's surface point, m_eff = 1 / (1/m + l^2 / I_min) with l the largest
-/// distance of a member's surface from the centre of mass (a lower bound of the mass a contact
-/// normal sees, (1/m + (l x n) . J^-1 (l x n))^-1; equal to m for a centred sphere). With
-/// `body_mass_only` the body's mass is used as is (the "the body's mass").
+/// member radius of the scaled templates and, as the mass, the smallest effective mass a
+/// contact normal n at a member's surface point c + r n sees, (1/m + (c x n) . J^-1 (c x n))^-1,
+/// bounded below by m_eff = 1 / (1/m + |c|^2 / I_min) (c: member centre in the body frame;
+/// equal to m for a sphere at the centre of mass). With `body_mass_only` the body's mass is used
+/// as is (the "smallest member sphere and the body's mass"); m_eff is the safer choice
+/// for elongated clumps, whose end members are driven by a fraction of the body's mass.
 contact::SmallestGrain clump_smallest_grain(const std::vector<ClumpTemplate>& scaled_templates, double density,
                                             bool body_mass_only = false);
 

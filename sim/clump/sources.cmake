@@ -3,4 +3,5 @@
 target_sources(tx_sim PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/clump/mass_properties.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/clump/clump_template.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/clump/rigid_body.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/clump/rigid_body.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/clump/clump_bodies.cpp)
