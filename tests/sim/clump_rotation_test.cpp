@@ -18,12 +18,11 @@ constexpr double kRho = 2650;
 
 /// An asymmetric clump of 1 mm scale (principal moments all different).
 ClumpTemplate asymmetric() {
-  return make_template("asym",
-                       {{Vector3d(0, 0, 0), 1.0},
-                        {Vector3d(0.9, 0.3, 0.1), 0.7},
-                        {Vector3d(-0.6, 0.8, -0.2), 0.6},
-                        {Vector3d(0.2, -0.7, 0.6), 0.5},
-                        {Vector3d(1.5, 0.6, -0.4), 0.4}})
+  return make_template("asym", {{Vector3d(0, 0, 0), 1.0},
+                                {Vector3d(0.9, 0.3, 0.1), 0.7},
+                                {Vector3d(-0.6, 0.8, -0.2), 0.6},
+                                {Vector3d(0.2, -0.7, 0.6), 0.5},
+                                {Vector3d(1.5, 0.6, -0.4), 0.4}})
       .scaled(1e-3);
 }
 
@@ -155,7 +154,8 @@ TEST(ClumpRotation, SmallestGrainUsesTheSmallestMemberAndEffectiveMass) {
   EXPECT_NEAR(g1.radius, 2e-3, 1e-15);
   EXPECT_NEAR(g1.mass, kRho * 4.0 / 3.0 * M_PI * 8e-9, 1e-12 * g1.mass);  // a sphere: its mass
   const ClumpTemplate t = asymmetric();
-  const tx::sim::contact::SmallestGrain g = clump_smallest_grain({one, t}, kRho), gm = clump_smallest_grain({one, t}, kRho, true);
+  const tx::sim::contact::SmallestGrain g = clump_smallest_grain({one, t}, kRho),
+                                        gm = clump_smallest_grain({one, t}, kRho, true);
   EXPECT_NEAR(g.radius, 0.4e-3, 1e-15);
   EXPECT_NEAR(gm.mass, kRho * t.volume, 1e-12 * gm.mass);
   EXPECT_LT(g.mass, 0.9 * gm.mass);  // end members see less than the body's mass
