@@ -22,15 +22,17 @@ void write_clump_library(std::ostream& out, const std::vector<LibraryEntry>& ent
     out << "]\n";
     if (e.has_recipe) {
       const ShapeRecipe& r = e.recipe;
-      out << std::setprecision(6) << "[template.recipe]\nelongation = " << r.elongation << "\nflakiness = " << r.flakiness
-          << "\nhull_points = " << r.hull_points << "\nmin_radius_ratio = " << r.min_radius_ratio
-          << "\nmax_members = " << r.max_members << "\ngrid = " << r.grid << "\nseed = " << r.seed << "\n"
+      out << std::setprecision(6) << "[template.recipe]\nelongation = " << r.elongation
+          << "\nflakiness = " << r.flakiness << "\nhull_points = " << r.hull_points
+          << "\nmin_radius_ratio = " << r.min_radius_ratio << "\nmax_members = " << r.max_members
+          << "\ngrid = " << r.grid << "\nseed = " << r.seed << "\n"
           << std::setprecision(17);
     }
     if (e.has_stats) {
       const ShapeStats& s = e.stats;
-      out << std::setprecision(6) << "[template.stats]\nelongation = " << s.elongation << "\nflakiness = " << s.flakiness
-          << "\nconvexity = " << s.convexity << "\nhull_sphericity = " << s.hull_sphericity << "\nmembers = " << s.members
+      out << std::setprecision(6) << "[template.stats]\nelongation = " << s.elongation
+          << "\nflakiness = " << s.flakiness << "\nconvexity = " << s.convexity
+          << "\nhull_sphericity = " << s.hull_sphericity << "\nmembers = " << s.members
           << "\nquadrature_error = " << s.quadrature_error << "\n"
           << std::setprecision(17);
     }
@@ -121,9 +123,12 @@ void Reader::extras(const toml::table& t, const std::string& where, LibraryEntry
     const std::string w = where + ".stats";
     only(*s, {"elongation", "flakiness", "convexity", "hull_sphericity", "members", "quadrature_error"}, w);
     e.has_stats = true;
-    e.stats = {num(*s, "elongation", w),      num(*s, "flakiness", w),
-               num(*s, "convexity", w),       num(*s, "hull_sphericity", w),
-               static_cast<int>(num(*s, "members", w)), num(*s, "quadrature_error", w)};
+    e.stats = {num(*s, "elongation", w),
+               num(*s, "flakiness", w),
+               num(*s, "convexity", w),
+               num(*s, "hull_sphericity", w),
+               static_cast<int>(num(*s, "members", w)),
+               num(*s, "quadrature_error", w)};
   }
 }
 

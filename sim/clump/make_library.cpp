@@ -21,10 +21,10 @@ struct Named {
 // sand: 10-40 members, the largest inscribed spheres down to 0.22 of the first;
 // ballast: about 100 members, down to 0.15 (finer corners), on a finer grid
 const std::vector<Named> kRecipes = {
-    {"sand_01", {1.15, 1.10, 16, 0.22, 40, 40, 101}}, {"sand_02", {1.30, 1.15, 20, 0.22, 40, 40, 102}},
-    {"sand_03", {1.45, 1.20, 24, 0.22, 40, 40, 103}}, {"sand_04", {1.25, 1.40, 18, 0.22, 40, 40, 104}},
-    {"sand_05", {1.60, 1.10, 22, 0.22, 40, 40, 105}}, {"sand_06", {1.10, 1.50, 26, 0.22, 40, 40, 106}},
-    {"sand_07", {1.35, 1.30, 30, 0.22, 40, 40, 107}}, {"sand_08", {1.20, 1.25, 14, 0.22, 40, 40, 108}},
+    {"sand_01", {1.15, 1.10, 16, 0.22, 40, 40, 101}},     {"sand_02", {1.30, 1.15, 20, 0.22, 40, 40, 102}},
+    {"sand_03", {1.45, 1.20, 24, 0.22, 40, 40, 103}},     {"sand_04", {1.25, 1.40, 18, 0.22, 40, 40, 104}},
+    {"sand_05", {1.60, 1.10, 22, 0.22, 40, 40, 105}},     {"sand_06", {1.10, 1.50, 26, 0.22, 40, 40, 106}},
+    {"sand_07", {1.35, 1.30, 30, 0.22, 40, 40, 107}},     {"sand_08", {1.20, 1.25, 14, 0.22, 40, 40, 108}},
     {"ballast_01", {1.40, 1.30, 24, 0.12, 100, 60, 201}}, {"ballast_02", {1.60, 1.50, 20, 0.12, 100, 60, 202}},
     {"ballast_03", {1.25, 1.60, 28, 0.12, 100, 60, 203}},
 };
@@ -50,9 +50,10 @@ int main(int argc, char** argv) {
     {
       std::ofstream out(tmp);
       if (!out) throw tx::InputError(argv[1], "cannot write");
-      write_clump_library(out, lib,
-                          "# triaxkit clump template library: written by tx_clump_library (sim/clump/make_library.cpp);\n"
-                          "# recipe and format in docs/clumps.md. Lengths in units of the volume-equivalent diameter.\n");
+      write_clump_library(
+          out, lib,
+          "# triaxkit clump template library: written by tx_clump_library (sim/clump/make_library.cpp);\n"
+          "# recipe and format in docs/clumps.md. Lengths in units of the volume-equivalent diameter.\n");
       if (!out.flush()) throw tx::InputError(argv[1], "write failed");
     }
     if (std::rename(tmp.c_str(), argv[1]) != 0) throw tx::InputError(argv[1], "cannot rename " + tmp);

@@ -36,7 +36,8 @@ ConvexPolyhedron convex_hull(const std::vector<Eigen::Vector3d>& points) {
   for (const Eigen::Vector3d& p : points) pts.emplace_back(p[0], p[1], p[2]);
   Mesh hull;
   CGAL::convex_hull_3(pts.begin(), pts.end(), hull);
-  if (!CGAL::is_closed(hull) || hull.number_of_faces() < 4) throw InputError("", "convex hull: the points are coplanar");
+  if (!CGAL::is_closed(hull) || hull.number_of_faces() < 4)
+    throw InputError("", "convex hull: the points are coplanar");
   ConvexPolyhedron p;
   p.volume = CGAL::to_double(PMP::volume(hull));
   p.area = CGAL::to_double(PMP::area(hull));

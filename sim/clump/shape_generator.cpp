@@ -109,8 +109,9 @@ GeneratedShape generate_shape(const std::string& name, const ShapeRecipe& recipe
   g.stats.convexity = raw.volume / hull.volume;
   g.stats.hull_sphericity = std::cbrt(M_PI) * std::pow(6 * hull.volume, 2.0 / 3.0) / hull.area;
   g.stats.members = static_cast<int>(g.shape.members.size());
-  g.stats.quadrature_error =
-      g.stats.members > 2 ? relative_change(union_moments(members, kTemplateCells), union_moments(members, 2 * kTemplateCells)) : 0.0;
+  g.stats.quadrature_error = g.stats.members > 2 ? relative_change(union_moments(members, kTemplateCells),
+                                                                   union_moments(members, 2 * kTemplateCells))
+                                                 : 0.0;
   return g;
 }
 

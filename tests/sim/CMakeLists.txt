@@ -16,6 +16,7 @@ add_dependencies(tx_sim_slow_tests tx_sim_run)
 gtest_discover_tests(tx_sim_slow_tests PROPERTIES LABELS slow DISCOVERY_TIMEOUT 30)
 
 # clumps (issue 18): mass properties, rigid-body rotation, template library
-tx_add_test_exe(tx_clump_tests clump_mass_test.cpp clump_rotation_test.cpp clump_template_test.cpp)
+tx_add_test_exe(tx_clump_tests clump_mass_test.cpp clump_rotation_test.cpp clump_template_test.cpp
+  clump_platen_test.cpp)
 target_link_libraries(tx_clump_tests PRIVATE tx::sim tx::core GTest::gmock)
 gtest_discover_tests(tx_clump_tests PROPERTIES LABELS unit)

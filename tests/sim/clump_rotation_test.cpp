@@ -81,7 +81,7 @@ TEST(ClumpRotation, AngularVelocityFollowsEulerEquationsWithSecondOrderError) {
     for (int i = 0; i < n; ++i) step(b, Vector3d::Zero(), Vector3d::Zero(), duration / n);
     const double err = (b.angular_velocity_body() - w_ref).norm() / w_ref.norm();
     if (n == 10000) {
-      EXPECT_LT(err, 1e-3);
+      EXPECT_LT(err, 5e-8);  // measured 1.25e-8 (2e-7 at n = 2500)
     }
     EXPECT_LT(err, 0.3 * prev) << n;  // second order: halving dt divides the error by ~4
     prev = err;
@@ -102,7 +102,7 @@ TEST(ClumpRotation, SymmetricTopPrecessesAtTheEulerRate) {
     if (i % 5000) continue;
     const double a = omega_p * i * dt, c = std::cos(a), s = std::sin(a);
     const Vector3d expected(w0[0], w0[1] * c + w0[2] * s, w0[2] * c - w0[1] * s);
-    EXPECT_LT((b.angular_velocity_body() - expected).norm(), 1e-6 * w0.norm()) << i;
+    EXPECT_LT((b.angular_velocity_body() - expected).norm(), 1e-8 * w0.norm()) << i;  // measured 8e-10
   }
 }
 

@@ -120,7 +120,8 @@ std::string error_of(const std::string& text) {
 }
 
 TEST(ClumpLibrary, BadInputNamesFileLineAndField) {
-  const std::string head = "format = \"triaxkit-clumps\"\nversion = 1\nlength_unit = \"d_eq\"\n[[template]]\nname = \"x\"\n";
+  const std::string head =
+      "format = \"triaxkit-clumps\"\nversion = 1\nlength_unit = \"d_eq\"\n[[template]]\nname = \"x\"\n";
   const std::string ok = "volume = 0.5\ninertia = [0.04, 0.05, 0.06]\n";
   EXPECT_EQ(error_of(head + ok + "members = [\n [0, 0, 0, 0.5],\n [0.1, 0, 0, -0.2],\n]\n"),
             "bad.toml:10: template[0] 'x'.members[1]: radius must be > 0, all finite (r = -0.200000)");
