@@ -80,7 +80,8 @@ struct Press {
 
 /// sand_04 (flaky), d_eq = 2 mm, tilted, just clear of both platens, load 1 N on the top one.
 Press pressed_clump(double friction) {
-  const std::vector<LibraryEntry> lib = read_clump_library(std::string(TX_SOURCE_DIR) + "/sample_data/clumps/templates.toml");
+  const std::vector<LibraryEntry> lib =
+      read_clump_library(std::string(TX_SOURCE_DIR) + "/sample_data/clumps/templates.toml");
   const ClumpTemplate t = lib[3].shape.scaled(2e-3);
   const double rho = 2650;
   Press s;
