@@ -40,6 +40,8 @@ const std::vector<Layer> kLayers = {
     {"sim rigid cylinder", {"sim/rigid_cylinder."}, with({"core/", "sim/contact/", "sim/rigid_cylinder.hpp"}, kSeams)},
     {"sim faceted membrane", {"sim/faceted/"}, with({"core/", "sim/contact/", "sim/faceted/"}, kSeams)},
     {"sim bonded membrane", {"sim/bonded/"}, with({"core/", "sim/contact/", "sim/bonded/"}, kSeams)},
+    // clumps (issue 18): mass properties, rigid bodies, shape templates; coupled to the driver later
+    {"sim clumps", {"sim/clump/"}, with({"core/", "sim/contact/", "sim/clump/"}, kSeams)},
     // the seams the models plug into
     {"sim seams", kSeams, with({"core/", "sim/contact/"}, kSeams)},
     // the driver, its stages and the rest of the simulator's core (grain system, scene, registry)
