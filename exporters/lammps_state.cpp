@@ -245,9 +245,12 @@ void take_lateral_radius(const sim::Scene& s, const Frame& f, ExportState& st) {
   }
 }
 
-/// The run's timestep (else ours for the scene) and the critical timestep of the frame's grains.
+/// The frame's timestep (the driver shrinks dt after a jammed generation, so the run's first
+/// timestep in its metadata can be coarser), else the run's, else ours for the scene; and the
+/// critical timestep of the frame's grains.
 void take_timestep(const sim::Scene& s, const Frame& f, const RunMeta& meta, ExportState& st) {
-  st.timestep = meta.timestep > 0 ? meta.timestep : frame_scalar(f, "dt").value_or(0.0);
+  st.timestep = frame_scalar(f, "dt").value_or(0.0);
+  if (!(st.timestep > 0)) st.timestep = meta.timestep;
   const double rmin = st.radius.minCoeff(), mmin = st.mass.minCoeff();
   const sim::TimestepLimit lim = sim::critical_timestep(s, rmin, mmin, nullptr);
   st.critical_timestep = lim.critical;

@@ -615,6 +615,10 @@ RunSummary Simulation::run() {
   if (state.stage == Stage::consolidation) run_consolidation(*this);
   if (state.stage == Stage::shear) run_shear(*this);
   if (draw_) std::fprintf(stderr, "\n");
+  // A jammed generation ends with the sizes reached and a smaller dt: report the one run on.
+  summary.timestep = dt;
+  summary.critical_timestep = limit.critical;
+  summary.critical_pair = limit.pair;
   summary.steps = state.step;
   summary.steps_this_call = steps_call_;
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();

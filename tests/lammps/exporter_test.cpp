@@ -3,6 +3,7 @@
 // it writes, and the refusals (exit 2, one line naming what LAMMPS cannot express).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -90,6 +91,36 @@ TEST(LammpsContact, CylinderCurvatureFactorIsMinimaxOverTheGrainSizes) {
   EXPECT_NEAR(std::max(std::abs(err(rmin)), std::abs(err(rmax))), c.max_error, 1e-12);
   for (double r = rmin; r <= rmax; r += 0.01e-3) EXPECT_LE(std::abs(err(r)), c.max_error + 1e-12) << r;
   EXPECT_GT(c.factor, 1.0);
+}
+
+// A run's metadata holds its first timestep; after a jammed generation the driver runs on with a
+// smaller one, which the frames carry (scalar dt). The deck takes the frame's.
+TEST(LammpsExportCli, FromARunTheDeckTakesTheFramesTimestepNotTheRunsFirst) {
+  const fs::path d = temp_dir("dt");
+  Result r = run_cli("simulate " + (kScenes / "tiny_rigid.toml").string() + " -o tiny.h5 -q", d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  double first = 0;
+  {  // make the run's first timestep differ from the frames' (as after a jam)
+    const hid_t f = H5Fopen((d / "tiny.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const hid_t meta = H5Oopen(f, "/meta", H5P_DEFAULT);
+    ASSERT_GE(meta, 0);
+    const hid_t a = H5Aopen(meta, "timestep", H5P_DEFAULT);
+    ASSERT_GE(a, 0);
+    ASSERT_GE(H5Aread(a, H5T_NATIVE_DOUBLE, &first), 0);
+    const double coarser = 1.25 * first;
+    ASSERT_GE(H5Awrite(a, H5T_NATIVE_DOUBLE, &coarser), 0);
+    H5Aclose(a);
+    H5Oclose(meta);
+    H5Fclose(f);
+  }
+  r = run_cli("export lammps " + (kScenes / "tiny_rigid.toml").string() + " --from tiny.h5 --frame 2 -o lmp", d);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::smatch m;
+  const std::string deck = slurp(d / "lmp/in.triaxkit");
+  ASSERT_TRUE(std::regex_search(deck, m, std::regex("\nvariable dt +equal ([0-9.eE+-]+)")));
+  EXPECT_NEAR(std::stod(m[1]), first, 1e-12 * first);  // the frames' dt, not 1.25 x
+  fs::remove_all(d);
 }
 
 TEST(LammpsExportCli, TinyRigidFolderHasDeckDataReadmeAndMetadata) {
