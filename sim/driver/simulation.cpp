@@ -608,9 +608,6 @@ RunSummary Simulation::run() {
   summary.threads_source = threads_source_;
   if (!options.quiet)
     std::cerr << "threads: " << state.threads << " (" << threads_source_ << ")" << threads_note_ << "\n";
-  summary.timestep = dt;
-  summary.critical_timestep = limit.critical;
-  summary.critical_pair = limit.pair;
   if (state.stage == Stage::generation) run_generation(*this);
   if (state.stage == Stage::consolidation) run_consolidation(*this);
   if (state.stage == Stage::shear) run_shear(*this);
